@@ -1,0 +1,53 @@
+#pragma once
+// A loaded glTF asset: the JSON as written (key order kept, so a writer can edit it and leave the
+// rest alone), the raw bytes of every buffer, and, when asked for, tinygltf's decoded model for
+// meshes (Draco, images) that rendering and bounds need.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace tinygltf { class Model; }
+
+namespace io {
+
+using Json = nlohmann::ordered_json;
+
+struct LoadOptions {
+  bool allow_external_uris = false;  // let URIs be absolute or leave the asset's folder
+  bool meshes = false;               // also build tinygltf's model (decodes Draco)
+  bool images = false;               // with meshes: decode images too (render needs them)
+};
+
+struct Document {
+  std::string path;      // as given; "-" for standard input
+  std::string base_dir;  // folder that relative URIs resolve against
+  bool glb = false;
+
+  std::vector<uint8_t> file_bytes;  // the whole input file
+  Json json;                        // the document, keys in file order
+
+  // buffers[i] is glTF buffer i's bytes (the GLB BIN chunk is a view into file_bytes).
+  std::vector<std::span<const uint8_t>> buffers;
+  std::vector<std::vector<uint8_t>> owned;  // storage behind buffers that are not in file_bytes
+
+  std::vector<std::string> dependencies;  // external files read (buffers, images), for depfiles
+  std::vector<std::string> warnings;      // non-fatal problems found while loading
+
+  std::shared_ptr<tinygltf::Model> model;  // set when LoadOptions::meshes
+};
+
+// Reads path ("-" = stdin). Throws io::Error with "FILE: PLACE: problem" on anything malformed.
+Document load(const std::string& path, const LoadOptions& options = {});
+
+// Accessor decoding, bounds-checked against bufferView and buffer before any read, applying
+// byteStride, byteOffset, normalized integer decoding (KHR_mesh_quantization formulas) and sparse
+// substitution. Returns count * components floats. Throws io::Error naming "accessors[i]".
+std::vector<float> read_accessor_floats(const Document& doc, int accessor);
+int accessor_count(const Document& doc, int accessor);       // validated "count"
+int accessor_components(const Document& doc, int accessor);  // 1 SCALAR .. 16 MAT4
+
+}  // namespace io
