@@ -20,9 +20,6 @@ struct CurveSettings {
 // The mode a track gets under these settings (auto resolved).
 interp::Mode resolve_mode(const Track& track, const CurveSettings& settings);
 
-// True when the track's last key equals its first bit for bit (a closed loop).
-bool closes_loop(const Track& track);
-
 // Builds the track's curve. Returns "" on success, else a one-line reason naming the problem
 // (for example a mode that does not apply to the path); the caller adds file and channel.
 std::string build_track_curve(const Track& track, const CurveSettings& settings, interp::Curve* out);
