@@ -1,0 +1,253 @@
+// From glTF animations to Tracks: decode each channel's sampler and check it against the spec's
+// rules, collecting every problem (an error drops that track, a warning keeps it).
+#include "anim/read.h"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "io/error.h"
+#include "io/json_util.h"
+
+namespace anim {
+
+namespace {
+
+using io::Json;
+using io::member;
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+struct Reader {
+  const io::Document& doc;
+  Animations& out;
+  std::string place;  // "animations[a] "name" channels[c]"
+  bool failed = false;
+
+  void problem(bool error, const std::string& what) {
+    out.problems.push_back({error, io::where(doc.path == "-" ? "<stdin>" : doc.path, place, what)});
+    if (error) failed = true;
+  }
+
+  // Returns nullptr (and records an error) when the node index is bad.
+  const Json* node(int index) {
+    const Json* nodes = member(doc.json, "nodes");
+    if (!nodes || !nodes->is_array() || index < 0 || size_t(index) >= nodes->size()) {
+      problem(true, "target node " + std::to_string(index) + " is out of range");
+      return nullptr;
+    }
+    return &(*nodes)[index];
+  }
+
+  bool check_times(const std::vector<float>& t) {
+    for (size_t k = 0; k < t.size(); ++k) {
+      if (!std::isfinite(t[k])) {
+        problem(true, "key time " + std::to_string(k) + " is not finite");
+        return false;
+      }
+      if (t[k] < 0) {
+        problem(true, "key time " + std::to_string(k) + " is negative (" + fmt(t[k]) + ")");
+        return false;
+      }
+      if (k > 0 && !(t[k] > t[k - 1])) {
+        problem(true, "key times must strictly increase: times[" + std::to_string(k) + "] = " + fmt(t[k]) +
+                          " is not after times[" + std::to_string(k - 1) + "] = " + fmt(t[k - 1]));
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void read_channel(const Json& anim, const Json& channel, Clip& clip, std::set<std::pair<int, int>>& targets) {
+    Track tr;
+    tr.animation = clip.index;
+    const Json* target = member(channel, "target");
+    if (!target || !target->is_object()) return problem(true, "has no target");
+    std::string path = io::get_string(*target, "path");
+    const Json* node_json = member(*target, "node");
+    if (path == "pointer") {
+      const Json* ext = member(*target, "extensions");
+      const Json* ptr = ext ? member(*ext, "KHR_animation_pointer") : nullptr;
+      const Json* p = ptr ? member(*ptr, "pointer") : nullptr;
+      if (!p || !p->is_string() || p->get<std::string>().empty() || p->get<std::string>()[0] != '/')
+        return problem(true, "path \"pointer\" without a KHR_animation_pointer JSON pointer");
+      tr.path = Path::Pointer;
+      tr.pointer = p->get<std::string>();
+    } else if (path == "translation" || path == "rotation" || path == "scale" || path == "weights") {
+      tr.path = path == "translation" ? Path::Translation : path == "rotation" ? Path::Rotation
+              : path == "scale"       ? Path::Scale       : Path::Weights;
+      if (!node_json) return problem(false, "has no target node; viewers ignore it, and so does gltf-bake");
+      if (!node_json->is_number_unsigned()) return problem(true, "target node is not a non-negative integer");
+      tr.node = node_json->get<int>();
+      const Json* n = node(tr.node);
+      if (!n) return;
+      if (member(*n, "matrix"))
+        return problem(true, "targets node " + std::to_string(tr.node) + " \"" + io::get_string(*n, "name") +
+                                 "\", which has a matrix (animated nodes must use translation/rotation/scale)");
+      if (!targets.insert({tr.node, int(tr.path)}).second)
+        return problem(true, "a second channel on node " + std::to_string(tr.node) + " " + path + " in the same animation");
+    } else {
+      return problem(true, "unknown target path \"" + path + "\"");
+    }
+
+    const Json* samplers = member(anim, "samplers");
+    const Json* s = member(channel, "sampler");
+    if (!s || !s->is_number_unsigned() || !samplers || !samplers->is_array() || s->get<uint64_t>() >= samplers->size())
+      return problem(true, "sampler index is missing or out of range");
+    tr.sampler = s->get<int>();
+    const Json& sampler = (*samplers)[tr.sampler];
+    std::string interp = io::get_string(sampler, "interpolation", "LINEAR");
+    if (interp == "LINEAR") tr.interpolation = Interpolation::Linear;
+    else if (interp == "STEP") tr.interpolation = Interpolation::Step;
+    else if (interp == "CUBICSPLINE") tr.interpolation = Interpolation::CubicSpline;
+    else return problem(true, "samplers[" + std::to_string(tr.sampler) + "] has unknown interpolation \"" + interp + "\"");
+
+    const Json* in = member(sampler, "input");
+    const Json* outp = member(sampler, "output");
+    if (!in || !in->is_number_unsigned() || !outp || !outp->is_number_unsigned())
+      return problem(true, "samplers[" + std::to_string(tr.sampler) + "] needs input and output accessors");
+    int in_acc = in->get<int>(), out_acc = outp->get<int>();
+
+    // Decoding throws io::Error for malformed accessors: that makes the whole file unreadable.
+    int in_components = io::accessor_components(doc, in_acc);
+    if (in_components != 1) return problem(true, "sampler input accessor " + std::to_string(in_acc) + " is not SCALAR");
+    tr.times = io::read_accessor_floats(doc, in_acc);
+    if (!check_times(tr.times)) return;
+    const size_t n = tr.times.size();
+    if (tr.interpolation == Interpolation::CubicSpline && n < 2) return problem(true, "CUBICSPLINE needs at least 2 keys");
+
+    int out_components = io::accessor_components(doc, out_acc);
+    uint64_t out_count = uint64_t(io::accessor_count(doc, out_acc));
+    int width = 0;
+    switch (tr.path) {
+      case Path::Translation: case Path::Scale: width = 3; break;
+      case Path::Rotation: width = 4; break;
+      case Path::Weights: {
+        width = morph_target_count(doc, tr.node);
+        if (width == 0) return problem(true, "weights channel on node " + std::to_string(tr.node) + ", whose mesh has no morph targets");
+        break;
+      }
+      case Path::Pointer: {
+        // A pointer to an array (e.g. /meshes/0/weights) stores several scalars per key.
+        uint64_t per = uint64_t(tr.interpolation == Interpolation::CubicSpline ? 3 : 1) * n;
+        if (out_count % per != 0)
+          return problem(true, "output accessor " + std::to_string(out_acc) + " has " + std::to_string(out_count) +
+                                   " elements, not a multiple of the " + std::to_string(per) + " the keys need");
+        width = out_components * int(out_count / per);
+        break;
+      }
+    }
+    int expected_components = tr.path == Path::Weights ? 1 : tr.path == Path::Pointer ? out_components : width;
+    if (out_components != expected_components)
+      return problem(true, "output accessor " + std::to_string(out_acc) + " has " + std::to_string(out_components) +
+                               " components per element, " + path + " needs " + std::to_string(expected_components));
+    const uint64_t per_key = uint64_t(tr.interpolation == Interpolation::CubicSpline ? 3 : 1) *
+                             (tr.path == Path::Weights ? width : tr.path == Path::Pointer ? width / out_components : 1);
+    if (out_count != per_key * n)
+      return problem(true, "output accessor " + std::to_string(out_acc) + " has " + std::to_string(out_count) +
+                               " elements; " + std::to_string(n) + " keys need " + std::to_string(per_key * n) +
+                               (tr.interpolation == Interpolation::CubicSpline ? " (3 per key for CUBICSPLINE" : " (") +
+                               (tr.path == Path::Weights ? ", times " + std::to_string(width) + " morph targets)" : ")"));
+    std::vector<float> raw = io::read_accessor_floats(doc, out_acc);
+    for (size_t i = 0; i < raw.size(); ++i)
+      if (!std::isfinite(raw[i]))
+        return problem(true, "output value " + std::to_string(i) + " of accessor " + std::to_string(out_acc) + " is not finite");
+    tr.width = width;
+    if (tr.interpolation == Interpolation::CubicSpline) {
+      // glTF stores per key: in-tangent, value, out-tangent, each `width` floats.
+      const size_t w = size_t(width);
+      tr.in_tangents.resize(n * w);
+      tr.values.resize(n * w);
+      tr.out_tangents.resize(n * w);
+      for (size_t k = 0; k < n; ++k)
+        for (size_t c = 0; c < w; ++c) {
+          tr.in_tangents[k * w + c] = raw[(3 * k + 0) * w + c];
+          tr.values[k * w + c] = raw[(3 * k + 1) * w + c];
+          tr.out_tangents[k * w + c] = raw[(3 * k + 2) * w + c];
+        }
+    } else {
+      tr.values = std::move(raw);
+    }
+    if (tr.path == Path::Rotation) normalize_rotations(tr);
+    if (failed) return;
+    clip.tracks.push_back(std::move(tr));
+  }
+
+  // glTF expects unit quaternions; players normalize. Keys within 1e-6 of unit length are kept
+  // bit for bit (so a frame on a key reproduces it); further ones are normalized, with a warning
+  // past the validator's threshold.
+  void normalize_rotations(Track& tr) {
+    size_t worst = 0;
+    double worst_dev = 0;
+    for (size_t k = 0; k < tr.key_count(); ++k) {
+      float* q = tr.values.data() + 4 * k;
+      double len = std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]);
+      if (len < 1e-6) return problem(true, "rotation key " + std::to_string(k) + " has zero length");
+      double dev = std::fabs(len - 1.0);
+      if (dev > worst_dev) { worst_dev = dev; worst = k; }
+      if (dev > 1e-6)
+        for (int c = 0; c < 4; ++c) q[c] = float(q[c] / len);
+    }
+    if (worst_dev > 0.00769)
+      problem(false, "rotation keys are not unit length (key " + std::to_string(worst) + " is off by " + fmt(worst_dev) +
+                         "); normalized");
+  }
+};
+
+}  // namespace
+
+int morph_target_count(const io::Document& doc, int node) {
+  const Json* nodes = member(doc.json, "nodes");
+  if (!nodes || !nodes->is_array() || node < 0 || size_t(node) >= nodes->size()) return 0;
+  const Json* mesh = member((*nodes)[node], "mesh");
+  const Json* meshes = member(doc.json, "meshes");
+  if (!mesh || !mesh->is_number_unsigned() || !meshes || !meshes->is_array() || mesh->get<size_t>() >= meshes->size()) return 0;
+  const Json* prims = member((*meshes)[mesh->get<size_t>()], "primitives");
+  int count = 0;
+  if (prims && prims->is_array())
+    for (const Json& p : *prims)
+      if (const Json* t = member(p, "targets"); t && t->is_array()) count = std::max(count, int(t->size()));
+  return count;
+}
+
+Animations read_animations(const io::Document& doc) {
+  Animations out;
+  const Json* anims = member(doc.json, "animations");
+  if (!anims) return out;
+  std::string file = doc.path == "-" ? "<stdin>" : doc.path;
+  if (!anims->is_array()) io::fail(file, "animations", "not an array");
+  for (size_t a = 0; a < anims->size(); ++a) {
+    const Json& anim = (*anims)[a];
+    Clip clip;
+    clip.index = int(a);
+    clip.name = io::get_string(anim, "name");
+    std::string aplace = "animations[" + std::to_string(a) + "]" + (clip.name.empty() ? "" : " \"" + clip.name + "\"");
+    const Json* channels = member(anim, "channels");
+    if (!channels || !channels->is_array()) {
+      out.problems.push_back({true, io::where(file, aplace, "has no channels array")});
+      out.clips.push_back(std::move(clip));
+      continue;
+    }
+    std::set<std::pair<int, int>> targets;
+    for (size_t c = 0; c < channels->size(); ++c) {
+      Reader r{doc, out, aplace + " channels[" + std::to_string(c) + "]"};
+      size_t before = clip.tracks.size();
+      r.read_channel(anim, (*channels)[c], clip, targets);
+      if (clip.tracks.size() > before) clip.tracks.back().channel = int(c);
+    }
+    bool first = true;
+    for (const Track& t : clip.tracks) {
+      clip.start = first ? t.times.front() : std::min(clip.start, t.times.front());
+      clip.end = first ? t.times.back() : std::max(clip.end, t.times.back());
+      first = false;
+    }
+    out.clips.push_back(std::move(clip));
+  }
+  return out;
+}
+
+}  // namespace anim

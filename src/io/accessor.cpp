@@ -1,0 +1,207 @@
+// Accessor decoding for animation data: every form the spec allows (float, normalized integers per
+// KHR_mesh_quantization, sparse, byteStride, byteOffset), with all ranges checked in 64-bit
+// arithmetic before a single byte is read or a single float allocated.
+#include <cmath>
+#include <cstring>
+
+#include "io/document.h"
+#include "io/error.h"
+#include "io/json_util.h"
+
+namespace io {
+
+namespace {
+
+enum : int { kByte = 5120, kUnsignedByte = 5121, kShort = 5122, kUnsignedShort = 5123, kUnsignedInt = 5125, kFloat = 5126 };
+
+int component_size(int type) {
+  switch (type) {
+    case kByte: case kUnsignedByte: return 1;
+    case kShort: case kUnsignedShort: return 2;
+    case kUnsignedInt: case kFloat: return 4;
+  }
+  return 0;
+}
+
+int type_components(const std::string& type) {
+  if (type == "SCALAR") return 1;
+  if (type == "VEC2") return 2;
+  if (type == "VEC3") return 3;
+  if (type == "VEC4") return 4;
+  if (type == "MAT2") return 4;
+  if (type == "MAT3") return 9;
+  if (type == "MAT4") return 16;
+  return 0;
+}
+
+// One component as float. Normalized decoding per the glTF 2.0 spec (3.11, KHR_mesh_quantization):
+// byte max(c/127, -1), ubyte c/255, short max(c/32767, -1), ushort c/65535.
+float decode(const uint8_t* p, int type, bool normalized) {
+  switch (type) {
+    case kFloat: { float f; std::memcpy(&f, p, 4); return f; }
+    case kByte: { int8_t c; std::memcpy(&c, p, 1); return normalized ? std::max(c / 127.0f, -1.0f) : float(c); }
+    case kUnsignedByte: return normalized ? p[0] / 255.0f : float(p[0]);
+    case kShort: { int16_t c; std::memcpy(&c, p, 2); return normalized ? std::max(c / 32767.0f, -1.0f) : float(c); }
+    case kUnsignedShort: { uint16_t c; std::memcpy(&c, p, 2); return normalized ? c / 65535.0f : float(c); }
+    case kUnsignedInt: { uint32_t c; std::memcpy(&c, p, 4); return normalized ? float(c / 4294967295.0) : float(c); }
+  }
+  return 0;
+}
+
+struct View {
+  std::span<const uint8_t> bytes;  // the bufferView's bytes
+  uint64_t stride = 0;             // 0: tightly packed
+};
+
+View buffer_view(const Document& doc, uint64_t index, const std::string& place) {
+  const Json* views = member(doc.json, "bufferViews");
+  if (!views || index >= views->size()) fail(doc.path, place, "bufferView " + std::to_string(index) + " is out of range");
+  const Json& v = (*views)[index];
+  // Ranges were checked against the buffer at load time (check_buffer_views).
+  uint64_t buffer = get_uint(v, "buffer", doc.path, "", true);
+  View out;
+  out.bytes = doc.buffers[buffer].subspan(get_uint(v, "byteOffset", doc.path, "", false), get_uint(v, "byteLength", doc.path, "", true));
+  out.stride = get_uint(v, "byteStride", doc.path, "", false);
+  return out;
+}
+
+struct Layout {
+  int component_type = 0;
+  int components = 0;
+  bool normalized = false;
+  uint64_t count = 0;
+};
+
+const Json& accessor_json(const Document& doc, int accessor, const std::string& place) {
+  const Json* accessors = member(doc.json, "accessors");
+  if (accessor < 0 || !accessors || !accessors->is_array() || size_t(accessor) >= accessors->size())
+    fail(doc.path, place, "accessor index " + std::to_string(accessor) + " is out of range");
+  const Json& a = (*accessors)[accessor];
+  if (!a.is_object()) fail(doc.path, place, "not an object");
+  return a;
+}
+
+Layout layout(const Document& doc, const Json& a, const std::string& place) {
+  Layout l;
+  l.component_type = int(get_uint(a, "componentType", doc.path, place, true));
+  if (!component_size(l.component_type))
+    fail(doc.path, place + ".componentType", std::to_string(l.component_type) + " is not a glTF component type");
+  l.components = type_components(get_string(a, "type"));
+  if (!l.components) fail(doc.path, place + ".type", "missing or not a glTF accessor type");
+  l.count = get_uint(a, "count", doc.path, place, true);
+  if (l.count == 0) fail(doc.path, place + ".count", "must be at least 1");
+  const Json* norm = member(a, "normalized");
+  l.normalized = norm && norm->is_boolean() && norm->get<bool>();
+  return l;
+}
+
+// Checks that `count` elements of `elem_size` bytes at `offset` with `stride` fit in view.
+void check_fits(const Document& doc, const View& view, uint64_t offset, uint64_t stride, uint64_t count, uint64_t elem_size,
+                const std::string& place) {
+  uint64_t need = offset + stride * (count - 1) + elem_size;
+  if (need > view.bytes.size())
+    fail(doc.path, place,
+         std::to_string(count) + " elements need " + std::to_string(need) + " bytes but the bufferView has " +
+             std::to_string(view.bytes.size()));
+}
+
+}  // namespace
+
+int accessor_components(const Document& doc, int accessor) {
+  std::string place = "accessors[" + std::to_string(accessor) + "]";
+  return layout(doc, accessor_json(doc, accessor, place), place).components;
+}
+
+int accessor_count(const Document& doc, int accessor) {
+  std::string place = "accessors[" + std::to_string(accessor) + "]";
+  uint64_t count = layout(doc, accessor_json(doc, accessor, place), place).count;
+  if (count > uint64_t(INT32_MAX)) fail(doc.path, place + ".count", "too large");
+  return int(count);
+}
+
+std::vector<float> read_accessor_floats(const Document& doc, int accessor) {
+  std::string place = "accessors[" + std::to_string(accessor) + "]";
+  const Json& a = accessor_json(doc, accessor, place);
+  Layout l = layout(doc, a, place);
+  const uint64_t csize = component_size(l.component_type);
+  const uint64_t elem = csize * l.components;
+
+  // Validate every range first: nothing is allocated for a count the bytes cannot back.
+  View view;
+  uint64_t offset = get_uint(a, "byteOffset", doc.path, place, false);
+  uint64_t stride = elem;
+  const Json* bv = member(a, "bufferView");
+  if (bv) {
+    if (!bv->is_number_unsigned()) fail(doc.path, place + ".bufferView", "must be a non-negative integer");
+    view = buffer_view(doc, bv->get<uint64_t>(), place + ".bufferView");
+    if (view.stride) {
+      if (view.stride < elem) fail(doc.path, place, "byteStride " + std::to_string(view.stride) + " is smaller than one element");
+      stride = view.stride;
+    }
+    check_fits(doc, view, offset, stride, l.count, elem, place);
+  } else if (l.count * l.components > (uint64_t(1) << 24)) {
+    // No bytes back these zeros: refuse a claim that would only allocate.
+    fail(doc.path, place, "count " + std::to_string(l.count) + " without a bufferView is implausibly large");
+  }
+
+  const Json* sparse = member(a, "sparse");
+  uint64_t sparse_count = 0;
+  View idx_view, val_view;
+  uint64_t idx_offset = 0, val_offset = 0;
+  int idx_type = 0;
+  if (sparse) {
+    std::string sp = place + ".sparse";
+    sparse_count = get_uint(*sparse, "count", doc.path, sp, true);
+    if (sparse_count == 0 || sparse_count > l.count)
+      fail(doc.path, sp + ".count", std::to_string(sparse_count) + " must be from 1 to the accessor's count " + std::to_string(l.count));
+    const Json* ind = member(*sparse, "indices");
+    const Json* val = member(*sparse, "values");
+    if (!ind || !val) fail(doc.path, sp, "needs indices and values");
+    idx_type = int(get_uint(*ind, "componentType", doc.path, sp + ".indices", true));
+    if (idx_type != kUnsignedByte && idx_type != kUnsignedShort && idx_type != kUnsignedInt)
+      fail(doc.path, sp + ".indices.componentType", "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+    idx_view = buffer_view(doc, get_uint(*ind, "bufferView", doc.path, sp + ".indices", true), sp + ".indices.bufferView");
+    idx_offset = get_uint(*ind, "byteOffset", doc.path, sp + ".indices", false);
+    check_fits(doc, idx_view, idx_offset, component_size(idx_type), sparse_count, component_size(idx_type), sp + ".indices");
+    val_view = buffer_view(doc, get_uint(*val, "bufferView", doc.path, sp + ".values", true), sp + ".values.bufferView");
+    val_offset = get_uint(*val, "byteOffset", doc.path, sp + ".values", false);
+    check_fits(doc, val_view, val_offset, elem, sparse_count, elem, sp + ".values");
+  }
+
+  std::vector<float> out(l.count * l.components, 0.0f);
+  if (bv) {
+    const uint8_t* base = view.bytes.data() + offset;
+    if (l.component_type == kFloat && stride == elem) {
+      std::memcpy(out.data(), base, l.count * elem);
+    } else {
+      float* o = out.data();
+      for (uint64_t i = 0; i < l.count; ++i)
+        for (int c = 0; c < l.components; ++c) *o++ = decode(base + i * stride + c * csize, l.component_type, l.normalized);
+    }
+  }
+  if (sparse) {
+    const uint8_t* ip = idx_view.bytes.data() + idx_offset;
+    const uint8_t* vp = val_view.bytes.data() + val_offset;
+    uint64_t previous = 0;
+    for (uint64_t s = 0; s < sparse_count; ++s) {
+      uint64_t index = uint64_t(decode(ip + s * component_size(idx_type), idx_type, false));
+      if (idx_type == kUnsignedInt) {  // a float cannot hold every 32-bit index exactly
+        uint32_t v;
+        std::memcpy(&v, ip + s * 4, 4);
+        index = v;
+      }
+      if (index >= l.count)
+        fail(doc.path, place + ".sparse.indices", "index " + std::to_string(index) + " at " + std::to_string(s) +
+                                                      " is out of range (count " + std::to_string(l.count) + ")");
+      if (s > 0 && index <= previous)
+        fail(doc.path, place + ".sparse.indices", "indices must strictly increase (" + std::to_string(index) + " after " +
+                                                      std::to_string(previous) + ")");
+      previous = index;
+      for (int c = 0; c < l.components; ++c)
+        out[index * l.components + c] = decode(vp + s * elem + c * csize, l.component_type, l.normalized);
+    }
+  }
+  return out;
+}
+
+}  // namespace io

@@ -1,0 +1,424 @@
+// Reading a glTF asset: the file (or stdin), the GLB container, the JSON, every buffer, and, on
+// request, tinygltf's model for meshes. Every size and index is checked before it is used, so a
+// malformed file gets one clear line instead of a crash or a huge allocation.
+#include <tiny_gltf.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <map>
+#include <unistd.h>
+
+#include <draco/compression/decode.h>
+
+#include "io/document.h"
+#include "io/error.h"
+#include "io/json_util.h"
+
+namespace fs = std::filesystem;
+
+namespace io {
+
+namespace {
+
+constexpr uint32_t kGlbMagic = 0x46546C67;  // "glTF"
+constexpr uint32_t kChunkJson = 0x4E4F534A;  // "JSON"
+constexpr uint32_t kChunkBin = 0x004E4942;   // "BIN\0"
+
+uint32_t read_u32(const uint8_t* p) {
+  return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+std::vector<uint8_t> read_file(const std::string& path, const std::string& shown) {
+  std::vector<uint8_t> bytes;
+  if (path == "-") {
+    std::istreambuf_iterator<char> it(std::cin), end;
+    for (; it != end; ++it) bytes.push_back(uint8_t(*it));
+    return bytes;
+  }
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) fail(shown, "", "is a directory, not a glTF file");
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) fail(shown, "", std::strerror(errno));
+  std::fseek(f, 0, SEEK_END);
+  long size = std::ftell(f);
+  std::fseek(f, 0, SEEK_SET);
+  if (size < 0) {
+    std::fclose(f);
+    fail(shown, "", "cannot determine the file size");
+  }
+  bytes.resize(size_t(size));
+  size_t got = size ? std::fread(bytes.data(), 1, bytes.size(), f) : 0;
+  std::fclose(f);
+  if (got != bytes.size()) fail(shown, "", "read error");
+  return bytes;
+}
+
+// RFC 3986 percent-decoding; a malformed escape is an error rather than a guess.
+bool percent_decode(const std::string& in, std::string* out) {
+  out->clear();
+  for (size_t i = 0; i < in.size(); ++i) {
+    if (in[i] != '%') {
+      out->push_back(in[i]);
+      continue;
+    }
+    if (i + 2 >= in.size() || !std::isxdigit(uint8_t(in[i + 1])) || !std::isxdigit(uint8_t(in[i + 2])))
+      return false;
+    out->push_back(char(std::stoi(in.substr(i + 1, 2), nullptr, 16)));
+    i += 2;
+  }
+  return true;
+}
+
+int base64_value(uint8_t c) {
+  if (c >= 'A' && c <= 'Z') return c - 'A';
+  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+  if (c >= '0' && c <= '9') return c - '0' + 52;
+  if (c == '+' || c == '-') return 62;
+  if (c == '/' || c == '_') return 63;
+  return -1;
+}
+
+// RFC 4648 base64 (standard or URL alphabet, padding optional).
+bool base64_decode(std::string_view in, std::vector<uint8_t>* out) {
+  while (!in.empty() && in.back() == '=') in.remove_suffix(1);
+  if (in.size() % 4 == 1) return false;
+  out->clear();
+  out->reserve(in.size() * 3 / 4);
+  uint32_t acc = 0;
+  int bits = 0;
+  for (uint8_t c : in) {
+    int v = base64_value(c);
+    if (v < 0) return false;
+    acc = acc << 6 | uint32_t(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out->push_back(uint8_t(acc >> bits));
+    }
+  }
+  return true;
+}
+
+bool is_data_uri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
+
+// An URI with a scheme ("http:", "file:") names something outside the asset's folder.
+bool has_scheme(const std::string& uri) {
+  size_t colon = uri.find(':');
+  if (colon == std::string::npos || colon == 0) return false;
+  for (size_t i = 0; i < colon; ++i)
+    if (!std::isalnum(uint8_t(uri[i])) && uri[i] != '+' && uri[i] != '-' && uri[i] != '.') return false;
+  return true;
+}
+
+struct Loader {
+  Document& doc;
+  const LoadOptions& options;
+  std::string file;  // the name shown in messages
+  // tinygltf's path for each external file (base_dir joined with the raw URI) -> resolved path.
+  std::map<std::string, std::string> external = {};
+
+  // Decodes, checks and resolves an external URI; returns the path to read.
+  std::string resolve(const std::string& uri, const std::string& place) {
+    std::string decoded;
+    if (!percent_decode(uri, &decoded)) fail(file, place, "malformed percent-escape in URI \"" + uri + "\"");
+    if (decoded.find('\0') != std::string::npos) fail(file, place, "URI contains a NUL byte");
+    if (has_scheme(decoded) && !options.allow_external_uris)
+      fail(file, place, "URI \"" + uri + "\" has a scheme; only relative file paths are read (--allow-external-uris to read it anyway)");
+    if (decoded.rfind("file://", 0) == 0) decoded = decoded.substr(7);
+    fs::path p(decoded);
+    if (p.is_absolute()) {
+      if (!options.allow_external_uris)
+        fail(file, place, "URI \"" + uri + "\" is an absolute path; refused (--allow-external-uris to read it anyway)");
+      return p.string();
+    }
+    fs::path base = doc.base_dir.empty() ? fs::path(".") : fs::path(doc.base_dir);
+    fs::path full = base / p;
+    if (!options.allow_external_uris) {
+      std::error_code ec;
+      fs::path root = fs::weakly_canonical(base, ec);
+      fs::path target = fs::weakly_canonical(full, ec);
+      auto rel = target.lexically_relative(root);
+      if (ec || rel.empty() || *rel.begin() == "..")
+        fail(file, place, "URI \"" + uri + "\" leaves the asset's folder; refused (--allow-external-uris to read it anyway)");
+    }
+    return full.string();
+  }
+
+  std::string tinygltf_path(const std::string& uri) const {
+    if (doc.base_dir.empty()) return uri;
+    return doc.base_dir.back() == '/' ? doc.base_dir + uri : doc.base_dir + "/" + uri;
+  }
+
+  void split_glb() {
+    const auto& b = doc.file_bytes;
+    const size_t n = b.size();
+    if (n < 12) fail(file, "GLB header", "truncated: 12 bytes needed, the file has " + std::to_string(n));
+    uint32_t version = read_u32(&b[4]);
+    uint32_t length = read_u32(&b[8]);
+    if (version != 2) fail(file, "GLB header", "container version " + std::to_string(version) + ", only 2 is read");
+    if (length > n)
+      fail(file, "GLB header", "declares " + std::to_string(length) + " bytes but the file has " + std::to_string(n) + " (truncated?)");
+    if (n < 20) fail(file, "GLB JSON chunk", "truncated: the chunk header needs 8 bytes after the 12-byte header");
+    uint32_t json_len = read_u32(&b[12]);
+    if (read_u32(&b[16]) != kChunkJson) fail(file, "GLB JSON chunk", "the first chunk is not of type JSON");
+    if (uint64_t(20) + json_len > length)
+      fail(file, "GLB JSON chunk", "length " + std::to_string(json_len) + " runs past the end of the file (" + std::to_string(length) + " bytes)");
+    parse_json(reinterpret_cast<const char*>(&b[20]), json_len);
+    uint64_t off = 20 + uint64_t(json_len);
+    off = (off + 3) & ~uint64_t(3);
+    bool have_bin = false;
+    while (off < length) {
+      if (off + 8 > length) fail(file, "GLB chunk at byte " + std::to_string(off), "truncated chunk header");
+      uint32_t clen = read_u32(&b[off]);
+      uint32_t ctype = read_u32(&b[off + 4]);
+      if (off + 8 + clen > length)
+        fail(file, "GLB chunk at byte " + std::to_string(off),
+             "length " + std::to_string(clen) + " runs past the end of the file (" + std::to_string(length) + " bytes)");
+      if (ctype == kChunkBin) {
+        if (have_bin) fail(file, "GLB chunk at byte " + std::to_string(off), "a second BIN chunk");
+        have_bin = true;
+        glb_bin = std::span<const uint8_t>(&b[off + 8], clen);
+      }
+      off += 8 + uint64_t(clen);
+      off = (off + 3) & ~uint64_t(3);
+    }
+    has_glb_bin = have_bin;
+  }
+
+  std::span<const uint8_t> glb_bin = {};
+  bool has_glb_bin = false;
+
+  void parse_json(const char* text, size_t size) {
+    try {
+      doc.json = Json::parse(text, text + size);
+    } catch (const Json::parse_error& e) {
+      // Turn nlohmann's byte offset into a line and column a user can jump to.
+      size_t byte = std::min<size_t>(e.byte, size), line = 1, col = 1;
+      for (size_t i = 0; i + 1 < byte; ++i) {
+        if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
+      }
+      std::string what = e.what();
+      size_t cut = what.find("syntax error");
+      fail(file, "JSON line " + std::to_string(line) + " column " + std::to_string(col),
+           cut == std::string::npos ? what : what.substr(cut));
+    }
+    if (!doc.json.is_object()) fail(file, "JSON", "the top level is not an object");
+  }
+
+  void check_asset() {
+    const Json* asset = member(doc.json, "asset");
+    if (!asset || !asset->is_object()) fail(file, "asset", "missing (every glTF needs asset.version)");
+    const Json* version = member(*asset, "version");
+    if (!version || !version->is_string()) fail(file, "asset.version", "missing or not a string");
+    std::string v = version->get<std::string>();
+    if (v.rfind("2.", 0) != 0) fail(file, "asset.version", "\"" + v + "\" is not glTF 2.x");
+  }
+
+  void read_buffers() {
+    const Json* buffers = member(doc.json, "buffers");
+    size_t count = buffers ? array_size(*buffers, file, "buffers") : 0;
+    doc.buffers.resize(count);
+    for (size_t i = 0; i < count; ++i) {
+      std::string place = "buffers[" + std::to_string(i) + "]";
+      const Json& buf = (*buffers)[i];
+      if (!buf.is_object()) fail(file, place, "not an object");
+      uint64_t byte_length = get_uint(buf, "byteLength", file, place, true);
+      const Json* uri = member(buf, "uri");
+      std::span<const uint8_t> bytes;
+      if (!uri) {
+        if (!(doc.glb && i == 0 && has_glb_bin))
+          fail(file, place, doc.glb && i == 0 ? "the GLB has no BIN chunk for this buffer" : "has no uri");
+        bytes = glb_bin;
+      } else {
+        if (!uri->is_string()) fail(file, place + ".uri", "not a string");
+        std::string u = uri->get<std::string>();
+        if (is_data_uri(u)) {
+          size_t comma = u.find(',');
+          if (comma == std::string::npos || u.compare(comma - 7, 7, ";base64") != 0)
+            fail(file, place + ".uri", "data URI is not base64");
+          doc.owned.emplace_back();
+          if (!base64_decode(std::string_view(u).substr(comma + 1), &doc.owned.back()))
+            fail(file, place + ".uri", "invalid base64 in data URI");
+        } else {
+          std::string path = resolve(u, place + ".uri");
+          std::error_code ec;
+          if (!fs::exists(path, ec)) fail(file, place + ".uri", "\"" + u + "\" not found (looked for " + path + ")");
+          doc.owned.push_back(read_file(path, path));
+          doc.dependencies.push_back(path);
+          external[tinygltf_path(u)] = path;
+        }
+        bytes = std::span<const uint8_t>(doc.owned.back());
+      }
+      if (bytes.size() < byte_length)
+        fail(file, place, "byteLength " + std::to_string(byte_length) + " but only " + std::to_string(bytes.size()) + " bytes are there");
+      doc.buffers[i] = bytes.first(byte_length);
+    }
+  }
+
+  // bufferViews must lie inside their buffers; checked once for all so readers only add offsets.
+  void check_buffer_views() {
+    const Json* views = member(doc.json, "bufferViews");
+    size_t count = views ? array_size(*views, file, "bufferViews") : 0;
+    for (size_t i = 0; i < count; ++i) {
+      std::string place = "bufferViews[" + std::to_string(i) + "]";
+      const Json& v = (*views)[i];
+      if (!v.is_object()) fail(file, place, "not an object");
+      uint64_t buffer = get_uint(v, "buffer", file, place, true);
+      if (buffer >= doc.buffers.size()) fail(file, place + ".buffer", "index " + std::to_string(buffer) + " is out of range");
+      uint64_t offset = get_uint(v, "byteOffset", file, place, false);
+      uint64_t length = get_uint(v, "byteLength", file, place, true);
+      if (offset + length > doc.buffers[buffer].size())
+        fail(file, place, "bytes " + std::to_string(offset) + ".." + std::to_string(offset + length) + " run past the end of buffer " +
+                              std::to_string(buffer) + " (" + std::to_string(doc.buffers[buffer].size()) + " bytes)");
+      if (const Json* stride = member(v, "byteStride")) {
+        if (!stride->is_number_unsigned() || stride->get<uint64_t>() < 4 || stride->get<uint64_t>() > 252)
+          fail(file, place + ".byteStride", "must be an integer from 4 to 252");
+      }
+    }
+  }
+
+  void read_images() {
+    const Json* images = member(doc.json, "images");
+    size_t count = images ? array_size(*images, file, "images") : 0;
+    for (size_t i = 0; i < count; ++i) {
+      const Json* uri = member((*images)[i], "uri");
+      if (!uri || !uri->is_string()) continue;
+      std::string u = uri->get<std::string>();
+      if (is_data_uri(u)) continue;
+      std::string place = "images[" + std::to_string(i) + "].uri";
+      std::string path = resolve(u, place);
+      doc.dependencies.push_back(path);
+      external[tinygltf_path(u)] = path;
+    }
+  }
+
+  // tinygltf dereferences Draco attribute ids without checking them; decode once here so a
+  // broken primitive is reported instead of crashing inside it.
+  void check_draco() {
+    const Json* meshes = member(doc.json, "meshes");
+    const Json* views = member(doc.json, "bufferViews");
+    size_t count = meshes ? array_size(*meshes, file, "meshes") : 0;
+    for (size_t m = 0; m < count; ++m) {
+      const Json* prims = member((*meshes)[m], "primitives");
+      if (!prims || !prims->is_array()) continue;
+      for (size_t p = 0; p < prims->size(); ++p) {
+        const Json* ext = member((*prims)[p], "extensions");
+        const Json* draco_ext = ext ? member(*ext, "KHR_draco_mesh_compression") : nullptr;
+        if (!draco_ext) continue;
+        std::string place = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "].extensions.KHR_draco_mesh_compression";
+        uint64_t bv = get_uint(*draco_ext, "bufferView", file, place, true);
+        if (!views || bv >= views->size()) fail(file, place + ".bufferView", "index out of range");
+        const Json& view = (*views)[bv];
+        auto data = doc.buffers[get_uint(view, "buffer", file, "", true)].subspan(
+            get_uint(view, "byteOffset", file, "", false), get_uint(view, "byteLength", file, "", true));
+        draco::DecoderBuffer in;
+        in.Init(reinterpret_cast<const char*>(data.data()), data.size());
+        draco::Decoder decoder;
+        auto result = decoder.DecodeMeshFromBuffer(&in);
+        if (!result.ok()) fail(file, place, std::string("Draco decoding failed: ") + result.status().error_msg());
+        const Json* attrs = member(*draco_ext, "attributes");
+        const Json* prim_attrs = member((*prims)[p], "attributes");
+        if (!attrs || !attrs->is_object()) fail(file, place + ".attributes", "missing or not an object");
+        for (auto it = attrs->begin(); it != attrs->end(); ++it) {
+          if (!it.value().is_number_unsigned() || !result.value()->GetAttributeByUniqueId(it.value().get<uint32_t>()))
+            fail(file, place + ".attributes." + it.key(), "no such attribute id in the Draco data");
+          if (!prim_attrs || !member(*prim_attrs, it.key().c_str()))
+            fail(file, place + ".attributes." + it.key(), "the primitive has no attribute of that name");
+        }
+      }
+    }
+  }
+
+  void build_model() {
+    check_draco();
+    auto model = std::make_shared<tinygltf::Model>();
+    tinygltf::TinyGLTF gltf;
+    tinygltf::FsCallbacks cb;
+    cb.user_data = this;
+    cb.FileExists = [](const std::string& path, void* self) {
+      return static_cast<Loader*>(self)->external.count(path) > 0;
+    };
+    cb.ExpandFilePath = [](const std::string& path, void*) { return path; };
+    cb.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err, const std::string& path, void* self) {
+      auto& ext = static_cast<Loader*>(self)->external;
+      auto it = ext.find(path);
+      if (it == ext.end()) {
+        if (err) *err = "not an allowed external file: " + path;
+        return false;
+      }
+      std::ifstream in(it->second, std::ios::binary);
+      if (!in) {
+        if (err) *err = "cannot read " + it->second;
+        return false;
+      }
+      out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      return true;
+    };
+    cb.WriteWholeFile = nullptr;
+    gltf.SetFsCallbacks(cb);
+    if (!options.images) {
+      gltf.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                             void*) { return true; }, nullptr);
+    }
+    std::string err, warn;
+    bool ok;
+    if (doc.glb) {
+      ok = gltf.LoadBinaryFromMemory(model.get(), &err, &warn, doc.file_bytes.data(), unsigned(doc.file_bytes.size()), doc.base_dir);
+    } else {
+      ok = gltf.LoadASCIIFromString(model.get(), &err, &warn, reinterpret_cast<const char*>(doc.file_bytes.data()),
+                                    unsigned(doc.file_bytes.size()), doc.base_dir);
+    }
+    if (!ok) {
+      while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
+      for (auto& c : err) if (c == '\n') c = ';';
+      fail(file, "", "tinygltf: " + err);
+    }
+    // tinygltf ignores a failed Draco decode; a decoded attribute gets a fresh bufferView.
+    for (size_t m = 0; m < model->meshes.size(); ++m)
+      for (size_t p = 0; p < model->meshes[m].primitives.size(); ++p) {
+        const auto& prim = model->meshes[m].primitives[p];
+        if (!prim.extensions.count("KHR_draco_mesh_compression")) continue;
+        for (const auto& [name, acc] : prim.attributes)
+          if (acc < 0 || size_t(acc) >= model->accessors.size() || model->accessors[acc].bufferView < 0)
+            fail(file, "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]",
+                 "Draco decoding failed for attribute " + name);
+      }
+    doc.model = std::move(model);
+  }
+};
+
+}  // namespace
+
+Document load(const std::string& path, const LoadOptions& options) {
+  Document doc;
+  doc.path = path;
+  Loader loader{doc, options, path == "-" ? "<stdin>" : path};
+  doc.file_bytes = read_file(path, loader.file);
+  if (path == "-") {
+    doc.base_dir = fs::current_path().string();
+  } else {
+    doc.base_dir = fs::path(path).parent_path().string();
+    if (doc.base_dir.empty()) doc.base_dir = ".";
+  }
+  const auto& b = doc.file_bytes;
+  doc.glb = b.size() >= 4 && read_u32(b.data()) == kGlbMagic;
+  if (doc.glb) {
+    loader.split_glb();
+  } else {
+    if (b.empty()) fail(loader.file, "", "the file is empty");
+    loader.parse_json(reinterpret_cast<const char*>(b.data()), b.size());
+  }
+  loader.check_asset();
+  loader.read_buffers();
+  loader.check_buffer_views();
+  loader.read_images();
+  if (options.meshes) loader.build_model();
+  return doc;
+}
+
+}  // namespace io
