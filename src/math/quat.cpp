@@ -10,8 +10,11 @@ namespace {
 template <typename T>
 glm::qua<T, glm::defaultp> normalized(const glm::qua<T, glm::defaultp>& q) {
   using Q = glm::qua<T, glm::defaultp>;
+  // std::max would drop a NaN, so test every component.
+  if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w))
+    return Q(T(1), T(0), T(0), T(0));
   T big = std::max(std::max(std::abs(q.x), std::abs(q.y)), std::max(std::abs(q.z), std::abs(q.w)));
-  if (!(big > T(0)) || !std::isfinite(big)) return Q(T(1), T(0), T(0), T(0));  // also catches NaN
+  if (big == T(0)) return Q(T(1), T(0), T(0), T(0));
   // Dividing by the largest component first keeps the squares away from underflow and overflow.
   Q s(q.w / big, q.x / big, q.y / big, q.z / big);
   T len = std::sqrt(s.w * s.w + s.x * s.x + s.y * s.y + s.z * s.z);

@@ -27,8 +27,8 @@ glm::dquat normalize_or_identity(const glm::dquat& q);
 glm::dmat3 quat_to_matrix(const glm::dquat& q);
 
 // Quaternion of a rotation matrix by Shepperd's method (always divides by the largest of 4w^2, 4x^2,
-// 4y^2, 4z^2, so 180-degree turns are as exact as small ones). Returned unit, with w >= 0
-// (and for w == 0, the largest of x, y, z positive). A slightly non-orthonormal m gives the
+// 4y^2, 4z^2, so 180-degree turns are as exact as small ones). Returned unit, with w >= 0; when w
+// comes out exactly 0 the largest of x, y, z is positive. A slightly non-orthonormal m gives the
 // nearby rotation; a non-finite m gives the identity.
 glm::dquat matrix_to_quat(const glm::dmat3& m);
 
