@@ -179,7 +179,10 @@ void print_json(const io::Document& doc, const anim::Animations& anims) {
 std::string range_text(const std::vector<float>& lo, const std::vector<float>& hi) {
   auto vec = [](const std::vector<float>& v) {
     std::string s = "(";
-    for (size_t i = 0; i < v.size() && i < 4; ++i) s += (i ? " " : "") + num(v[i]);
+    for (size_t i = 0; i < v.size() && i < 4; ++i) {
+      if (i) s += ' ';
+      s += num(v[i]);
+    }
     if (v.size() > 4) s += " ...";
     return s + ")";
   };
@@ -193,7 +196,10 @@ void print_table(const io::Document& doc, const anim::Animations& anims) {
               io::get_string(j["asset"], "version").c_str(), io::get_string(j["asset"], "generator").c_str());
   auto join = [](const std::vector<std::string>& v) {
     std::string s;
-    for (auto& x : v) s += (s.empty() ? "" : ", ") + x;
+    for (auto& x : v) {
+      if (!s.empty()) s += ", ";
+      s += x;
+    }
     return s.empty() ? std::string("none") : s;
   };
   std::printf("extensions used: %s; required: %s\n", join(strings(j, "extensionsUsed")).c_str(),
