@@ -47,16 +47,6 @@ std::string write_gltf(const std::string& name, Json j, const std::vector<uint8_
   return write_text(name + ".gltf", j.dump());
 }
 
-std::string error_of(const std::string& path, io::LoadOptions options = {}) {
-  try {
-    io::Document d = io::load(path, options);
-    io::read_accessor_floats(d, 0);
-  } catch (const io::Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 }  // namespace
 
 TEST(Animation, ChecksNameFileAnimationAndChannel) {
