@@ -293,6 +293,26 @@ TEST(Euler, NearGimbalLockRotationIsReproduced) {
   }
 }
 
+// A key exported at exactly 90 degrees of pitch (or 0 / 180 for proper orders) is stored as a
+// float quaternion whose lock structure (pairs of equal or zero components) survives rounding, so
+// it still reads as locked: third angle 0, no arbitrary split between first and third.
+TEST(Euler, FloatRoundedLockIsStillDetected) {
+  Rng rng;
+  for (const math::EulerOrder& o : all_orders()) {
+    for (double lock : lock_angles(o)) {
+      for (int i = 0; i < 50; ++i) {
+        glm::dvec3 a(rng.next(-kPi, kPi), lock, rng.next(-kPi, kPi));
+        float f[4];
+        math::dquat_to_gltf(math::euler_to_quat(a, o), f);
+        glm::dquat q = math::dquat_from_gltf(f);
+        glm::dvec3 e = math::quat_to_euler(q, o);
+        EXPECT_EQ(e[2], 0.0) << math::euler_order_name(o) << " " << a[0] << " " << a[2];
+        EXPECT_LT(math::rotation_angle(math::euler_to_quat(e, o), q), 1e-13) << math::euler_order_name(o);
+      }
+    }
+  }
+}
+
 TEST(Euler, QuaternionIsProductOfAxisAngleQuaternions) {
   // glm::angleAxis is an independent construction of each factor; the product order is the
   // matrix product order (intrinsic left to right, extrinsic right to left).
