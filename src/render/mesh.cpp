@@ -1,0 +1,438 @@
+#include "render/mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <tiny_gltf.h>
+
+#include "io/error.h"
+
+namespace render {
+
+namespace {
+
+std::string accessor_place(int a) { return "accessors[" + std::to_string(a) + "]"; }
+
+// One component as float: normalized integers by the KHR_mesh_quantization / glTF formulas
+// (e.g. max(c / 32767, -1) for signed shorts), plain integers as their value.
+float component(const uint8_t* p, int type, bool normalized) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
+    case TINYGLTF_COMPONENT_TYPE_BYTE: { int8_t v; std::memcpy(&v, p, 1); return normalized ? std::max(v / 127.0f, -1.0f) : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: { uint8_t v = *p; return normalized ? v / 255.0f : v; }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: { int16_t v; std::memcpy(&v, p, 2); return normalized ? std::max(v / 32767.0f, -1.0f) : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t v; std::memcpy(&v, p, 2); return normalized ? v / 65535.0f : v; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t v; std::memcpy(&v, p, 4); return normalized ? float(v / 4294967295.0) : float(v); }
+    default: return 0.0f;
+  }
+}
+
+// Reads count elements of `components` values each from a buffer view (or zeros without one),
+// every byte range checked against the view and the buffer first.
+void read_view(const tinygltf::Model& m, const std::string& file, const std::string& place, int view,
+               size_t offset, int type, bool normalized, size_t count, int components, size_t stride,
+               float* out) {
+  const int size = tinygltf::GetComponentSizeInBytes(uint32_t(type));
+  if (size <= 0) io::fail(file, place, "unknown componentType " + std::to_string(type));
+  const size_t elem = size_t(size) * components;
+  if (view < 0) {
+    std::fill(out, out + count * components, 0.0f);
+    return;
+  }
+  if (size_t(view) >= m.bufferViews.size()) io::fail(file, place, "bufferView " + std::to_string(view) + " does not exist");
+  const tinygltf::BufferView& bv = m.bufferViews[view];
+  if (stride == 0) stride = bv.byteStride ? bv.byteStride : elem;
+  if (bv.buffer < 0 || size_t(bv.buffer) >= m.buffers.size()) io::fail(file, place, "buffer does not exist");
+  const std::vector<unsigned char>& data = m.buffers[bv.buffer].data;
+  if (bv.byteOffset + bv.byteLength > data.size()) io::fail(file, place, "bufferView runs past its buffer");
+  if (count && offset + (count - 1) * stride + elem > bv.byteLength)
+    io::fail(file, place, "data runs past its bufferView");
+  const uint8_t* base = data.data() + bv.byteOffset + offset;
+  for (size_t i = 0; i < count; ++i)
+    for (int c = 0; c < components; ++c) out[i * components + c] = component(base + i * stride + c * size, type, normalized);
+}
+
+std::vector<float> read_floats(const tinygltf::Model& m, const std::string& file, int a, int* components_out) {
+  const std::string place = accessor_place(a);
+  if (a < 0 || size_t(a) >= m.accessors.size()) io::fail(file, place, "does not exist");
+  const tinygltf::Accessor& acc = m.accessors[a];
+  const int comps = tinygltf::GetNumComponentsInType(uint32_t(acc.type));
+  if (comps <= 0) io::fail(file, place, "unknown type");
+  *components_out = comps;
+  std::vector<float> out(acc.count * comps);
+  // Matrices of byte/short components pad columns to 4 bytes; no mesh attribute uses them.
+  read_view(m, file, place, acc.bufferView, acc.byteOffset, acc.componentType, acc.normalized, acc.count, comps, 0,
+            out.data());
+  if (acc.sparse.isSparse && acc.sparse.count > 0) {
+    const size_t n = size_t(acc.sparse.count);
+    std::vector<float> idx(n), val(n * comps);
+    read_view(m, file, place + ".sparse.indices", acc.sparse.indices.bufferView, acc.sparse.indices.byteOffset,
+              acc.sparse.indices.componentType, false, n, 1, 0, idx.data());
+    read_view(m, file, place + ".sparse.values", acc.sparse.values.bufferView, acc.sparse.values.byteOffset,
+              acc.componentType, acc.normalized, n, comps, 0, val.data());
+    for (size_t i = 0; i < n; ++i) {
+      const size_t at = size_t(idx[i]);
+      if (at >= acc.count) io::fail(file, place + ".sparse.indices", "index out of range");
+      std::copy_n(val.data() + i * comps, comps, out.data() + at * comps);
+    }
+  }
+  return out;
+}
+
+std::vector<float> read_attr(const tinygltf::Model& m, const std::string& file, int a, int want, int vertex_count,
+                             const std::string& what) {
+  int comps = 0;
+  std::vector<float> v = read_floats(m, file, a, &comps);
+  if (comps != want && !(want == 4 && comps == 3 && what == "COLOR_0"))
+    io::fail(file, accessor_place(a), what + " must have " + std::to_string(want) + " components");
+  if (int(v.size() / comps) != vertex_count)
+    io::fail(file, accessor_place(a), what + " count differs from POSITION's");
+  if (comps == 3 && want == 4) {  // COLOR_0 as VEC3: alpha 1
+    std::vector<float> rgba(size_t(vertex_count) * 4, 1.0f);
+    for (int i = 0; i < vertex_count; ++i) std::copy_n(v.data() + i * 3, 3, rgba.data() + i * 4);
+    return rgba;
+  }
+  return v;
+}
+
+int find_attr(const std::map<std::string, int>& attrs, const char* name) {
+  auto it = attrs.find(name);
+  return it == attrs.end() ? -1 : it->second;
+}
+
+double value_number(const tinygltf::Value& v, const char* key, double fallback) {
+  if (!v.IsObject() || !v.Has(key) || !v.Get(key).IsNumber()) return fallback;
+  return v.Get(key).GetNumberAsDouble();
+}
+
+void read_material(const tinygltf::Material& src, Material* out) {
+  const auto& pbr = src.pbrMetallicRoughness;
+  if (pbr.baseColorFactor.size() == 4)
+    out->base_color = glm::vec4(float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]),
+                                float(pbr.baseColorFactor[2]), float(pbr.baseColorFactor[3]));
+  out->texture = pbr.baseColorTexture.index;
+  if (src.alphaMode == "MASK") out->alpha = AlphaMode::Mask;
+  if (src.alphaMode == "BLEND") out->alpha = AlphaMode::Blend;
+  out->cutoff = float(src.alphaCutoff);
+  out->double_sided = src.doubleSided;
+  out->unlit = src.extensions.count("KHR_materials_unlit") != 0;
+}
+
+Texture read_texture(const tinygltf::Model& m, const tinygltf::Texture& t) {
+  Texture out;
+  if (t.source < 0 || size_t(t.source) >= m.images.size()) return out;
+  const tinygltf::Image& img = m.images[t.source];
+  const int comps = img.component, bytes = img.bits / 8;
+  if (img.width <= 0 || img.height <= 0 || comps < 1 || comps > 4 || (bytes != 1 && bytes != 2) ||
+      img.image.size() < size_t(img.width) * img.height * comps * bytes)
+    return out;
+  out.width = img.width;
+  out.height = img.height;
+  out.rgba.resize(size_t(img.width) * img.height * 4);
+  for (size_t i = 0, n = size_t(img.width) * img.height; i < n; ++i) {
+    uint8_t c[4] = {0, 0, 0, 255};
+    for (int k = 0; k < comps; ++k) c[k] = img.image[(i * comps + k) * bytes + (bytes - 1)];  // high byte of 16-bit
+    if (comps <= 2) {  // grey (+ alpha)
+      c[3] = comps == 2 ? c[1] : 255;
+      c[1] = c[2] = c[0];
+    }
+    std::memcpy(out.rgba.data() + i * 4, c, 4);
+  }
+  if (t.sampler >= 0 && size_t(t.sampler) < m.samplers.size()) {
+    out.wrap_s = m.samplers[t.sampler].wrapS;
+    out.wrap_t = m.samplers[t.sampler].wrapT;
+    out.nearest = m.samplers[t.sampler].magFilter == TINYGLTF_TEXTURE_FILTER_NEAREST;
+  }
+  return out;
+}
+
+// Strips and fans become lists so that drawing knows one topology per family.
+std::vector<uint32_t> to_list(int mode, const std::vector<uint32_t>& idx, Topology* topo) {
+  std::vector<uint32_t> out;
+  switch (mode) {
+    case TINYGLTF_MODE_POINTS: *topo = Topology::Points; return idx;
+    case TINYGLTF_MODE_LINE: *topo = Topology::Lines; return idx;
+    case TINYGLTF_MODE_LINE_STRIP:
+    case TINYGLTF_MODE_LINE_LOOP:
+      *topo = Topology::Lines;
+      for (size_t i = 1; i < idx.size(); ++i) out.insert(out.end(), {idx[i - 1], idx[i]});
+      if (mode == TINYGLTF_MODE_LINE_LOOP && idx.size() > 2) out.insert(out.end(), {idx.back(), idx.front()});
+      return out;
+    case TINYGLTF_MODE_TRIANGLE_STRIP:
+      *topo = Topology::Triangles;
+      // glTF spec 3.7.2.1: triangle i is (i, i+1, i+2) with the winding of odd ones swapped.
+      for (size_t i = 2; i < idx.size(); ++i) {
+        if (i % 2 == 0) out.insert(out.end(), {idx[i - 2], idx[i - 1], idx[i]});
+        else out.insert(out.end(), {idx[i - 1], idx[i - 2], idx[i]});
+      }
+      return out;
+    case TINYGLTF_MODE_TRIANGLE_FAN:
+      *topo = Topology::Triangles;
+      for (size_t i = 2; i < idx.size(); ++i) out.insert(out.end(), {idx[0], idx[i - 1], idx[i]});
+      return out;
+    default:
+      *topo = Topology::Triangles;
+      out = idx;
+      out.resize(out.size() / 3 * 3);
+      return out;
+  }
+}
+
+// Flat normals need a vertex per triangle corner: copy every per-vertex array through the index list.
+void unweld(Primitive& p) {
+  auto expand = [&](std::vector<float>& v, int width) {
+    if (v.empty()) return;
+    std::vector<float> out(p.indices.size() * width);
+    for (size_t i = 0; i < p.indices.size(); ++i) std::copy_n(v.data() + size_t(p.indices[i]) * width, width, out.data() + i * width);
+    v.swap(out);
+  };
+  auto expand_u = [&](std::vector<uint32_t>& v, int width) {
+    if (v.empty()) return;
+    std::vector<uint32_t> out(p.indices.size() * width);
+    for (size_t i = 0; i < p.indices.size(); ++i) std::copy_n(v.data() + size_t(p.indices[i]) * width, width, out.data() + i * width);
+    v.swap(out);
+  };
+  expand(p.positions, 3);
+  expand(p.uv, 2);
+  expand(p.colors, 4);
+  expand(p.weights, p.influences);
+  expand_u(p.joints, p.influences);
+  const size_t n = p.vertex_count;
+  std::vector<float> tp(p.targets * p.indices.size() * 3);
+  for (int t = 0; t < p.targets; ++t)
+    for (size_t i = 0; i < p.indices.size(); ++i)
+      std::copy_n(p.target_positions.data() + (t * n + p.indices[i]) * 3, 3, tp.data() + (t * p.indices.size() + i) * 3);
+  p.target_positions.swap(tp);
+  p.target_normals.clear();
+  p.vertex_count = int(p.indices.size());
+  for (size_t i = 0; i < p.indices.size(); ++i) p.indices[i] = uint32_t(i);
+}
+
+}  // namespace
+
+Meshes read_meshes(const tinygltf::Model& m, const std::string& file) {
+  Meshes out;
+  out.materials.resize(m.materials.size());
+  for (size_t i = 0; i < m.materials.size(); ++i) read_material(m.materials[i], &out.materials[i]);
+  out.textures.resize(m.textures.size());
+  for (size_t i = 0; i < m.textures.size(); ++i) out.textures[i] = read_texture(m, m.textures[i]);
+
+  out.by_mesh.resize(m.meshes.size());
+  for (size_t mi = 0; mi < m.meshes.size(); ++mi) {
+    for (size_t pi = 0; pi < m.meshes[mi].primitives.size(); ++pi) {
+      const tinygltf::Primitive& src = m.meshes[mi].primitives[pi];
+      const std::string place = "meshes[" + std::to_string(mi) + "].primitives[" + std::to_string(pi) + "]";
+      Primitive p;
+      p.mesh = int(mi);
+      p.index = int(pi);
+      const int pos = find_attr(src.attributes, "POSITION");
+      if (pos < 0) {
+        out.warnings.push_back(io::where(file, place, "no POSITION, not drawn"));
+        continue;
+      }
+      int comps = 0;
+      p.positions = read_floats(m, file, pos, &comps);
+      if (comps != 3) io::fail(file, accessor_place(pos), "POSITION must be VEC3");
+      p.vertex_count = int(p.positions.size() / 3);
+      if (int a = find_attr(src.attributes, "NORMAL"); a >= 0) p.normals = read_attr(m, file, a, 3, p.vertex_count, "NORMAL");
+      if (int a = find_attr(src.attributes, "COLOR_0"); a >= 0) p.colors = read_attr(m, file, a, 4, p.vertex_count, "COLOR_0");
+      p.material = src.material >= 0 && size_t(src.material) < out.materials.size() ? src.material : -1;
+
+      // The base colour texture's UV set, through KHR_texture_transform when present.
+      if (p.material >= 0) {
+        const tinygltf::TextureInfo& info = m.materials[p.material].pbrMetallicRoughness.baseColorTexture;
+        int set = info.texCoord;
+        auto ext = info.extensions.find("KHR_texture_transform");
+        const tinygltf::Value* tt = ext == info.extensions.end() ? nullptr : &ext->second;
+        if (tt) set = int(value_number(*tt, "texCoord", set));
+        const std::string name = "TEXCOORD_" + std::to_string(set);
+        if (int a = find_attr(src.attributes, name.c_str()); a >= 0 && info.index >= 0) {
+          p.uv = read_attr(m, file, a, 2, p.vertex_count, name);
+          if (tt) {
+            float ox = 0, oy = 0, sx = 1, sy = 1;
+            const float rot = float(value_number(*tt, "rotation", 0));
+            if (tt->Has("offset") && tt->Get("offset").ArrayLen() == 2) {
+              ox = float(tt->Get("offset").Get(0).GetNumberAsDouble());
+              oy = float(tt->Get("offset").Get(1).GetNumberAsDouble());
+            }
+            if (tt->Has("scale") && tt->Get("scale").ArrayLen() == 2) {
+              sx = float(tt->Get("scale").Get(0).GetNumberAsDouble());
+              sy = float(tt->Get("scale").Get(1).GetNumberAsDouble());
+            }
+            // KHR_texture_transform: uv' = T * R * S * uv, R = [cos sin; -sin cos].
+            const float c = std::cos(rot), s = std::sin(rot);
+            for (size_t i = 0; i < p.uv.size(); i += 2) {
+              const float u = p.uv[i] * sx, v = p.uv[i + 1] * sy;
+              p.uv[i] = c * u + s * v + ox;
+              p.uv[i + 1] = -s * u + c * v + oy;
+            }
+          }
+        }
+      }
+
+      // Skin influences: JOINTS_0/WEIGHTS_0, and JOINTS_1/WEIGHTS_1 for 8 per vertex.
+      const int j0 = find_attr(src.attributes, "JOINTS_0"), w0 = find_attr(src.attributes, "WEIGHTS_0");
+      const int j1 = find_attr(src.attributes, "JOINTS_1"), w1 = find_attr(src.attributes, "WEIGHTS_1");
+      if (j0 >= 0 && w0 >= 0) {
+        p.influences = (j1 >= 0 && w1 >= 0) ? 8 : 4;
+        std::vector<float> js[2], ws[2];
+        js[0] = read_attr(m, file, j0, 4, p.vertex_count, "JOINTS_0");
+        ws[0] = read_attr(m, file, w0, 4, p.vertex_count, "WEIGHTS_0");
+        if (p.influences == 8) {
+          js[1] = read_attr(m, file, j1, 4, p.vertex_count, "JOINTS_1");
+          ws[1] = read_attr(m, file, w1, 4, p.vertex_count, "WEIGHTS_1");
+        }
+        p.joints.resize(size_t(p.vertex_count) * p.influences);
+        p.weights.resize(size_t(p.vertex_count) * p.influences);
+        for (int v = 0; v < p.vertex_count; ++v)
+          for (int k = 0; k < p.influences; ++k) {
+            p.joints[v * p.influences + k] = uint32_t(std::max(0.0f, js[k / 4][v * 4 + k % 4]));
+            p.weights[v * p.influences + k] = ws[k / 4][v * 4 + k % 4];
+          }
+      }
+
+      p.targets = int(src.targets.size());
+      if (p.targets) {
+        const size_t n = size_t(p.vertex_count) * 3;
+        p.target_positions.assign(p.targets * n, 0.0f);
+        bool any_normals = false;
+        for (auto& t : src.targets) any_normals |= t.count("NORMAL") != 0;
+        if (any_normals && !p.normals.empty()) p.target_normals.assign(p.targets * n, 0.0f);
+        for (int t = 0; t < p.targets; ++t) {
+          const auto& target = src.targets[t];
+          if (int a = find_attr(target, "POSITION"); a >= 0) {
+            std::vector<float> d = read_attr(m, file, a, 3, p.vertex_count, "target POSITION");
+            std::copy(d.begin(), d.end(), p.target_positions.begin() + t * n);
+          }
+          if (int a = find_attr(target, "NORMAL"); a >= 0 && !p.target_normals.empty()) {
+            std::vector<float> d = read_attr(m, file, a, 3, p.vertex_count, "target NORMAL");
+            std::copy(d.begin(), d.end(), p.target_normals.begin() + t * n);
+          }
+        }
+      }
+
+      std::vector<uint32_t> idx;
+      if (src.indices >= 0) {
+        std::vector<float> f = read_floats(m, file, src.indices, &comps);
+        idx.resize(f.size());
+        for (size_t i = 0; i < f.size(); ++i) {
+          // Float holds every index below 2^24 exactly; larger meshes are out of scope.
+          if (f[i] < 0 || f[i] >= float(p.vertex_count)) io::fail(file, accessor_place(src.indices), "index out of range");
+          idx[i] = uint32_t(f[i]);
+        }
+      } else {
+        idx.resize(p.vertex_count);
+        for (int i = 0; i < p.vertex_count; ++i) idx[i] = uint32_t(i);
+      }
+      p.indices = to_list(src.mode < 0 ? TINYGLTF_MODE_TRIANGLES : src.mode, idx, &p.topology);
+      if (p.normals.empty() && p.topology == Topology::Triangles) unweld(p);
+
+      p.min = glm::vec3(INFINITY);
+      p.max = glm::vec3(-INFINITY);
+      for (int v = 0; v < p.vertex_count; ++v) {
+        const glm::vec3 q(p.positions[v * 3], p.positions[v * 3 + 1], p.positions[v * 3 + 2]);
+        p.min = glm::min(p.min, q);
+        p.max = glm::max(p.max, q);
+      }
+      out.by_mesh[mi].push_back(int(out.primitives.size()));
+      out.primitives.push_back(std::move(p));
+    }
+  }
+  return out;
+}
+
+std::string DeformJob::validate() const {
+  if (!primitive) return "no primitive";
+  const size_t n = size_t(primitive->vertex_count) * 3;
+  if (positions.size() < n || normals.size() < n) return "output spans shorter than vertex_count * 3";
+  if (!joints.empty() && primitive->influences == 0) return "joints given for a primitive without skin attributes";
+  return "";
+}
+
+void DeformJob::run() const {
+  const Primitive& p = *primitive;
+  const size_t n = size_t(p.vertex_count);
+  float* pos = positions.data();
+  float* nrm = normals.data();
+  std::copy(p.positions.begin(), p.positions.end(), pos);
+  if (!p.normals.empty()) std::copy(p.normals.begin(), p.normals.end(), nrm);
+
+  // glTF 3.7.2.2: p = p0 + sum_k w_k * dP_k (normals likewise).
+  for (int t = 0; t < p.targets && size_t(t) < weights.size(); ++t) {
+    const float w = weights[t];
+    if (w == 0.0f) continue;
+    const float* dp = p.target_positions.data() + t * n * 3;
+    for (size_t i = 0; i < n * 3; ++i) pos[i] += w * dp[i];
+    if (!p.target_normals.empty() && !p.normals.empty()) {
+      const float* dn = p.target_normals.data() + t * n * 3;
+      for (size_t i = 0; i < n * 3; ++i) nrm[i] += w * dn[i];
+    }
+  }
+
+  // Normals go through the cofactor matrix (det * inverse-transpose), signed so mirrors keep
+  // them outward: n' = sign(det M) * cof(M) n.
+  auto cofactor = [](const glm::mat3& a) {
+    glm::mat3 c(glm::cross(a[1], a[2]), glm::cross(a[2], a[0]), glm::cross(a[0], a[1]));
+    return glm::determinant(a) < 0 ? -c : c;
+  };
+  const bool skinned = !joints.empty() && p.influences > 0;
+  const glm::mat4 world_m = world;
+  const glm::mat3 world_n = cofactor(glm::mat3(world));
+  const uint32_t joint_count = uint32_t(joints.size());
+  for (size_t v = 0; v < n; ++v) {
+    glm::mat4 m = world_m;
+    glm::mat3 nm = world_n;
+    if (skinned) {
+      // glTF 3.7.3.3: skin matrix = sum_i w_i * jointMatrix[j_i].
+      m = glm::mat4(0.0f);
+      float total = 0;
+      for (int k = 0; k < p.influences; ++k) {
+        const float w = p.weights[v * p.influences + k];
+        const uint32_t j = p.joints[v * p.influences + k];
+        if (w == 0.0f || j >= joint_count) continue;
+        m += w * joints[j];
+        total += w;
+      }
+      if (total == 0.0f) m = glm::mat4(1.0f);  // unweighted vertex: leave it where it was bound
+      nm = cofactor(glm::mat3(m));
+    }
+    const glm::vec4 q = m * glm::vec4(pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2], 1.0f);
+    pos[v * 3] = q.x;
+    pos[v * 3 + 1] = q.y;
+    pos[v * 3 + 2] = q.z;
+    if (!p.normals.empty()) {
+      glm::vec3 r = nm * glm::vec3(nrm[v * 3], nrm[v * 3 + 1], nrm[v * 3 + 2]);
+      const float len = glm::length(r);
+      r = len > 0 ? r / len : glm::vec3(0, 1, 0);
+      nrm[v * 3] = r.x;
+      nrm[v * 3 + 1] = r.y;
+      nrm[v * 3 + 2] = r.z;
+    }
+  }
+
+  // Flat normals (glTF: clients compute them when NORMAL is absent) from the deformed corners.
+  if (p.normals.empty()) {
+    std::fill(nrm, nrm + n * 3, 0.0f);
+    if (p.topology != Topology::Triangles) {
+      for (size_t v = 0; v < n; ++v) nrm[v * 3 + 1] = 1.0f;
+      return;
+    }
+    for (size_t i = 0; i + 2 < p.indices.size(); i += 3) {
+      const uint32_t a = p.indices[i], b = p.indices[i + 1], c = p.indices[i + 2];
+      const glm::vec3 pa(pos[a * 3], pos[a * 3 + 1], pos[a * 3 + 2]);
+      const glm::vec3 pb(pos[b * 3], pos[b * 3 + 1], pos[b * 3 + 2]);
+      const glm::vec3 pc(pos[c * 3], pos[c * 3 + 1], pos[c * 3 + 2]);
+      glm::vec3 f = glm::cross(pb - pa, pc - pa);
+      const float len = glm::length(f);
+      f = len > 0 ? f / len : glm::vec3(0, 1, 0);
+      for (uint32_t k : {a, b, c}) {
+        nrm[k * 3] = f.x;
+        nrm[k * 3 + 1] = f.y;
+        nrm[k * 3 + 2] = f.z;
+      }
+    }
+  }
+}
+
+}  // namespace render
