@@ -1,0 +1,61 @@
+#include "bake/grid.h"
+
+#include <cmath>
+
+namespace bake {
+
+namespace {
+
+// Appends one frame, keeping the written floats strictly increasing.
+void push(Grid& g, double t, double shift, bool exact) {
+  float written = float(t - shift);
+  if (!g.times.empty() && !(written > g.times.back())) return;
+  g.times.push_back(written);
+  g.samples.push_back(exact || shift != 0 ? t : double(written));
+}
+
+// The end frame: earlier frames that round onto or past it give way, so the end always stays.
+void push_end(Grid& g, double end, double shift) {
+  float written = float(end - shift);
+  while (!g.times.empty() && !(g.times.back() < written)) {
+    g.times.pop_back();
+    g.samples.pop_back();
+  }
+  g.times.push_back(written);
+  g.samples.push_back(end);
+}
+
+}  // namespace
+
+Grid make_grid(double start, double end, double fps, double shift) {
+  Grid g;
+  if (!(start <= end) || !(fps > 0)) return g;
+  // A frame within a nanosecond of the end is the end: (end - start) * fps can miss an integer
+  // by one rounding (1.0 / 30 * 30 != 1), and a 1 ns last interval is not a frame.
+  const double tiny = 1e-9 * std::max(1.0, std::fabs(end));
+  size_t reserve = size_t(std::ceil((end - start) * fps)) + 2;
+  g.times.reserve(reserve);
+  g.samples.reserve(reserve);
+  push(g, start, shift, true);
+  for (size_t k = 1;; ++k) {
+    double t = start + double(k) / fps;  // from k, never by accumulation
+    if (t >= end - tiny) break;
+    push(g, t, shift, false);
+  }
+  if (end > start) push_end(g, end, shift);
+  return g;
+}
+
+Grid key_grid(const std::vector<float>& keys, double start, double end, double shift) {
+  Grid g;
+  if (!(start <= end)) return g;
+  push(g, start, shift, true);
+  for (float k : keys) {
+    double t = k;
+    if (t > start && t < end) push(g, t, shift, shift == 0);
+  }
+  if (end > start) push_end(g, end, shift);
+  return g;
+}
+
+}  // namespace bake

@@ -1,0 +1,24 @@
+#pragma once
+// The frame grid of one baked animation.
+#include <vector>
+
+namespace bake {
+
+struct Grid {
+  std::vector<float> times;     // written key times, strictly increasing as floats
+  std::vector<double> samples;  // where the curve is evaluated for each frame (source timeline)
+};
+
+// Frames t_k = start + k / fps, each computed from k in double (no accumulated drift), while
+// t_k < end; then end itself, so the clip keeps its duration exactly even when the last interval
+// is shorter. Written times are t_k - shift (a trimmed clip starts at 0). With shift 0 the curve
+// is sampled at the written float time, so a frame that lands on a float key time hits the key
+// exactly; the first and last frames are sampled exactly at start and end. Frames closer to the
+// next than float resolution allows are dropped. start > end gives an empty grid.
+Grid make_grid(double start, double end, double fps, double shift = 0);
+
+// The key times inside [start, end] plus the two cut points (keep-keys and STEP tracks on a
+// trimmed range): written and sampled like make_grid's frames.
+Grid key_grid(const std::vector<float>& keys, double start, double end, double shift = 0);
+
+}  // namespace bake

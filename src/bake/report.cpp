@@ -1,0 +1,129 @@
+#include "bake/report.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+namespace bake {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// Deviations are measured in double but only meaningful to a few digits; rounding keeps the
+// report stable across compilers' last-bit differences.
+double round_sig(double v) {
+  if (v <= 0) return v;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return std::strtod(buf, nullptr);
+}
+
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+}  // namespace
+
+std::string report_json(const Report& r) {
+  Json j = Json::object();
+  j["input"] = r.input;
+  j["output"] = r.output;
+  j["fps"] = r.fps;
+  j["output_interpolation"] = r.output_interpolation;
+  Json anims = Json::array();
+  for (const AnimationReport& a : r.animations) {
+    Json ja = Json::object();
+    ja["index"] = a.index;
+    ja["name"] = a.name;
+    ja["baked"] = a.baked;
+    if (a.baked) {
+      ja["start"] = a.start;
+      ja["end"] = a.end;
+      ja["time_shift"] = a.time_shift;
+      ja["frames"] = a.frames;
+    }
+    Json chans = Json::array();
+    for (const ChannelReport& c : a.channels) {
+      Json jc = Json::object();
+      jc["channel"] = c.channel;
+      if (c.node >= 0) jc["node"] = c.node;
+      jc["path"] = c.path;
+      if (!c.pointer.empty()) jc["pointer"] = c.pointer;
+      jc["kept"] = c.kept;
+      if (!c.mode.empty()) jc["mode"] = c.mode;
+      jc["source_interpolation"] = c.source_interpolation;
+      jc["output_interpolation"] = c.output_interpolation;
+      jc["source_keys"] = c.source_keys;
+      jc["output_keys"] = c.output_keys;
+      jc["looped"] = c.looped;
+      jc["loop_closed"] = c.loop_closed;
+      if (c.max_deviation >= 0) {
+        jc["max_deviation"] = round_sig(c.max_deviation);
+        jc["deviation_unit"] = c.deviation_unit;
+      }
+      if (!c.note.empty()) jc["note"] = c.note;
+      chans.push_back(std::move(jc));
+    }
+    ja["channels"] = std::move(chans);
+    anims.push_back(std::move(ja));
+  }
+  j["animations"] = std::move(anims);
+  j["notes"] = r.notes;
+  return j.dump(2) + "\n";
+}
+
+std::string report_summary(const Report& r, bool verbose) {
+  std::string s;
+  size_t baked = 0, kept = 0, in_keys = 0, out_keys = 0;
+  double worst_units = -1, worst_degrees = -1;
+  for (const AnimationReport& a : r.animations)
+    for (const ChannelReport& c : a.channels) {
+      (c.kept ? kept : baked)++;
+      in_keys += c.source_keys;
+      out_keys += c.output_keys;
+      if (c.max_deviation >= 0) {
+        double& w = std::string(c.deviation_unit) == "degrees" ? worst_degrees : worst_units;
+        w = std::max(w, c.max_deviation);
+      }
+    }
+  s += r.output + ": " + std::to_string(baked) + " channel" + (baked == 1 ? "" : "s") + " baked";
+  if (r.fps > 0 && r.output_interpolation != "keys") s += " at " + fmt("%g", r.fps) + " fps";
+  s += " (" + r.output_interpolation + ")";
+  if (kept) s += ", " + std::to_string(kept) + " kept as they were";
+  s += "; " + std::to_string(in_keys) + " keys in, " + std::to_string(out_keys) + " out";
+  if (worst_units >= 0) s += "; max deviation " + fmt("%.3g", worst_units) + " units";
+  if (worst_degrees >= 0) s += (worst_units >= 0 ? ", " : "; max deviation ") + fmt("%.3g", worst_degrees) + " deg";
+  s += "\n";
+  for (const std::string& n : r.notes) s += "  note: " + n + "\n";
+  if (!verbose) return s;
+  for (const AnimationReport& a : r.animations) {
+    s += "  animations[" + std::to_string(a.index) + "]" + (a.name.empty() ? "" : " \"" + a.name + "\"");
+    if (a.baked) {
+      s += ": " + fmt("%.6g", a.start) + " .. " + fmt("%.6g", a.end) + " s, " + std::to_string(a.frames) + " frames";
+    } else {
+      s += ": not selected, kept";
+    }
+    s += "\n";
+    for (const ChannelReport& c : a.channels) {
+      s += "    channels[" + std::to_string(c.channel) + "] ";
+      s += c.node >= 0 ? "node " + std::to_string(c.node) + " " + c.path : c.path + " " + c.pointer;
+      if (c.kept) {
+        s += ": kept (" + c.note + ")\n";
+        continue;
+      }
+      s += ": " + c.mode + ", " + c.source_interpolation + " " + std::to_string(c.source_keys) + " keys -> " +
+           c.output_interpolation + " " + std::to_string(c.output_keys);
+      if (c.looped) s += c.loop_closed ? ", loop closed" : ", looped";
+      if (c.max_deviation >= 0) s += ", max deviation " + fmt("%.3g", c.max_deviation) + " " + c.deviation_unit;
+      if (!c.note.empty()) s += " (" + c.note + ")";
+      s += "\n";
+    }
+  }
+  return s;
+}
+
+}  // namespace bake

@@ -1,0 +1,45 @@
+#pragma once
+// What a bake did, per channel: for --report (JSON) and the summary on stderr.
+#include <string>
+#include <vector>
+
+namespace bake {
+
+struct ChannelReport {
+  int channel = -1;
+  int node = -1;
+  std::string path;     // "translation", ..., "pointer"
+  std::string pointer;  // KHR_animation_pointer target, if any
+  std::string mode;     // curve mode used ("linear", "catmull-rom", ...); empty when kept
+  std::string source_interpolation, output_interpolation;
+  size_t source_keys = 0, output_keys = 0;
+  bool looped = false;       // the curve wraps (tangents across the seam)
+  bool loop_closed = false;  // the last written key equals the first bit for bit
+  bool kept = false;         // written as it was (not reinterpreted); note says why
+  std::string note;
+  double max_deviation = -1;  // largest deviation of the playback from the curve; < 0: not measured
+  const char* deviation_unit = "";  // "degrees" (rotation) or "units"
+};
+
+struct AnimationReport {
+  int index = -1;
+  std::string name;
+  bool baked = false;  // false: not selected, written as it was
+  double start = 0, end = 0;  // the baked range on the source timeline
+  double time_shift = 0;      // subtracted from written times (trimmed clips start at 0)
+  size_t frames = 0;
+  std::vector<ChannelReport> channels;
+};
+
+struct Report {
+  std::string input, output;
+  double fps = 0;
+  std::string output_interpolation;  // "LINEAR", "STEP", "CUBICSPLINE", or "keys" for --keep-keys
+  std::vector<AnimationReport> animations;
+  std::vector<std::string> notes;
+};
+
+std::string report_json(const Report& report);      // pretty-printed, ends with a newline
+std::string report_summary(const Report& report, bool verbose);  // lines for stderr
+
+}  // namespace bake

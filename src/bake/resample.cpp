@@ -1,0 +1,238 @@
+#include "bake/resample.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace bake {
+
+namespace {
+
+constexpr double kDegrees = 57.295779513082320876798154814105;
+
+bool poly3(const interp::Curve& c) {
+  return c.form == interp::Form::Poly3 || c.form == interp::Form::Poly3Normalized;
+}
+
+// The knot index that t sits on exactly, or -1.
+int knot_at(const interp::Curve& c, double t) {
+  auto it = std::lower_bound(c.knots.begin(), c.knots.end(), t);
+  return it != c.knots.end() && *it == t ? int(it - c.knots.begin()) : -1;
+}
+
+// One-sided per-second derivatives of the raw (not normalized) cubic at knot i, from the power
+// basis in s = (t - knot_p) * inv_span: d/dt at s = 0 is c1 * inv, at s = 1 (c1 + 2 c2 + 3 c3) * inv.
+void raw_tangents(const interp::Curve& c, int i, float* in, float* out) {
+  const int w = c.width;
+  const int pieces = int(c.knots.size()) - 1;
+  for (int k = 0; k < w; ++k) {
+    in[k] = 0;
+    out[k] = 0;
+  }
+  if (i > 0) {
+    const double* a = c.coefs.data() + size_t(i - 1) * c.stride;
+    for (int k = 0; k < w; ++k) in[k] = float((a[w + k] + 2 * a[2 * w + k] + 3 * a[3 * w + k]) * c.inv_span[i - 1]);
+  }
+  if (i < pieces) {
+    const double* a = c.coefs.data() + size_t(i) * c.stride;
+    for (int k = 0; k < w; ++k) out[k] = float(a[w + k] * c.inv_span[i]);
+  }
+  if (i == 0) std::memcpy(in, out, sizeof(float) * w);
+  if (i == pieces) std::memcpy(out, in, sizeof(float) * w);
+}
+
+double dot4(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]; }
+
+void normalize(double* q, int w) {
+  double len = 0;
+  for (int k = 0; k < w; ++k) len += q[k] * q[k];
+  len = std::sqrt(len);
+  if (len > 0)
+    for (int k = 0; k < w; ++k) q[k] /= len;
+}
+
+// glTF Appendix C slerp: shortest path (negate b when the dot is negative).
+void slerp(const float* a, const float* b, double s, double* out) {
+  double qa[4] = {a[0], a[1], a[2], a[3]}, qb[4] = {b[0], b[1], b[2], b[3]};
+  double d = dot4(qa, qb);
+  double sign = d < 0 ? -1 : 1;
+  d = std::fabs(d);
+  double wa, wb;
+  if (d > 1 - 1e-9) {
+    wa = 1 - s;
+    wb = s;
+  } else {
+    double omega = std::acos(d), so = std::sin(omega);
+    wa = std::sin((1 - s) * omega) / so;
+    wb = std::sin(s * omega) / so;
+  }
+  for (int k = 0; k < 4; ++k) out[k] = wa * qa[k] + sign * wb * qb[k];
+  normalize(out, 4);
+}
+
+// Angle between two rotations: 4 asin(|a - b| / 2) with b on a's hemisphere (precise near 0,
+// unlike 2 acos(|a . b|)).
+double angle_degrees(const double* a, const float* b) {
+  double qa[4] = {a[0], a[1], a[2], a[3]}, qb[4] = {b[0], b[1], b[2], b[3]};
+  normalize(qa, 4);
+  normalize(qb, 4);
+  double sign = dot4(qa, qb) < 0 ? -1 : 1, d2 = 0;
+  for (int k = 0; k < 4; ++k) d2 += (qa[k] - sign * qb[k]) * (qa[k] - sign * qb[k]);
+  return 4 * std::asin(std::min(1.0, std::sqrt(d2) / 2)) * kDegrees;
+}
+
+}  // namespace
+
+const char* output_name(Output o) {
+  switch (o) {
+    case Output::Linear: return "LINEAR";
+    case Output::Step: return "STEP";
+    case Output::CubicSpline: return "CUBICSPLINE";
+  }
+  return "LINEAR";
+}
+
+size_t ResampleJob::expected_size() const {
+  if (!curve) return 0;
+  return times.size() * size_t(curve->width) * (output == Output::CubicSpline ? 3 : 1);
+}
+
+bool ResampleJob::validate() const {
+  if (!curve || curve->width < 1 || times.empty()) return false;
+  if (output == Output::CubicSpline && times.size() < 2) return false;
+  for (size_t i = 1; i < times.size(); ++i)
+    if (!(times[i] >= times[i - 1])) return false;
+  return values.size() == expected_size();
+}
+
+bool ResampleJob::run() const {
+  if (!validate()) return false;
+  const size_t n = times.size(), w = size_t(curve->width);
+  const bool rotation = curve->kind == interp::Kind::Rotation;
+
+  if (output != Output::CubicSpline) {
+    interp::SampleJob job{curve, times, values, {}};
+    if (!job.run()) return false;
+    if (close_loop && n > 1) std::memcpy(values.data() + (n - 1) * w, values.data(), sizeof(float) * w);
+    return true;
+  }
+
+  // CUBICSPLINE: value and outgoing derivative at each key; incoming derivative just before it,
+  // so corners of the curve (linear keys, Kochanek-Bartels with continuity) stay corners.
+  std::vector<float> v(n * w), d_out(n * w), d_in(n * w);
+  std::vector<double> before(n);
+  for (size_t i = 0; i < n; ++i) before[i] = i == 0 ? times[0] : std::nextafter(times[i], -INFINITY);
+  std::vector<float> scratch(n * w);
+  interp::SampleJob at{curve, times, v, d_out};
+  interp::SampleJob left{curve, before, scratch, d_in};
+  if (!at.run() || !left.run()) return false;
+  for (size_t i = 0; i < n; ++i) {
+    if (!poly3(*curve) || (rotation && !raw_rotation_tangents)) continue;
+    int knot = knot_at(*curve, times[i]);
+    if (knot >= 0) raw_tangents(*curve, knot, &d_in[i * w], &d_out[i * w]);
+  }
+  if (close_loop && n > 1) {
+    float* last = &v[(n - 1) * w];
+    // A rotation loop may close on the other hemisphere: the copied value takes its tangents' sign.
+    double d = 0;
+    for (size_t k = 0; k < w; ++k) d += double(last[k]) * v[k];
+    if (rotation && d < 0)
+      for (size_t k = 0; k < w; ++k) d_in[(n - 1) * w + k] = -d_in[(n - 1) * w + k];
+    std::memcpy(last, v.data(), sizeof(float) * w);
+  }
+  // glTF: the first in-tangent and the last out-tangent are unused and should be zero.
+  std::fill(d_in.begin(), d_in.begin() + w, 0.f);
+  std::fill(d_out.end() - w, d_out.end(), 0.f);
+  for (size_t i = 0; i < n; ++i) {
+    std::memcpy(&values[(3 * i + 0) * w], &d_in[i * w], sizeof(float) * w);
+    std::memcpy(&values[(3 * i + 1) * w], &v[i * w], sizeof(float) * w);
+    std::memcpy(&values[(3 * i + 2) * w], &d_out[i * w], sizeof(float) * w);
+  }
+  return true;
+}
+
+bool exact_at_keys(const interp::Curve& curve, Output output) {
+  switch (curve.form) {
+    case interp::Form::Step: return output == Output::Step;
+    case interp::Form::Poly1: case interp::Form::Slerp: return output == Output::Linear;
+    case interp::Form::Poly3: case interp::Form::Poly3Normalized: return output == Output::CubicSpline;
+    case interp::Form::FitNormalized: return false;
+  }
+  return false;
+}
+
+bool DeviationJob::validate() const {
+  if (!curve || !result || probes < 1 || times.empty()) return false;
+  size_t per = size_t(curve->width) * (output == Output::CubicSpline ? 3 : 1);
+  return values.size() == times.size() * per;
+}
+
+bool DeviationJob::run() const {
+  if (!validate()) return false;
+  const size_t n = times.size(), w = size_t(curve->width);
+  const bool rotation = curve->kind == interp::Kind::Rotation;
+  *result = 0;
+  if (n < 2) return true;
+  std::vector<double> probe_times;
+  probe_times.reserve((n - 1) * size_t(probes));
+  for (size_t k = 0; k + 1 < n; ++k)
+    for (int j = 1; j <= probes; ++j) probe_times.push_back(times[k] + (times[k + 1] - times[k]) * j / (probes + 1));
+  std::vector<float> expected(probe_times.size() * w);
+  interp::SampleJob job{curve, probe_times, expected, {}};
+  if (!job.run()) return false;
+
+  std::vector<double> played(w);
+  std::vector<float> played_f(w);
+  double worst = 0;
+  size_t p = 0;
+  for (size_t k = 0; k + 1 < n; ++k) {
+    const double h = times[k + 1] - times[k];
+    for (int j = 1; j <= probes; ++j, ++p) {
+      const double s = double(j) / (probes + 1);
+      if (output == Output::Step) {
+        for (size_t c = 0; c < w; ++c) played[c] = values[k * w + c];
+      } else if (output == Output::Linear) {
+        if (rotation) {
+          slerp(&values[k * w], &values[(k + 1) * w], s, played.data());
+        } else {
+          for (size_t c = 0; c < w; ++c) played[c] = (1 - s) * values[k * w + c] + s * values[(k + 1) * w + c];
+        }
+      } else {
+        // glTF Appendix C Hermite: (2s^3-3s^2+1) v_k + (s^3-2s^2+s) h b_k + (-2s^3+3s^2) v_k+1 + (s^3-s^2) h a_k+1
+        const double s2 = s * s, s3 = s2 * s;
+        const float* vk = &values[(3 * k + 1) * w];
+        const float* bk = &values[(3 * k + 2) * w];
+        const float* ak1 = &values[(3 * (k + 1) + 0) * w];
+        const float* vk1 = &values[(3 * (k + 1) + 1) * w];
+        for (size_t c = 0; c < w; ++c)
+          played[c] = (2 * s3 - 3 * s2 + 1) * vk[c] + (s3 - 2 * s2 + s) * h * bk[c] + (-2 * s3 + 3 * s2) * vk1[c] +
+                      (s3 - s2) * h * ak1[c];
+        if (rotation) normalize(played.data(), 4);
+      }
+      const float* e = &expected[p * w];
+      double dev = 0;
+      if (rotation) {
+        dev = angle_degrees(played.data(), e);
+      } else if (weights) {
+        for (size_t c = 0; c < w; ++c) dev = std::max(dev, std::fabs(played[c] - e[c]));
+      } else {
+        for (size_t c = 0; c < w; ++c) dev += (played[c] - e[c]) * (played[c] - e[c]);
+        dev = std::sqrt(dev);
+      }
+      worst = std::max(worst, dev);
+    }
+  }
+  *result = worst;
+  return true;
+}
+
+void quantize_in_place(std::span<float> values, int bits, bool is_signed) {
+  const float scale = float((1 << (bits - (is_signed ? 1 : 0))) - 1);  // 32767, 65535, 127, 255
+  for (float& f : values) {
+    float c = std::clamp(f, is_signed ? -1.f : 0.f, 1.f);
+    float q = std::round(c * scale);
+    f = is_signed ? std::max(q / scale, -1.f) : q / scale;  // KHR_mesh_quantization decode
+  }
+}
+
+}  // namespace bake

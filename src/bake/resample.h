@@ -1,0 +1,57 @@
+#pragma once
+// Resampling one curve onto a grid as glTF sampler output, and measuring what a player of that
+// output shows against the curve between the written keys.
+#include <span>
+#include <vector>
+
+#include "interp/curve.h"
+
+namespace bake {
+
+enum class Output { Linear, Step, CubicSpline };
+const char* output_name(Output o);  // "LINEAR", "STEP", "CUBICSPLINE"
+
+// Samples curve at times and writes glTF sampler output (ozz-style: fill, validate, run).
+struct ResampleJob {
+  const interp::Curve* curve = nullptr;
+  std::span<const double> times;  // ascending sample times
+  Output output = Output::Linear;
+  // CUBICSPLINE: tangents are the curve's derivative on each side of a key (incoming, outgoing).
+  // Rotations on a component-wise Hermite curve get the raw component tangents instead, so glTF's
+  // normalize(Hermite) reproduces the curve exactly; otherwise the normalized curve's derivative.
+  bool raw_rotation_tangents = false;
+  // Copy the first key's value into the last (bit for bit), for loops that close on the grid.
+  bool close_loop = false;
+  std::span<float> values;  // out: times * width (LINEAR, STEP), 3 * times * width (CUBICSPLINE)
+
+  size_t expected_size() const;
+  bool validate() const;
+  bool run() const;
+};
+
+// Whether glTF can play the curve back exactly from its keys with `output` (Hermite pieces as
+// CUBICSPLINE, linear as LINEAR, step as STEP): keep-keys is lossless exactly then.
+bool exact_at_keys(const interp::Curve& curve, Output output);
+
+// Largest difference between the curve and a glTF player's evaluation of (key_times, values)
+// written with `output`, probed at `probes` evenly spaced points inside every interval.
+// Rotations: angle in degrees; others: Euclidean distance of the vectors (weights: largest
+// difference of one weight), in scene units.
+struct DeviationJob {
+  const interp::Curve* curve = nullptr;
+  std::span<const double> times;   // the sample times of the written keys
+  std::span<const float> values;   // the written output
+  Output output = Output::Linear;
+  bool weights = false;            // per-component (max) rather than Euclidean distance
+  int probes = 4;
+  double* result = nullptr;        // out
+
+  bool validate() const;
+  bool run() const;
+};
+
+// Rounds values to what KHR_mesh_quantization's normalized integers of `bits` (8 or 16) decode
+// to, signed or not, so the report and the writer see the same numbers.
+void quantize_in_place(std::span<float> values, int bits, bool is_signed);
+
+}  // namespace bake
