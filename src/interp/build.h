@@ -62,12 +62,24 @@ void bezier_sphere_controls(const Sequence& s, double handle, std::vector<glm::d
 glm::dvec4 spherical_bezier(const glm::dvec4& q0, const glm::dvec4& a, const glm::dvec4& b,
                             const glm::dvec4& q1, double u);
 
-// Fitting (fit.cpp): each segment's exact unit-quaternion curve by Newton polynomials of degree
-// kFitDegree at Chebyshev-Lobatto nodes, halved until the normalized fit is within kFitTolerance
-// of the exact curve at the points between the nodes. Fills knots, inv_span, key_at, coefs.
+// Fitting (fit.cpp): each segment's exact unit-quaternion curve interpolated at kFitDegree + 1
+// Chebyshev-Lobatto nodes, stored as a power basis in x = s - 1/2 (coefs [power][component]),
+// halved until the normalized fit is within kFitTolerance of the exact curve at the points
+// between the nodes. Fills knots, inv_span, key_at, coefs.
 constexpr int kFitDegree = 7;
 constexpr double kFitTolerance = 1e-7;
-const double* fit_nodes();  // kFitDegree + 1 nodes on [0, 1], ascending, 0 and 1 included
+constexpr double kFitCenter = 0.5;
+
+// Degree-7 power basis by Estrin's scheme (short dependency chains), coefficient k of component
+// c at a[k * w + c]; x2 = x^2, x4 = x^4.
+inline double estrin7(const double* a, int w, int c, double x, double x2, double x4) {
+  return (a[c] + a[w + c] * x) + x2 * (a[2 * w + c] + a[3 * w + c] * x) +
+         x4 * ((a[4 * w + c] + a[5 * w + c] * x) + x2 * (a[6 * w + c] + a[7 * w + c] * x));
+}
+inline double estrin7_derivative(const double* a, int w, int c, double x, double x2, double x4) {
+  return (a[w + c] + 2 * a[2 * w + c] * x) + x2 * (3 * a[3 * w + c] + 4 * a[4 * w + c] * x) +
+         x4 * ((5 * a[5 * w + c] + 6 * a[6 * w + c] * x) + x2 * (7 * a[7 * w + c]));
+}
 using ExactRotation = std::function<glm::dvec4(int segment, double s)>;
 void fit_rotation(std::span<const double> key_times, const ExactRotation& exact, Curve* c);
 

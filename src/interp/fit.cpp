@@ -28,11 +28,10 @@ const Nodes& nodes() {
   return n;
 }
 
-// Newton form p(x) = a_0 + (x - x_0)(a_1 + (x - x_1)(a_2 + ...)), coefficients [k][component].
-glm::dvec4 newton(const double* a, const double* x, double s) {
-  glm::dvec4 r(a[kD * 4], a[kD * 4 + 1], a[kD * 4 + 2], a[kD * 4 + 3]);
-  for (int k = kD - 1; k >= 0; --k) r = r * (s - x[k]) + glm::dvec4(a[k * 4], a[k * 4 + 1], a[k * 4 + 2], a[k * 4 + 3]);
-  return r;
+glm::dvec4 eval(const double* a, double s) {
+  const double x = s - kFitCenter, x2 = x * x, x4 = x2 * x2;
+  return {estrin7(a, 4, 0, x, x2, x4), estrin7(a, 4, 1, x, x2, x4), estrin7(a, 4, 2, x, x2, x4),
+          estrin7(a, 4, 3, x, x2, x4)};
 }
 
 struct Fitter {
@@ -47,15 +46,27 @@ struct Fitter {
       const glm::dvec4 q = exact(seg, i == 0 ? lo : i == kD ? hi : lo + (hi - lo) * x[i]);
       for (int comp = 0; comp < 4; ++comp) a[i * 4 + comp] = q[comp];
     }
-    // Divided differences in place: a_k = f[x_0, ..., x_k].
+    // Divided differences in place: a_k = f[x_0, ..., x_k], the Newton form
+    // p = a_0 + (s - x_0)(a_1 + (s - x_1)(a_2 + ...)).
     for (int k = 1; k <= kD; ++k)
       for (int i = kD; i >= k; --i)
         for (int comp = 0; comp < 4; ++comp)
           a[i * 4 + comp] = (a[i * 4 + comp] - a[(i - 1) * 4 + comp]) / (x[i] - x[i - k]);
+    // Expanded into powers of y = s - 1/2, innermost factor first: P <- P (y + 1/2 - x_k) + a_k.
+    std::array<double, (kD + 1) * 4> m{};
+    for (int comp = 0; comp < 4; ++comp) m[comp] = a[kD * 4 + comp];
+    for (int k = kD - 1; k >= 0; --k) {
+      const double c = kFitCenter - x[k];
+      for (int i = kD - k; i >= 0; --i)
+        for (int comp = 0; comp < 4; ++comp)
+          m[i * 4 + comp] = (i > 0 ? m[(i - 1) * 4 + comp] : 0.0) + c * m[i * 4 + comp];
+      for (int comp = 0; comp < 4; ++comp) m[comp] += a[k * 4 + comp];
+    }
+    a = m;
     double err = 0;
     for (int i = 0; i < kD; ++i) {
       const double m = (x[i] + x[i + 1]) / 2;
-      const glm::dvec4 d = glm::normalize(newton(a.data(), x, m)) - exact(seg, lo + (hi - lo) * m);
+      const glm::dvec4 d = glm::normalize(eval(a.data(), m)) - exact(seg, lo + (hi - lo) * m);
       err = std::max({err, std::abs(d.x), std::abs(d.y), std::abs(d.z), std::abs(d.w)});
     }
     if (!(err <= kFitTolerance) && depth < kMaxDepth) {
@@ -72,8 +83,6 @@ struct Fitter {
 };
 
 }  // namespace
-
-const double* fit_nodes() { return nodes().x.data(); }
 
 void fit_rotation(std::span<const double> key_times, const ExactRotation& exact, Curve* c) {
   const int n = int(key_times.size());

@@ -5,7 +5,7 @@
 //   Step             none (the key is output)
 //   Poly1, Poly3     power basis in s = (t - knot) / span, [power][component]
 //   Poly3Normalized  as Poly3 on quaternion components, then normalized (glTF CUBICSPLINE rule)
-//   FitNormalized    Newton form on fit_nodes(), [order][component], then normalized
+//   FitNormalized    power basis in s - 1/2 of degree kFitDegree, [power][component], normalized
 //   Slerp            q0, q_perp, omega: cos(s omega) q0 + sin(s omega) q_perp
 #include <algorithm>
 #include <cmath>
@@ -17,14 +17,43 @@ namespace interp {
 
 namespace {
 
-// sin and cos for 0 <= x <= pi/2 (slerp on the short arc) by their Taylor series to x^15 and
-// x^16: the first omitted terms are below 6e-12 and 5e-13 there. Exact 0 and 1 at x = 0.
-inline void sin_cos(double x, double* s, double* c) {
+// sin and cos of x in [0, pi/2] (slerp on the short arc) by their Taylor series, Horner in
+// x^2. Arcs up to 0.5 rad (57 degrees of rotation per segment, nearly every animation) stop at
+// x^9 and x^10, where the first omitted terms are below 1.2e-11 and 5e-13; longer arcs go to x^15
+// and x^16 (below 6e-12 and 5e-13 at pi/2). Exactly 0 and 1 at x = 0.
+constexpr double kShortArc = 0.5;
+inline void sin_cos(double x, bool short_arc, double* s, double* c) {
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
+                   s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800, s15 = -1.0 / 1307674368000;
+  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320, c10 = -1.0 / 3628800,
+                   c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200, c16 = 1.0 / 20922789888000;
   const double z = x * x;
-  *s = x * (1 - z * (1.0 / 6) * (1 - z * (1.0 / 20) * (1 - z * (1.0 / 42) * (1 - z * (1.0 / 72) *
-       (1 - z * (1.0 / 110) * (1 - z * (1.0 / 156) * (1 - z * (1.0 / 210))))))));
-  *c = 1 - z * (1.0 / 2) * (1 - z * (1.0 / 12) * (1 - z * (1.0 / 30) * (1 - z * (1.0 / 56) *
-       (1 - z * (1.0 / 90) * (1 - z * (1.0 / 132) * (1 - z * (1.0 / 182) * (1 - z * (1.0 / 240))))))));
+  if (short_arc) {
+    *s = x + x * z * (s3 + z * (s5 + z * (s7 + z * s9)));
+    *c = 1 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * c10))));
+  } else {
+    *s = x + x * z * (s3 + z * (s5 + z * (s7 + z * (s9 + z * (s11 + z * (s13 + z * s15))))));
+    *c = 1 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * (c10 + z * (c12 + z * (c14 + z * c16)))))));
+  }
+}
+
+// Power basis, value r and derivative q in x of one component: Estrin's scheme, so the chains
+// of dependent multiplies stay short and consecutive samples overlap.
+template <int D>
+inline void power(const double* a, int w, int c, double x, double* r, double* q) {
+  if constexpr (D == 1) {
+    *r = a[c] + a[w + c] * x;
+    *q = a[w + c];
+  } else if constexpr (D == 3) {
+    const double x2 = x * x;
+    *r = (a[c] + a[w + c] * x) + x2 * (a[2 * w + c] + a[3 * w + c] * x);
+    *q = (a[w + c] + 2 * a[2 * w + c] * x) + x2 * (3 * a[3 * w + c]);
+  } else {
+    static_assert(D == kFitDegree);
+    const double x2 = x * x, x4 = x2 * x2;
+    *r = estrin7(a, w, c, x, x2, x4);
+    *q = estrin7_derivative(a, w, c, x, x2, x4);
+  }
 }
 
 template <Form F>
@@ -32,19 +61,19 @@ constexpr int degree_of() {
   return F == Form::Poly1 ? 1 : F == Form::FitNormalized ? kFitDegree : 3;
 }
 
-// Value of piece p at s into v and, when d, its per-second derivative into d.
-template <Form F, int WT>
-inline void eval_piece(const Curve& c, size_t p, double s, int W, const double* nodes, float* v, float* d) {
+// Value of piece p at s into v and, when Deriv, its per-second derivative into d.
+template <Form F, int WT, bool Deriv>
+inline void eval_piece(const Curve& c, size_t p, double s, int W, float* v, float* d) {
   if constexpr (F == Form::Step) {
     std::memcpy(v, c.keys.data() + size_t(c.key_at[p]) * W, sizeof(float) * W);
-    if (d) std::fill(d, d + W, 0.0f);
+    if constexpr (Deriv) std::fill(d, d + W, 0.0f);
   } else if constexpr (F == Form::Slerp) {
     const double* a = c.coefs.data() + p * kSlerpStride;
     const double omega = a[8];
     double sn, cs;
-    sin_cos(s * omega, &sn, &cs);
+    sin_cos(s * omega, omega <= kShortArc, &sn, &cs);
     for (int i = 0; i < 4; ++i) v[i] = float(cs * a[i] + sn * a[4 + i]);
-    if (d) {
+    if constexpr (Deriv) {
       const double k = omega * c.inv_span[p];  // d/dt of s * omega
       for (int i = 0; i < 4; ++i) d[i] = float(k * (cs * a[4 + i] - sn * a[i]));
     }
@@ -52,35 +81,25 @@ inline void eval_piece(const Curve& c, size_t p, double s, int W, const double* 
     constexpr int D = degree_of<F>();
     constexpr bool normalized = F == Form::Poly3Normalized || F == Form::FitNormalized;
     const double* a = c.coefs.data() + p * size_t((D + 1) * W);
-    // Horner (Newton form for fits) with the derivative alongside: q = p'(s).
-    auto horner = [&](int comp, double* out_r, double* out_q) {
-      double r = a[D * W + comp], q = 0;
-      for (int k = D - 1; k >= 0; --k) {
-        const double x = F == Form::FitNormalized ? s - nodes[k] : s;
-        q = q * x + r;
-        r = r * x + a[k * W + comp];
-      }
-      *out_r = r;
-      *out_q = q;
-    };
+    const double x = F == Form::FitNormalized ? s - kFitCenter : s;
     if constexpr (!normalized) {
       const double inv = c.inv_span[p];
       for (int comp = 0; comp < W; ++comp) {
         double r, q;
-        horner(comp, &r, &q);
+        power<D>(a, W, comp, x, &r, &q);
         v[comp] = float(r);
-        if (d) d[comp] = float(q * inv);
+        if constexpr (Deriv) d[comp] = float(q * inv);
       }
     } else {
       double r[4], q[4];
-      for (int comp = 0; comp < 4; ++comp) horner(comp, &r[comp], &q[comp]);
+      for (int comp = 0; comp < 4; ++comp) power<D>(a, 4, comp, x, &r[comp], &q[comp]);
       const double inv_len = 1 / std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
       double u[4];
       for (int comp = 0; comp < 4; ++comp) {
         u[comp] = r[comp] * inv_len;
         v[comp] = float(u[comp]);
       }
-      if (d) {
+      if constexpr (Deriv) {
         // d(r / |r|) = (r' - u (u . r')) / |r|
         const double ud = u[0] * q[0] + u[1] * q[1] + u[2] * q[2] + u[3] * q[3];
         const double k = inv_len * c.inv_span[p];
@@ -93,7 +112,7 @@ inline void eval_piece(const Curve& c, size_t p, double s, int W, const double* 
 using RunFn = void (*)(const Curve&, const double*, size_t, double, float*, float*);
 
 // Samples times[i] - shift for a sorted run of times.
-template <Form F, int WT>
+template <Form F, int WT, bool Deriv>
 void run_span(const Curve& c, const double* times, size_t n, double shift, float* values, float* derivs) {
   const int W = WT > 0 ? WT : c.width;
   const size_t pieces = c.knots.size() - 1;
@@ -101,7 +120,6 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
   const double lo = knots[0], hi = knots[pieces];
   const float* first_key = c.keys.data();
   const float* last_key = c.keys.data() + c.keys.size() - W;
-  const double* nodes = fit_nodes();
   size_t p = 0;
   if (n > 0 && pieces > 1) {
     p = size_t(std::upper_bound(knots, knots + pieces, times[0] - shift) - knots);
@@ -110,19 +128,19 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
   for (size_t i = 0; i < n; ++i) {
     const double u = times[i] - shift;
     float* v = values + i * W;
-    float* d = derivs ? derivs + i * W : nullptr;
+    float* d = Deriv ? derivs + i * W : nullptr;
     if (u >= lo && u < hi) {
       while (u >= knots[p + 1]) ++p;
-      eval_piece<F, WT>(c, p, (u - knots[p]) * c.inv_span[p], W, nodes, v, d);
+      eval_piece<F, WT, Deriv>(c, p, (u - knots[p]) * c.inv_span[p], W, v, d);
       if (u == knots[p] && c.key_at[p] >= 0)
         std::memcpy(v, c.keys.data() + size_t(c.key_at[p]) * W, sizeof(float) * W);
     } else if (u < lo) {
       std::memcpy(v, first_key, sizeof(float) * W);
-      if (d) std::fill(d, d + W, 0.0f);
+      if constexpr (Deriv) std::fill(d, d + W, 0.0f);
     } else {
       // At the last key: its value and the incoming derivative; beyond it the curve is flat.
-      if (d) {
-        if (u == hi && pieces > 0) eval_piece<F, WT>(c, pieces - 1, 1.0, W, nodes, v, d);
+      if constexpr (Deriv) {
+        if (u == hi && pieces > 0) eval_piece<F, WT, true>(c, pieces - 1, 1.0, W, v, d);
         else std::fill(d, d + W, 0.0f);
       }
       std::memcpy(v, last_key, sizeof(float) * W);
@@ -130,24 +148,29 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
   }
 }
 
+template <Form F, int WT>
+RunFn with_deriv(bool deriv) {
+  return deriv ? run_span<F, WT, true> : run_span<F, WT, false>;
+}
+
 template <Form F>
-RunFn by_width(int w) {
+RunFn by_width(int w, bool deriv) {
   switch (w) {
-    case 1: return run_span<F, 1>;
-    case 3: return run_span<F, 3>;
-    case 4: return run_span<F, 4>;
-    default: return run_span<F, 0>;
+    case 1: return with_deriv<F, 1>(deriv);
+    case 3: return with_deriv<F, 3>(deriv);
+    case 4: return with_deriv<F, 4>(deriv);
+    default: return with_deriv<F, 0>(deriv);
   }
 }
 
-RunFn pick(const Curve& c) {
+RunFn pick(const Curve& c, bool deriv) {
   switch (c.form) {
-    case Form::Step: return by_width<Form::Step>(c.width);
-    case Form::Poly1: return by_width<Form::Poly1>(c.width);
-    case Form::Poly3: return by_width<Form::Poly3>(c.width);
-    case Form::Poly3Normalized: return run_span<Form::Poly3Normalized, 4>;
-    case Form::FitNormalized: return run_span<Form::FitNormalized, 4>;
-    case Form::Slerp: return run_span<Form::Slerp, 4>;
+    case Form::Step: return by_width<Form::Step>(c.width, deriv);
+    case Form::Poly1: return by_width<Form::Poly1>(c.width, deriv);
+    case Form::Poly3: return by_width<Form::Poly3>(c.width, deriv);
+    case Form::Poly3Normalized: return with_deriv<Form::Poly3Normalized, 4>(deriv);
+    case Form::FitNormalized: return with_deriv<Form::FitNormalized, 4>(deriv);
+    case Form::Slerp: return with_deriv<Form::Slerp, 4>(deriv);
   }
   return nullptr;
 }
@@ -176,9 +199,9 @@ bool SampleJob::validate() const {
 bool SampleJob::run() const {
   if (!validate()) return false;
   const Curve& c = *curve;
-  const RunFn fn = pick(c);
-  const size_t n = times.size(), w = size_t(c.width);
   float* d = derivatives.empty() ? nullptr : derivatives.data();
+  const RunFn fn = pick(c, d != nullptr);
+  const size_t n = times.size(), w = size_t(c.width);
   if (!c.loop || c.knots.size() < 2) {
     fn(c, times.data(), n, 0.0, values.data(), d);
     return true;

@@ -171,3 +171,44 @@ TEST(InterpRotation, CubicModesAreC1AndEndTangentsUseDoubleArc) {
   at(c, 0.0, &d);
   EXPECT_LT(glm::length(q4(d) - want), 1e-5);
 }
+
+TEST(InterpBezierSphere, FitStaysWithinItsMeasuredErrorOnWildTracks) {
+  // Big turns per key (up to 2.5 rad) and every handle: the sampled curve, at points unrelated
+  // to the fit's nodes, against the seed's construction evaluated exactly.
+  for (uint64_t seed : {101u, 102u, 103u}) {
+    const Track t = rotation_track(7, seed, 2.5);
+    for (double h : {1.0, 0.5, 1.0 / 3}) {
+      Options o;
+      o.handle = h;
+      interp::Curve c = build(t, Mode::BezierSphere, o);
+      std::vector<glm::dvec4> q(t.count() + 2);
+      for (size_t k = 0; k < t.count(); ++k) {
+        glm::dvec4 x = glm::normalize(q4(t.values, k));
+        if (k > 0 && glm::dot(x, q[k]) < 0) x = -x;
+        q[k + 1] = x;
+      }
+      const size_t n = t.count();
+      q[0] = 2 * glm::dot(q[2], q[1]) * q[1] - q[2];
+      q[n + 1] = 2 * glm::dot(q[n - 1], q[n]) * q[n] - q[n - 1];
+      // The seed's control points with the handle: A = slerp(Q, A_seed, h), B = DoubleArc(A, Q).
+      auto A = [&](int k) {
+        const glm::dvec4 L = mul(mul(q[k], conj(q[k - 1])), q[k]);
+        return ref_slerp(q[k], glm::normalize(L + q[k + 1]), h, false);
+      };
+      double worst = 0;
+      for (size_t j = 0; j + 1 < n; ++j) {
+        const glm::dvec4 a = A(int(j) + 1), a1 = A(int(j) + 2);
+        const glm::dvec4 b = mul(mul(q[j + 2], conj(a1)), q[j + 2]);
+        for (int i = 1; i < 97; ++i) {
+          const double u = i / 97.0;
+          auto s = [&](const glm::dvec4& x, const glm::dvec4& y) { return ref_slerp(x, y, u, false); };
+          const glm::dvec4 p1 = s(q[j + 1], a), p2 = s(a, b), p3 = s(b, q[j + 2]);
+          const glm::dvec4 want = s(s(p1, p2), s(p2, p3));
+          const double time = t.times[j] + u * (double(t.times[j + 1]) - t.times[j]);
+          worst = std::max(worst, glm::length(q4(at(c, time)) - want));
+        }
+      }
+      EXPECT_LT(worst, 1e-6) << "seed " << seed << " handle " << h;
+    }
+  }
+}
