@@ -78,7 +78,17 @@ struct Keys {
   Kind kind = Kind::Vector;
 };
 
-// How a curve is evaluated inside a piece (internal; chosen by build_curve).
+// How a curve is evaluated inside a piece (chosen by build_curve). coefs per piece, with
+// s = (t - knots[p]) * inv_span[p] in [0, 1] and layout [power][component] (stride doubles):
+//   Step             none: key_at[p]'s key is held
+//   Poly1            v = c0 + c1 s                                  (stride 2 * width)
+//   Poly3            v = c0 + c1 s + c2 s^2 + c3 s^3, the Hermite   (stride 4 * width)
+//                    segment of the keys at knots p and p + 1, so c1 / span is the outgoing
+//                    tangent at knot p and (c1 + 2 c2 + 3 c3) / span the incoming one at p + 1
+//   Poly3Normalized  Poly3 on quaternion components (hemisphere-aligned), then normalized
+//   FitNormalized    degree-7 power basis in s - 1/2, then normalized (stride 32); a segment
+//                    may span several pieces (key_at = -1 inside it)
+//   Slerp            q0 (4), q_perp (4), omega: cos(s omega) q0 + sin(s omega) q_perp (stride 9)
 enum class Form : uint8_t { Step, Poly1, Poly3, Poly3Normalized, FitNormalized, Slerp };
 
 // A prepared curve. Treat the fields as read-only outside src/interp/.
