@@ -296,8 +296,16 @@ std::string SheetJob::run(Image* out) const {
   if (title_h) fill_rect(*out, 0, title_h - 1, out->width, 1, rule);
 
   if (labels) {
-    for (size_t l = 0; l < title_lines.size(); ++l)
-      draw_text(*out, 6 * title_scale, 4 * title_scale + int(l) * line_h, title_lines[l], title_scale, ink);
+    for (size_t l = 0; l < title_lines.size(); ++l) {
+      // A line wider than the sheet loses its end, marked by "..".
+      std::string line = title_lines[l];
+      const int room = out->width - 12 * title_scale;
+      if (text_width(line, title_scale) > room) {
+        while (!line.empty() && text_width(line + "..", title_scale) > room) line.pop_back();
+        line += "..";
+      }
+      draw_text(*out, 6 * title_scale, 4 * title_scale + int(l) * line_h, line, title_scale, ink);
+    }
     const Rgba backdrop{background.r, background.g, background.b, uint8_t(background.a < 128 ? 0 : 170)};
     for (size_t i = 0; i < tiles; ++i) {
       for (size_t s = 0; s < subjects.size(); ++s) {

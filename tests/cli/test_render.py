@@ -1,0 +1,219 @@
+"""gltf-bake render: sheet geometry, exit codes, determinism, the interpolation flags reaching the
+pixels, --compare, and every shared asset rendering. PNGs are decoded here with zlib alone."""
+import os
+import struct
+import subprocess
+import tempfile
+import unittest
+import zlib
+
+from gbtest import BIN, TESTDATA, run, shared_assets, SHARED
+
+
+def decode_png(data):
+    """(width, height, rows of RGBA bytes) for the 8-bit RGBA non-interlaced PNGs render writes."""
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
+    pos, idat = 8, b""
+    while pos < len(data):
+        (n,) = struct.unpack(">I", data[pos:pos + 4])
+        kind, body = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body)
+            assert (depth, ctype, interlace) == (8, 6, 0)
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    raw, stride, rows, prev = zlib.decompress(idat), w * 4, [], bytearray(w * 4)
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for x in range(stride):  # PNG filter types 1..4 (RFC 2083, 6.3)
+            a = line[x - 4] if x >= 4 else 0
+            b, c = prev[x], (prev[x - 4] if x >= 4 else 0)
+            if f == 1:
+                line[x] = (line[x] + a) & 255
+            elif f == 2:
+                line[x] = (line[x] + b) & 255
+            elif f == 3:
+                line[x] = (line[x] + (a + b) // 2) & 255
+            elif f == 4:
+                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
+                line[x] = (line[x] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        rows.append(bytes(line))
+        prev = line
+    return w, h, rows
+
+
+def tile(png, col, row, tw, th, top=0):
+    """The bytes of one tile, row by row, less its first row and column (where separators run)."""
+    _, _, rows = png
+    return b"".join(r[(col * tw + 1) * 4:(col + 1) * tw * 4] for r in rows[top + row * th + 1:top + (row + 1) * th])
+
+
+class Base(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.box = os.path.join(TESTDATA, "red_box_moves_right.glb")
+        if not TESTDATA or not os.path.exists(self.box):
+            self.skipTest("generated test data missing (run through ctest)")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def out(self, name="s.png"):
+        return os.path.join(self.tmp.name, name)
+
+    def render(self, *args, env=None, path=None):
+        out = self.out()
+        if env is None:
+            code, _, err = run("render", path or self.box, "-o", out, *args)
+        else:
+            p = subprocess.run([BIN, "render", path or self.box, "-o", out, *map(str, args)],
+                               capture_output=True, env={**os.environ, **env}, timeout=300)
+            code, err = p.returncode, p.stderr.decode()
+        self.assertEqual(code, 0, err)
+        with open(out, "rb") as f:
+            return f.read()
+
+
+class Geometry(Base):
+    def test_size_follows_tiles_and_columns(self):
+        w, h, _ = decode_png(self.render("--frames", 6, "--columns", 3, "--tile", "64x48", "--labels", "off"))
+        self.assertEqual((w, h), (192, 96))
+
+    def test_title_adds_height_with_labels(self):
+        w, h, _ = decode_png(self.render("--frames", 4, "--tile", "64x64"))
+        self.assertEqual(w, 256)
+        self.assertGreater(h, 64)
+
+    def test_fps_gives_one_tile_per_frame(self):
+        # 1 s at 4 fps: frames at 0, 0.25, 0.5, 0.75, 1.
+        w, h, _ = decode_png(self.render("--fps", 4, "--columns", 10, "--tile", "32x32", "--labels", "off"))
+        self.assertEqual((w, h), (5 * 32, 32))
+
+    def test_range_limits_the_span(self):
+        # --range 0.25:0.75 at 4 fps: three frames.
+        w, _, _ = decode_png(self.render("--range", "0.25:0.75", "--fps", 4, "--columns", 10, "--tile", "32x32",
+                                         "--labels", "off"))
+        self.assertEqual(w, 3 * 32)
+
+    def test_compare_puts_a_row_beneath_with_the_same_view(self):
+        png = decode_png(self.render("--frames", 3, "--tile", "48x48", "--labels", "off", "--compare", self.box))
+        self.assertEqual(png[:2], (144, 96))
+        for i in range(3):  # the same file at the same times through the same camera
+            self.assertEqual(tile(png, i, 0, 48, 48), tile(png, i, 1, 48, 48), f"tile {i}")
+
+    def test_standard_output(self):
+        code = subprocess.run([BIN, "render", self.box, "-o", "-", "--frames", "2", "--tile", "32x32"],
+                              capture_output=True, timeout=120)
+        self.assertEqual(code.returncode, 0, code.stderr)
+        self.assertEqual(code.stdout[:8], b"\x89PNG\r\n\x1a\n")
+
+
+class Pixels(Base):
+    def red_centroid(self, png, i, t):
+        data = tile(png, i, 0, t, t)
+        total = count = 0
+        for k in range(0, len(data), 4):
+            r, g, b = data[k], data[k + 1], data[k + 2]
+            if r > g + 50 and r > b + 50:
+                total += (k // 4) % (t - 1)
+                count += 1
+        self.assertGreater(count, 30)
+        return total / count
+
+    def test_box_moves_right(self):
+        png = decode_png(self.render("--frames", 4, "--tile", "64x64", "--labels", "off", "--grid", "off"))
+        c = [self.red_centroid(png, i, 64) for i in range(4)]
+        self.assertEqual(c, sorted(c))
+        self.assertGreater(c[-1] - c[0], 15)
+
+    def test_step_holds_the_first_key(self):
+        # Keys at t = 0 and 1: with --interp step the box stays put at 0.5 s, with linear it moves.
+        args = ("--frames", 3, "--tile", "48x48", "--labels", "off", "--grid", "off")
+        step = decode_png(self.render(*args, "--interp", "step"))
+        self.assertEqual(tile(step, 0, 0, 48, 48), tile(step, 1, 0, 48, 48))
+        self.assertNotEqual(tile(step, 1, 0, 48, 48), tile(step, 2, 0, 48, 48))
+        lin = decode_png(self.render(*args))
+        self.assertNotEqual(tile(lin, 0, 0, 48, 48), tile(lin, 1, 0, 48, 48))
+
+    def test_trail_draws_a_path(self):
+        args = ("--frames", 2, "--tile", "64x64", "--labels", "off", "--grid", "off")
+        plain, trail = self.render(*args), self.render(*args, "--trail", "red_box")
+        self.assertNotEqual(decode_png(plain)[2], decode_png(trail)[2])
+
+    def test_background_colour(self):
+        png = decode_png(self.render("--frames", 1, "--tile", "32x32", "--labels", "off", "--grid", "off",
+                                     "--background", "#102030", "--range", "0:0"))
+        self.assertEqual(png[2][0][:4], bytes([0x10, 0x20, 0x30, 255]))  # a corner the box does not reach
+
+    def test_same_bytes_whatever_the_thread_count(self):
+        args = ("--frames", 4, "--tile", "96x96")
+        one = self.render(*args, env={"LP_NUM_THREADS": "1"})
+        four = self.render(*args, env={"LP_NUM_THREADS": "4"})
+        self.assertEqual(one, four)
+
+
+class Errors(Base):
+    def expect(self, code, *args, path=None, contains=None):
+        out = self.out("e.png")
+        c, _, err = run("render", path or self.box, "-o", out, *args)
+        self.assertEqual(c, code, err)
+        self.assertFalse(os.path.exists(out), "no sheet after an error")
+        if contains:
+            self.assertIn(contains, err)
+
+    def test_usage(self):
+        self.expect(2, "--frames", 4, "--fps", 10)
+        self.expect(2, "--tile", "12")
+        self.expect(2, "--tile", "8x8")
+        self.expect(2, "--background", "nope")
+        self.expect(2, "--camera", "10,100")
+        self.expect(2, "--range", "2:1")
+        self.expect(2, "--labels", "maybe")
+        self.expect(2, "--camera", "red_box", contains="no camera")
+        self.expect(2, "--trail", "nobody")
+        self.expect(2, "--translation", "slerp")
+
+    def test_input(self):
+        self.expect(1, path=os.path.join(self.tmp.name, "missing.glb"))
+        self.expect(1, "--animation", "7")
+        self.expect(1, "--animation", "no such clip", contains="move_right")
+
+    def test_gallium_driver_that_would_crash_is_refused(self):
+        out = self.out("e.png")
+        p = subprocess.run([BIN, "render", self.box, "-o", out], capture_output=True, timeout=60,
+                           env={**os.environ, "GALLIUM_DRIVER": "zink"})
+        self.assertEqual(p.returncode, 1, p.stderr)
+        self.assertIn(b"GALLIUM_DRIVER", p.stderr)
+        self.assertFalse(os.path.exists(out))
+
+    def test_softpipe_is_allowed(self):
+        self.render("--frames", 1, "--tile", "32x32", env={"GALLIUM_DRIVER": "softpipe"})
+
+
+class SharedAssets(unittest.TestCase):
+    def test_every_asset_renders(self):
+        assets = shared_assets()
+        if not assets:
+            self.skipTest("../shared/assets is absent")
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "s.png")
+            for path in assets:
+                with self.subTest(path=os.path.relpath(path, SHARED)):
+                    code, _, err = run("render", path, "-o", out, "--frames", 4, "--tile", "64x64")
+                    self.assertEqual(code, 0, err)
+                    with open(out, "rb") as f:
+                        w, h, _ = decode_png(f.read())
+                    self.assertEqual(w, 256)
+
+    def test_camera_node(self):
+        path = os.path.join(SHARED, "AnimateAllTheThings", "24_animation_pointer.gltf")
+        if not SHARED or not os.path.exists(path):
+            self.skipTest("../shared/assets is absent")
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "s.png")
+            run("render", path, "-o", out, "--frames", 2, "--tile", "64x36", "--camera", "CameraStatic", check=0)
+
+
+if __name__ == "__main__":
+    unittest.main()
