@@ -2,6 +2,7 @@
 // Only flag parsing here; the work is bake::BakeJob (src/bake/) and io::write (src/io/write.*).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include "cli/command.h"
 #include "cli/interp_flags.h"
 #include "io/error.h"
+#include "io/json_util.h"
 #include "io/write.h"
 
 namespace cli {
@@ -96,6 +98,14 @@ void run(const Flags& f, int* exit_code) {
   io::LoadOptions lo;
   lo.allow_external_uris = f.allow_external;
   io::Document doc = io::load(f.in, lo);
+  // Draco streams are copied byte for byte, but a broken one must still fail here as it does in
+  // the loader: decode them (the loader does that only when building meshes).
+  if (const io::Json* used = io::member(doc.json, "extensionsUsed"); used && used->is_array() && f.in != "-" &&
+      std::find(used->begin(), used->end(), io::Json("KHR_draco_mesh_compression")) != used->end()) {
+    lo.meshes = true;
+    doc = io::load(f.in, lo);
+    doc.model.reset();
+  }
 
   bake::Result result;
   Progress progress;
