@@ -517,7 +517,7 @@ std::string pretty(const Json& j) {
 
 void write_gltf(const fs::path& gltf, const Asset& a, const std::string& bin_name) {
   write_text(gltf, pretty(finished_json(a, percent_encode(bin_name), false)));
-  write_bytes(gltf.parent_path() / fs::u8path(bin_name), a.bin.data(), a.bin.size());
+  write_bytes(gltf.parent_path() / bin_name, a.bin.data(), a.bin.size());  // UTF-8 bytes as they are
 }
 
 void write_embedded(const fs::path& gltf, const Asset& a) {
