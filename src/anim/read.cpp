@@ -150,8 +150,8 @@ struct Reader {
     if (out_count != per_key * n)
       return problem(true, "output accessor " + std::to_string(out_acc) + " has " + std::to_string(out_count) +
                                " elements; " + std::to_string(n) + " keys need " + std::to_string(per_key * n) +
-                               (tr.interpolation == Interpolation::CubicSpline ? " (3 per key for CUBICSPLINE" : " (") +
-                               (tr.path == Path::Weights ? ", times " + std::to_string(width) + " morph targets)" : ")"));
+                               (tr.interpolation == Interpolation::CubicSpline ? " (3 per key for CUBICSPLINE)" : "") +
+                               (tr.path == Path::Weights ? " (" + std::to_string(width) + " morph targets per key)" : ""));
     std::vector<float> raw = io::read_accessor_floats(doc, out_acc);
     for (size_t i = 0; i < raw.size(); ++i)
       if (!std::isfinite(raw[i]))

@@ -149,6 +149,14 @@ struct Loader {
     return full.string();
   }
 
+  // tinygltf asks for external files by base_dir joined with the URI, decoded or not depending
+  // on the version: answer to both spellings.
+  void remember_external(const std::string& uri, const std::string& path) {
+    external[tinygltf_path(uri)] = path;
+    std::string decoded;
+    if (percent_decode(uri, &decoded)) external[tinygltf_path(decoded)] = path;
+  }
+
   std::string tinygltf_path(const std::string& uri) const {
     if (doc.base_dir.empty()) return uri;
     return doc.base_dir.back() == '/' ? doc.base_dir + uri : doc.base_dir + "/" + uri;
@@ -250,7 +258,7 @@ struct Loader {
           if (!fs::exists(path, ec)) fail(file, place + ".uri", "\"" + u + "\" not found (looked for " + path + ")");
           doc.owned.push_back(read_file(path, path));
           doc.dependencies.push_back(path);
-          external[tinygltf_path(u)] = path;
+          remember_external(u, path);
         }
         bytes = std::span<const uint8_t>(doc.owned.back());
       }
@@ -293,7 +301,7 @@ struct Loader {
       std::string place = "images[" + std::to_string(i) + "].uri";
       std::string path = resolve(u, place);
       doc.dependencies.push_back(path);
-      external[tinygltf_path(u)] = path;
+      remember_external(u, path);
     }
   }
 

@@ -1,0 +1,315 @@
+// gltf-bake sample IN: every chosen node's pose at chosen times, as text that diffs well (CSV or
+// JSON), through the same curves as bake, so it is also a numeric preview of a mode.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "anim/pose.h"
+#include "anim/read.h"
+#include "bake/grid.h"
+#include "cli/command.h"
+#include "cli/interp_flags.h"
+#include "io/error.h"
+#include "math/euler.h"
+#include "math/quat.h"
+#include "math/trs.h"
+
+namespace cli {
+namespace {
+
+// %.9g round-trips every float; snprintf formats in the "C" locale, which gltf-bake never changes.
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+double tidy(double v) { return std::strtod(num(v).c_str(), nullptr); }
+
+// RFC 4180: quote a field that holds a comma, a quote or a line break.
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+struct Flags {
+  std::string file;
+  std::vector<std::string> animations;
+  std::string times_text;
+  double fps = 30;
+  std::string range;
+  std::vector<std::string> nodes;
+  std::string space = "local";
+  std::string format = "csv";
+  std::string rotation = "quat";
+  bool allow_external = false;
+  InterpFlags interp;
+};
+
+enum class RotationFormat { Quat, Matrix, Euler };
+
+struct Output {
+  RotationFormat rotation = RotationFormat::Quat;
+  math::EulerOrder order;
+};
+
+Output parse_rotation(const std::string& text) {
+  Output o;
+  if (text == "quat") return o;
+  if (text == "matrix") {
+    o.rotation = RotationFormat::Matrix;
+    return o;
+  }
+  if (text.rfind("euler:", 0) == 0 && math::parse_euler_order(text.substr(6), &o.order)) {
+    o.rotation = RotationFormat::Euler;
+    return o;
+  }
+  throw UsageError("--rotation-format \"" + text + "\": use quat, matrix, or euler:ORDER (xyz extrinsic, XYZ intrinsic, any of the 12 orders)");
+}
+
+std::vector<double> parse_times(const std::string& text) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    char* end = nullptr;
+    double t = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(t)) throw UsageError("--times: \"" + item + "\" is not a number");
+    out.push_back(t);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool parse_range(const std::string& text, double* a, double* b) {
+  size_t colon = text.find(':');
+  if (colon == std::string::npos) return false;
+  char* e1 = nullptr;
+  char* e2 = nullptr;
+  std::string sa = text.substr(0, colon), sb = text.substr(colon + 1);
+  *a = std::strtod(sa.c_str(), &e1);
+  *b = std::strtod(sb.c_str(), &e2);
+  return !sa.empty() && !sb.empty() && *e1 == '\0' && *e2 == '\0' && std::isfinite(*a) && std::isfinite(*b) && *a <= *b;
+}
+
+// The node's pose as the numbers that get printed: translation, rotation (per format), scale.
+struct NodeValues {
+  std::vector<double> translation, rotation, scale, matrix;
+};
+
+NodeValues node_values(const anim::Pose& pose, int n, bool world, const Output& out) {
+  NodeValues v;
+  glm::dmat4 m;
+  math::Trs trs;
+  if (world) {
+    m = glm::dmat4(pose.world[n]);
+    math::matrix_to_trs(m, &trs);  // a sheared world matrix prints its nearest TRS
+  } else {
+    const anim::Trs& t = pose.local[n];
+    trs.translation = glm::dvec3(t.translation);
+    trs.rotation = glm::dquat(t.rotation);
+    trs.scale = glm::dvec3(t.scale);
+    m = math::trs_to_matrix(trs);
+  }
+  if (out.rotation == RotationFormat::Matrix) {
+    double e[16];
+    math::matrix_to_gltf(m, e);
+    v.matrix.assign(e, e + 16);
+    return v;
+  }
+  v.translation = {trs.translation.x, trs.translation.y, trs.translation.z};
+  v.scale = {trs.scale.x, trs.scale.y, trs.scale.z};
+  if (out.rotation == RotationFormat::Quat) {
+    const glm::dquat& q = trs.rotation;
+    v.rotation = {q.x, q.y, q.z, q.w};
+  } else {
+    glm::dvec3 a = math::quat_to_euler(trs.rotation, out.order);
+    v.rotation = {glm::degrees(a.x), glm::degrees(a.y), glm::degrees(a.z)};
+  }
+  return v;
+}
+
+int resolve_node(const anim::Rig& rig, const std::string& want, const std::string& file) {
+  for (size_t i = 0; i < rig.nodes.size(); ++i)
+    if (rig.nodes[i].name == want) return int(i);
+  char* end = nullptr;
+  long index = std::strtol(want.c_str(), &end, 10);
+  if (!want.empty() && *end == '\0' && index >= 0 && size_t(index) < rig.nodes.size()) return int(index);
+  throw io::Error(file + ": no node named or numbered \"" + want + "\"");
+}
+
+void run_sample(const Flags& f) {
+  Output out = parse_rotation(f.rotation);
+  const bool world = f.space == "world";
+  anim::CurveSettings settings = curve_settings(f.interp);
+
+  io::LoadOptions options;
+  options.allow_external_uris = f.allow_external;
+  io::Document doc = io::load(f.file, options);
+  const std::string file = f.file == "-" ? "<stdin>" : f.file;
+  anim::Animations anims = anim::read_animations(doc);
+  for (const anim::Problem& p : anims.problems)
+    if (p.error) throw io::Error(p.message);
+  anim::Rig rig = anim::read_rig(doc);
+
+  std::vector<int> clips;
+  if (f.animations.empty()) {
+    for (const anim::Clip& c : anims.clips) clips.push_back(c.index);
+  } else {
+    for (const std::string& a : f.animations) {
+      int found = -1;
+      for (const anim::Clip& c : anims.clips)
+        if (c.name == a) { found = c.index; break; }
+      char* end = nullptr;
+      long index = std::strtol(a.c_str(), &end, 10);
+      if (found < 0 && !a.empty() && *end == '\0' && index >= 0 && size_t(index) < anims.clips.size()) found = int(index);
+      if (found < 0) throw io::Error(file + ": no animation named or numbered \"" + a + "\"");
+      clips.push_back(found);
+    }
+  }
+  double range_a = 0, range_b = 0;
+  bool has_range = !f.range.empty();
+  if (has_range && !parse_range(f.range, &range_a, &range_b))
+    throw UsageError("--range \"" + f.range + "\": use START:END in seconds with START <= END");
+
+  io::Json json;
+  json["file"] = f.file;
+  json["space"] = f.space;
+  json["rotation_format"] = f.rotation;
+  json["animations"] = io::Json::array();
+  std::string csv;
+  if (f.format == "csv") {
+    csv = "animation,time,node,name,";
+    if (out.rotation == RotationFormat::Matrix) {
+      for (int i = 0; i < 16; ++i) csv += "m" + std::to_string(i) + ",";
+    } else {
+      csv += "tx,ty,tz,";
+      csv += out.rotation == RotationFormat::Quat ? "qx,qy,qz,qw," : "e1_deg,e2_deg,e3_deg,";
+      csv += "sx,sy,sz,";
+    }
+    csv += "weights\n";
+  }
+
+  for (int ci : clips) {
+    const anim::Clip& clip = anims.clips[ci];
+    std::vector<double> times;
+    if (!f.times_text.empty()) {
+      times = parse_times(f.times_text);
+    } else {
+      double a = clip.start, b = clip.end;
+      if (has_range) { a = range_a; b = range_b; }
+      times = bake::make_grid(a, b, f.fps).samples;
+    }
+    if (has_range && !f.times_text.empty())
+      times.erase(std::remove_if(times.begin(), times.end(), [&](double t) { return t < range_a || t > range_b; }), times.end());
+
+    // The nodes asked for, else every node the clip drives, in index order.
+    std::vector<int> nodes;
+    if (!f.nodes.empty()) {
+      for (const std::string& n : f.nodes) nodes.push_back(resolve_node(rig, n, file));
+    } else {
+      for (const anim::Track& t : clip.tracks) {
+        int node;
+        anim::Path path;
+        if (anim::node_target(t, &node, &path) && node < int(rig.nodes.size())) nodes.push_back(node);
+      }
+    }
+    std::sort(nodes.begin(), nodes.end());
+    nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+
+    std::vector<anim::Sampled> sampled;
+    if (std::string why = anim::sample_clip(clip, settings, times, &sampled); !why.empty()) {
+      // A mode that cannot apply to a channel is the user's choice, not the file's fault.
+      throw UsageError(file + ": " + why);
+    }
+    std::vector<anim::Pose> poses(times.size());
+    anim::PoseJob job{&rig, sampled, poses};
+    if (std::string why = job.validate(); !why.empty()) throw io::Error(file + ": " + why);
+    job.run();
+
+    io::Json janim = {{"index", clip.index}, {"name", clip.name}, {"samples", io::Json::array()}};
+    for (size_t i = 0; i < times.size(); ++i) {
+      io::Json jsample = {{"time", tidy(times[i])}, {"nodes", io::Json::array()}};
+      for (int n : nodes) {
+        NodeValues v = node_values(poses[i], n, world, out);
+        const std::vector<float>& w = poses[i].weights[n];
+        if (f.format == "csv") {
+          csv += std::to_string(clip.index) + "," + num(times[i]) + "," + std::to_string(n) + "," + csv_field(rig.nodes[n].name) + ",";
+          auto add = [&](const std::vector<double>& xs) {
+            for (double x : xs) csv += num(x) + ",";
+          };
+          if (out.rotation == RotationFormat::Matrix) {
+            add(v.matrix);
+          } else {
+            add(v.translation);
+            add(v.rotation);
+            add(v.scale);
+          }
+          for (size_t k = 0; k < w.size(); ++k) {
+            if (k) csv += ' ';
+            csv += num(w[k]);
+          }
+          csv += "\n";
+        } else {
+          auto arr = [](const std::vector<double>& xs) {
+            io::Json a = io::Json::array();
+            for (double x : xs) a.push_back(tidy(x));
+            return a;
+          };
+          io::Json jn = {{"index", n}, {"name", rig.nodes[n].name}};
+          if (out.rotation == RotationFormat::Matrix) {
+            jn["matrix"] = arr(v.matrix);
+          } else {
+            jn["translation"] = arr(v.translation);
+            jn["rotation"] = arr(v.rotation);
+            jn["scale"] = arr(v.scale);
+          }
+          jn["weights"] = arr(std::vector<double>(w.begin(), w.end()));
+          jsample["nodes"].push_back(jn);
+        }
+      }
+      if (f.format == "json") janim["samples"].push_back(jsample);
+    }
+    if (f.format == "json") json["animations"].push_back(janim);
+  }
+  if (f.format == "csv") std::cout << csv;
+  else std::cout << json.dump(2) << "\n";
+}
+
+void add_sample(CLI::App& app, int* exit_code) {
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd = app.add_subcommand("sample", "Print node poses at chosen times (CSV or JSON), through the same curves as bake");
+  cmd->add_option("IN", f->file, "The .gltf or .glb to sample ('-' for standard input)")->required();
+  cmd->add_option("--animation", f->animations, "Animation to sample, by name or index (repeatable; default: all)");
+  auto* times = cmd->add_option("--times", f->times_text, "Comma-separated times in seconds, e.g. 0,0.5,1.25");
+  cmd->add_option("--fps", f->fps, "Sample at t = start + k/fps, the end included (default 30)")
+      ->check(CLI::Range(0.001, 100000.0))->excludes(times);
+  cmd->add_option("--range", f->range, "START:END in seconds: sample only inside it");
+  cmd->add_option("--nodes", f->nodes, "Nodes to print, by name or index (comma-separated; default: the animated ones)")
+      ->delimiter(',');
+  cmd->add_option("--space", f->space, "local: each node's own TRS; world: composed down the hierarchy (M = T*R*S)")
+      ->default_val("local")->check(CLI::IsMember({"local", "world"}));
+  cmd->add_option("--format", f->format, "csv or json")->default_val("csv")->check(CLI::IsMember({"csv", "json"}));
+  cmd->add_option("--rotation-format", f->rotation,
+                  "quat (x,y,z,w as glTF stores it), matrix (the node's column-major 4x4 instead of T/R/S), "
+                  "or euler:ORDER in degrees (xyz extrinsic, XYZ intrinsic, any of the 12 orders)")
+      ->default_val("quat");
+  cmd->add_flag("--allow-external-uris", f->allow_external, "Read URIs that are absolute or leave the asset's folder");
+  add_interp_flags(cmd, &f->interp);
+  cmd->callback([f, exit_code] {
+    run_sample(*f);
+    *exit_code = kOk;
+  });
+}
+
+Command sample_command(40, add_sample);
+
+}  // namespace
+}  // namespace cli
