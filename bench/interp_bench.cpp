@@ -47,28 +47,37 @@ const Track& vec3_track() {
   return t;
 }
 
-const Track& quat_track() {
-  static const Track t = [] {
-    Track r{{}, {}, {}, {}, 4, interp::Kind::Rotation};
-    Lcg g;
-    double q[4] = {0, 0, 0, 1};
-    for (int k = 0; k < kKeys; ++k) {
-      r.times.push_back(float(k * kKeyStep));
-      double len = 0;
-      for (double& x : q) {
-        x += 0.15 * g.next();
-        len += x * x;
-      }
-      len = std::sqrt(len);
-      for (double& x : q) {
-        x /= len;
-        r.values.push_back(float(x));
-        r.in.push_back(float(0.2 * g.next()));
-        r.out.push_back(float(0.2 * g.next()));
-      }
+// step: per-component random walk before normalizing; 0.15 turns about 20 degrees per key (a fast
+// spin), 0.04 about 5 degrees (ordinary motion at 30 keys per second).
+Track make_quat_track(double step) {
+  Track r{{}, {}, {}, {}, 4, interp::Kind::Rotation};
+  Lcg g;
+  double q[4] = {0, 0, 0, 1};
+  for (int k = 0; k < kKeys; ++k) {
+    r.times.push_back(float(k * kKeyStep));
+    double len = 0;
+    for (double& x : q) {
+      x += step * g.next();
+      len += x * x;
     }
-    return r;
-  }();
+    len = std::sqrt(len);
+    for (double& x : q) {
+      x /= len;
+      r.values.push_back(float(x));
+      r.in.push_back(float(0.2 * g.next()));
+      r.out.push_back(float(0.2 * g.next()));
+    }
+  }
+  return r;
+}
+
+const Track& quat_track() {
+  static const Track t = make_quat_track(0.15);
+  return t;
+}
+
+const Track& gentle_quat_track() {
+  static const Track t = make_quat_track(0.04);
   return t;
 }
 
@@ -143,6 +152,14 @@ const int registered = [] {
     benchmark::RegisterBenchmark(("sample+derivative/quat/" + name).c_str(),
                                  [m](benchmark::State& s) { run(s, quat_track(), m, true); })->Unit(benchmark::kMillisecond);
   }
+  for (Mode m : {Mode::Slerp, Mode::CatmullRom, Mode::BezierSphere, Mode::Euler}) {
+    const std::string name = interp::mode_name(m);
+    benchmark::RegisterBenchmark(("sample/gentle-quat/" + name).c_str(),
+                                 [m](benchmark::State& s) { run(s, gentle_quat_track(), m, false); })->Unit(benchmark::kMillisecond);
+  }
+  for (Mode m : {Mode::BezierSphere, Mode::Euler})
+    benchmark::RegisterBenchmark(("build/gentle-quat/" + std::string(interp::mode_name(m))).c_str(),
+                                 [m](benchmark::State& s) { build(s, gentle_quat_track(), m); })->Unit(benchmark::kMillisecond);
   for (Mode m : {Mode::CatmullRom, Mode::Linear, Mode::BezierSphere, Mode::Euler})
     benchmark::RegisterBenchmark(("build/quat/" + std::string(interp::mode_name(m))).c_str(),
                                  [m](benchmark::State& s) { build(s, quat_track(), m); })->Unit(benchmark::kMillisecond);

@@ -125,16 +125,27 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
     p = size_t(std::upper_bound(knots, knots + pieces, times[0] - shift) - knots);
     p = p > 0 ? p - 1 : 0;
   }
-  for (size_t i = 0; i < n; ++i) {
-    const double u = times[i] - shift;
+  size_t i = 0;
+  while (i < n) {
+    double u = times[i] - shift;
+    if (u >= lo && u < hi) {
+      // One piece's run of samples: its data stays in registers, and only the first sample of
+      // the run (or repeats of its time) can sit on the piece's knot.
+      while (u >= knots[p + 1]) ++p;
+      const double k0 = knots[p], k1 = knots[p + 1], inv = c.inv_span[p];
+      const float* key = c.key_at[p] >= 0 ? c.keys.data() + size_t(c.key_at[p]) * W : nullptr;
+      do {
+        float* v = values + i * W;
+        eval_piece<F, WT, Deriv>(c, p, (u - k0) * inv, W, v, Deriv ? derivs + i * W : nullptr);
+        if (u == k0 && key) std::memcpy(v, key, sizeof(float) * W);
+        if (++i == n) break;
+        u = times[i] - shift;
+      } while (u < k1);
+      continue;
+    }
     float* v = values + i * W;
     float* d = Deriv ? derivs + i * W : nullptr;
-    if (u >= lo && u < hi) {
-      while (u >= knots[p + 1]) ++p;
-      eval_piece<F, WT, Deriv>(c, p, (u - knots[p]) * c.inv_span[p], W, v, d);
-      if (u == knots[p] && c.key_at[p] >= 0)
-        std::memcpy(v, c.keys.data() + size_t(c.key_at[p]) * W, sizeof(float) * W);
-    } else if (u < lo) {
+    if (u < lo) {
       std::memcpy(v, first_key, sizeof(float) * W);
       if constexpr (Deriv) std::fill(d, d + W, 0.0f);
     } else {
@@ -145,6 +156,7 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
       }
       std::memcpy(v, last_key, sizeof(float) * W);
     }
+    ++i;
   }
 }
 

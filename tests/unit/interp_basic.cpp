@@ -126,6 +126,31 @@ TEST(InterpKeys, RotationModesPassThroughKeysExactly) {
   expect_keys_exact(t, Mode::BezierSphere, o, true);
 }
 
+TEST(InterpKeys, LoopedAndZeroSlopeCurvesKeepKeysToo) {
+  const Track v = vector_track(7, 3, 12), q = rotation_track(7, 13);
+  Options loop;
+  loop.loop = true;
+  loop.period = double(v.times.back()) - v.times.front() + 0.4;
+  Options flat;
+  flat.ends = interp::Ends::ZeroSlope;
+  for (Mode m : vector_modes()) {
+    interp::Curve c = build(v, m, loop);
+    std::vector<double> times(v.times.begin(), v.times.end());
+    const std::vector<float> got = sample(c, times);
+    EXPECT_EQ(got, v.values) << interp::mode_name(m);
+    interp::Curve z = build(v, m, flat);
+    EXPECT_EQ(sample(z, times), v.values) << interp::mode_name(m);
+  }
+  Options qloop = loop;
+  qloop.period = double(q.times.back()) - q.times.front() + 0.4;
+  for (Mode m : rotation_modes()) {
+    interp::Curve c = build(q, m, qloop);
+    std::vector<double> times(q.times.begin(), q.times.end());
+    const std::vector<float> got = sample(c, times);
+    for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(std::abs(got[i]), std::abs(q.values[i])) << interp::mode_name(m);
+  }
+}
+
 TEST(InterpKeys, SingleKeyIsConstant) {
   Track t = vector_track(1, 3, 4);
   for (Mode m : vector_modes()) {
