@@ -233,11 +233,14 @@ std::string SheetJob::run(Image* out) const {
   grid_spec.color = glm::vec4(ink.r, ink.g, ink.b, 70) / 255.0f;
 
   // Layout: title lines, then per row of tiles one row per subject.
-  const int title_scale = cols * tile_width >= 600 ? 2 : 1;
   const int label_scale = tile_width >= 400 ? 2 : 1;
   std::vector<std::string> title_lines;
   for (const std::string& l : title)
     if (!l.empty()) title_lines.push_back(l);
+  // Large title when every line fits at twice the size, else small (cut to the width below).
+  int title_scale = cols * tile_width >= 600 ? 2 : 1;
+  for (const std::string& l : title_lines)
+    if (text_width(l, title_scale) > cols * tile_width - 12 * title_scale) title_scale = 1;
   const int line_h = text_height(title_scale) + 4 * title_scale;
   const int title_h = labels && !title_lines.empty() ? int(title_lines.size()) * line_h + 6 * title_scale : 0;
   *out = make_image(cols * tile_width, title_h + rows_in * per_row * tile_height, background);
