@@ -151,6 +151,14 @@ def check_channel(ck, doc, file, anim, ch):
                  name + ": first in-tangent and last out-tangent are zero")
     else:
         ck.check(ch["values"] == ch["output_floats"] and len(out) == n * w, name + ": output count = keys x width")
+    if ch["path"] == "rotation":
+        u, v = ch["unit_values"], ch["values"]
+        ck.check(len(u) == len(v) and all(abs(math.sqrt(sum(x * x for x in u[i:i + 4])) - 1) < 1e-6
+                                          for i in range(0, len(u), 4)), name + ": unit_values are unit length")
+        for i in range(0, len(v), 4):
+            length = math.sqrt(sum(x * x for x in v[i:i + 4]))
+            expect = v[i:i + 4] if abs(length - 1) <= 1e-6 else [f32(x / length) for x in v[i:i + 4]]
+            ck.check(close(u[i:i + 4], expect, 0), name + ": unit_values key %d = q / |q|" % (i // 4))
     if ch["path"] == "weights":
         mesh = doc.json["meshes"][doc.json["nodes"][ch["node"]]["mesh"]]
         ck.check(w == len(mesh["primitives"][0]["targets"]), name + ": width = morph target count")

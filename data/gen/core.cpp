@@ -351,6 +351,19 @@ int add_channel_accessors(Asset& a, AnimBuilder& anim, const ChannelSpec& spec, 
     r["in_tangents"] = floats_json(k.in_tangents);
     r["out_tangents"] = floats_json(k.out_tangents);
   }
+  if (spec.path == "rotation") {
+    // The keys as a reader that normalizes rotations holds them: q / |q| (in double, rounded to
+    // float), keys already within 1e-6 of unit length kept bit for bit.
+    std::vector<float> unit = k.values;
+    for (size_t i = 0; i + 3 < unit.size(); i += 4) {
+      double len = 0;
+      for (int c = 0; c < 4; ++c) len += double(unit[i + c]) * unit[i + c];
+      len = std::sqrt(len);
+      if (std::fabs(len - 1) > 1e-6)
+        for (int c = 0; c < 4; ++c) unit[i + c] = float(unit[i + c] / len);
+    }
+    r["unit_values"] = floats_json(unit);
+  }
   r["output_floats"] = floats_json(output_floats(spec));
   anim.records.push_back(std::move(r));
   return channel;

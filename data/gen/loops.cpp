@@ -150,7 +150,7 @@ Asset pointer_scene(Json& anims) {
   return a;
 }
 
-Asset nonunit_scene(Json& anims, Json& normalized) {
+Asset nonunit_scene(Json& anims) {
   Asset a = new_asset();
   int node = add_node(a, {{"name", "long_quaternions"},
                           {"mesh", add_mesh(a, "box", make_box(0.5f, 0.25f, 0.5f),
@@ -159,13 +159,9 @@ Asset nonunit_scene(Json& anims, Json& normalized) {
   AnimBuilder anim{"nonunit_rotation"};
   ChannelSpec c = channel(node, "rotation", "LINEAR", 4);
   c.keys.times = uniform_times(5, 0.5);
-  normalized = Json::array();
   for (float t : c.keys.times) {
     Quat q = axis_angle(0, 1, 0, kPi / 2 * t);
-    for (float v : {q.x, q.y, q.z, q.w}) {
-      c.keys.values.push_back(float(1.05 * v));
-      normalized.push_back(double(v));
-    }
+    for (float v : {q.x, q.y, q.z, q.w}) c.keys.values.push_back(float(1.05 * v));
   }
   c.formula = "rotation = 1.05 * (axis y, angle (pi/2) t), t = 0, 0.5 .. 2: every key has length 1.05";
   add_channel(a, anim, c);
@@ -214,14 +210,13 @@ void write_loop_assets(Out& out) {
     out.manifest.push_back(e);
   }
   {
-    Json anims = Json::array(), normalized;
-    write_gltf(out.dir / "nonunit_rotation.gltf", nonunit_scene(anims, normalized), "nonunit_rotation.bin");
+    Json anims = Json::array();
+    write_gltf(out.dir / "nonunit_rotation.gltf", nonunit_scene(anims), "nonunit_rotation.bin");
     Json e = entry("nonunit_rotation.gltf", false, "rotation keys of length 1.05: loadable with a warning, the "
-                                                  "keys normalized", "nonunit_rotation.bin");
+                                                  "keys normalized (channel unit_values)", "nonunit_rotation.bin");
     e["validator_errors"] = {"ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION"};
     e["warnings"] = {{{"code", "rotation_not_unit"},
                       {"message", "animations[0] channels[0]: rotation keys are not unit length (1.05); normalized"}}};
-    e["normalized_values"] = normalized;
     e["animations"] = anims;
     out.manifest.push_back(e);
   }
