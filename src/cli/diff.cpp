@@ -127,7 +127,9 @@ bool compare_clips(const Flags& f, const Side& A, const anim::Clip& ca, const Si
   std::sort(times.begin(), times.end());
   times.erase(std::unique(times.begin(), times.end()), times.end());
 
-  anim::CurveSettings settings;  // auto: each sampler as glTF plays it
+  // Each sampler as a glTF player plays it: its own interpolation, clamped outside its keys.
+  anim::CurveSettings settings;
+  settings.loop = anim::CurveSettings::Loop::Off;
   std::vector<anim::Sampled> sa, sb;
   if (std::string why = anim::sample_clip(ca, settings, times, &sa); !why.empty()) throw io::Error(f.a + ": " + why);
   if (std::string why = anim::sample_clip(cb, settings, times, &sb); !why.empty()) throw io::Error(f.b + ": " + why);
