@@ -1,5 +1,6 @@
 // build_curve(): checks keys and options, lays the keys out (loop closing key, hemisphere
 // alignment, virtual end keys) and hands them to the family that prepares the pieces.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -141,16 +142,22 @@ std::string build_curve(const Keys& keys, Mode mode, const Options& o, Curve* ou
   c.loop = o.loop;
 
   // A loop closes itself when the last key repeats the first (for rotations its negation is
-  // the same rotation); otherwise the period adds the closing key.
+  // the same rotation) and no longer period is asked for; otherwise the period adds the closing
+  // key. A period that matches the key range up to float rounding of the times is that range
+  // (a closing key a rounding error after the last would make a degenerate segment).
   const float* first = keys.values.data();
   const float* last = keys.values.data() + size_t(n - 1) * w;
-  const bool self_closed = n >= 2 && (same_bits(first, last, w) || (rot && negated_bits(first, last, w)));
+  const bool repeats = n >= 2 && (same_bits(first, last, w) || (rot && negated_bits(first, last, w)));
+  const double t_first = keys.times[0], t_last = keys.times[n - 1];
+  const double slack = 1e-6 * std::max(1.0, std::abs(t_last));
+  const bool longer = o.period > 0 && t_first + o.period > t_last + slack;
   bool append = false;
-  if (o.loop && !self_closed) {
+  if (o.loop && o.period > 0 && t_first + o.period < t_last - slack)
+    return "loop period " + fmt(o.period) + " s is shorter than the key range " + fmt(t_last - t_first) + " s";
+  if (o.loop && (n >= 2 || o.period > 0) && !(repeats && !longer)) {  // one key, no period: constant
     if (!(o.period > 0)) return "loop needs a period when the last key differs from the first";
-    if (!(double(keys.times[0]) + o.period > double(keys.times[n - 1])))
-      return "loop period " + fmt(o.period) + " s must exceed the key range " +
-             fmt(double(keys.times[n - 1]) - keys.times[0]) + " s";
+    if (!longer)
+      return "loop period " + fmt(o.period) + " s must exceed the key range " + fmt(t_last - t_first) + " s";
     append = true;
   }
   const int m = n + (append ? 1 : 0);

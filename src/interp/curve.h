@@ -63,8 +63,11 @@ struct Options {
   // tangents at the first and last key. Ignored by loops and by cubicspline.
   Ends ends = Ends::Extrapolate;
   bool loop = false;  // wrap knots, values and tangents cyclically
-  double period = 0;  // loop: closes a track whose last key differs from the first with
-                      // t = t_first + period, v = v_first; ignored when the track closes itself
+  // Loop period in seconds. 0: the track must close itself (last key = first key), and its key
+  // range is the period. Longer than the key range: a closing key t_first + period, v_first is
+  // added (also to a track that closes itself, so every track of a clip loops in step). Equal
+  // to the key range (to float rounding): the track must close itself. Shorter: an error.
+  double period = 0;
 };
 
 // One channel's keys, glTF layout: values are key_count * width floats (key k's components at

@@ -153,8 +153,13 @@ TEST(InterpKeys, LoopedAndZeroSlopeCurvesKeepKeysToo) {
 
 TEST(InterpKeys, SingleKeyIsConstant) {
   Track t = vector_track(1, 3, 4);
-  for (Mode m : vector_modes()) {
-    interp::Curve c = build(t, m);
+  Options loop, loop_period;
+  loop.loop = loop_period.loop = true;
+  loop_period.period = 2;
+  for (auto [m, o] : std::vector<std::pair<Mode, Options>>{{Mode::Step, {}}, {Mode::Linear, {}}, {Mode::CatmullRom, {}},
+                                                           {Mode::KochanekBartels, {}}, {Mode::Linear, loop},
+                                                           {Mode::CatmullRom, loop_period}}) {
+    interp::Curve c = build(t, m, o);
     std::vector<float> d;
     const std::vector<float> v = sample(c, {-1.0, 0.25, 3.0}, &d);
     for (int i = 0; i < 3; ++i)

@@ -140,6 +140,30 @@ TEST(InterpLoop, TrackThatClosesItselfNeedsNoPeriod) {
   EXPECT_LT(max_diff(sample(c, g), sample(c2, g), 3, false), 1e-6);
 }
 
+TEST(InterpLoop, AGivenLongerPeriodWinsOverSelfClosing) {
+  // A track that closes itself over 6 s, in a clip that loops every 6.5 s: it must repeat every
+  // 6.5 s with the others, so the period adds a closing key; a period equal to the range up to
+  // float rounding is the range itself.
+  Track t;
+  t.times = {0, 1, 1.5f, 3, 4, 5.5f, 6};
+  t.values = {0, 2, 1, 1.2f, -0.5f, 0.5f, 0};
+  Options o;
+  o.loop = true;
+  o.period = 6.5;
+  interp::Curve c = build(t, Mode::CatmullRom, o);
+  EXPECT_EQ(interp::curve_end(c), 6.5);
+  EXPECT_EQ(at(c, 6.5)[0], 0.0f);
+  EXPECT_EQ(at(c, 6.0)[0], 0.0f);
+  EXPECT_EQ(at(c, 7.5)[0], 2.0f);  // one period after key 1
+  EXPECT_EQ(at(c, 0.75)[0], at(c, 7.25)[0]);
+  o.period = double(t.times.back()) * (1 + 1e-9);
+  interp::Curve same = build(t, Mode::CatmullRom, o);
+  EXPECT_EQ(interp::curve_end(same), 6.0);
+  o.period = 5;
+  interp::Curve bad;
+  EXPECT_NE(interp::build_curve(t.keys(), Mode::CatmullRom, o, &bad), "");
+}
+
 TEST(InterpLoop, RepeatsOutsideThePeriod) {
   const Track t = dyadic(rotation_track(5, 81, 1.5));
   Options o;
