@@ -33,5 +33,5 @@ foreach(t ${GB_CLI_TESTS})
   add_test(NAME cli_${name} COMMAND Python3::Interpreter ${t})
   set_tests_properties(cli_${name} PROPERTIES
     FIXTURES_REQUIRED assets
-    ENVIRONMENT "GLTF_BAKE=$<TARGET_FILE:gltf-bake>;GB_SOURCE_DIR=${PROJECT_SOURCE_DIR};GB_TESTDATA=${PROJECT_BINARY_DIR}/testdata;GB_SHARED_ASSETS=${PROJECT_SOURCE_DIR}/../shared/assets;GB_VALIDATOR=${PROJECT_SOURCE_DIR}/tools/validator/validate.mjs")
+    ENVIRONMENT "GLTF_BAKE=$<TARGET_FILE:gltf-bake>;GB_GEN=$<TARGET_FILE:gltf-bake-gen>;GB_SOURCE_DIR=${PROJECT_SOURCE_DIR};GB_TESTDATA=${PROJECT_BINARY_DIR}/testdata;GB_SHARED_ASSETS=${PROJECT_SOURCE_DIR}/../shared/assets;GB_VALIDATOR=${PROJECT_SOURCE_DIR}/tools/validator/validate.mjs")
 endforeach()
