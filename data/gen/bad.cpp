@@ -135,7 +135,7 @@ void json_case(Bad& bad) {
   size_t at = text.find("\"scene\": 0,");
   if (at == std::string::npos) throw std::logic_error("bad_json: no scene key");
   size_t comma = at + std::strlen("\"scene\": 0,");
-  text.insert(comma, ",");
+  text.insert(text.begin() + std::ptrdiff_t(comma), ',');
   int line = 1;
   for (size_t i = 0; i < at; ++i) line += text[i] == '\n';
   size_t line_start = text.rfind('\n', at) + 1;
