@@ -3,6 +3,7 @@
 // malformed file gets one clear line instead of a crash or a huge allocation.
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -154,7 +155,10 @@ struct Loader {
   void remember_external(const std::string& uri, const std::string& path) {
     external[tinygltf_path(uri)] = path;
     std::string decoded;
-    if (percent_decode(uri, &decoded)) external[tinygltf_path(decoded)] = path;
+    if (!percent_decode(uri, &decoded)) return;
+    external[tinygltf_path(decoded)] = path;
+    std::replace(decoded.begin(), decoded.end(), '+', ' ');  // tinygltf decodes '+' as a space too
+    external[tinygltf_path(decoded)] = path;
   }
 
   std::string tinygltf_path(const std::string& uri) const {
