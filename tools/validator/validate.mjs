@@ -3,7 +3,9 @@
 //   node validate.mjs [--json] [--baseline SOURCE] FILE...
 // Prints one line per issue ("FILE: SEVERITY CODE at POINTER: message"), infos and hints included
 // only with --verbose. With --baseline SOURCE, a warning whose code SOURCE does not already draw
-// also fails the run (a bake must add no warning the input did not have). --json prints one JSON
+// also fails the run (a bake must add no warning the input did not have), and an error that SOURCE
+// already has with the same code at the same JSON pointer outside /animations is reported but
+// tolerated: it sits in data the bake must keep byte for byte (e.g. a mesh's skin weights). --json prints one JSON
 // object per file on stdout ({file, errors, warnings, codes}) for tests to read.
 // Install once with `npm ci --prefix tools/validator`.
 import fs from 'node:fs';
@@ -55,9 +57,12 @@ async function main(argv) {
   }
 
   let allowed = new Set();
+  const inherited = new Set();
   if (baseline) {
     const base = await validate(baseline);
     allowed = codesOf(base, 1);
+    for (const m of base.issues.messages)
+      if (m.severity === 0 && !(m.pointer ?? '').startsWith('/animations')) inherited.add(`${m.code} ${m.pointer}`);
   }
 
   let failed = 0;
@@ -71,11 +76,19 @@ async function main(argv) {
       continue;
     }
     const msgs = report.issues.messages;
-    let bad = report.issues.numErrors > 0;
-    let printed = 0, hidden = 0;
+    let bad = false;
+    let printed = 0, hidden = 0, tolerated = 0;
     for (const m of msgs) {
       const newWarning = baseline && m.severity === 1 && !allowed.has(m.code);
       if (newWarning) bad = true;
+      if (m.severity === 0) {
+        if (baseline && !(m.pointer ?? '').startsWith('/animations') && inherited.has(`${m.code} ${m.pointer}`)) {
+          tolerated++;
+          if (!verbose) continue;
+        } else {
+          bad = true;
+        }
+      }
       // Without --verbose: errors and new warnings only, and not thousands of them.
       const show = verbose || m.severity === 0 || newWarning || (!baseline && m.severity === 1);
       if (!show) continue;
@@ -85,10 +98,12 @@ async function main(argv) {
       printed++;
     }
     if (hidden > 0) console.error(`${file}: ... and ${hidden} more (--verbose shows all)`);
+    if (tolerated > 0) console.error(`${file}: ${tolerated} error(s) already in the baseline's kept data, tolerated`);
     if (json) {
       const codes = {};
       for (const m of msgs) codes[m.code] = (codes[m.code] ?? 0) + 1;
-      console.log(JSON.stringify({ file, errors: report.issues.numErrors, warnings: report.issues.numWarnings, codes }));
+      console.log(JSON.stringify({ file, errors: report.issues.numErrors, inherited_errors: tolerated,
+                                   warnings: report.issues.numWarnings, codes }));
     }
     if (bad) failed++;
   }
