@@ -17,18 +17,23 @@ namespace interp {
 
 namespace {
 
-// sin and cos of x in [0, pi/2] (slerp on the short arc) by their Taylor series, Horner in
-// x^2. Arcs up to 0.5 rad (57 degrees of rotation per segment, nearly every animation) stop at
-// x^9 and x^10, where the first omitted terms are below 1.2e-11 and 5e-13; longer arcs go to x^15
-// and x^16 (below 6e-12 and 5e-13 at pi/2). Exactly 0 and 1 at x = 0.
-constexpr double kShortArc = 0.5;
-inline void sin_cos(double x, bool short_arc, double* s, double* c) {
+// sin and cos of x in [0, omega], omega <= pi/2 (slerp on the short arc), by their Taylor series,
+// Horner in x^2, cut where the first omitted term is below 1e-11 on the whole arc:
+//   omega <= 1/16 (under 7 degrees of rotation per segment): to x^5 and x^6 (7e-13, 6e-15)
+//   omega <= 1/2  (under 57 degrees):                        to x^9 and x^10 (1.2e-11, 5e-13)
+//   otherwise:                                               to x^15 and x^16 (6e-12, 5e-13)
+// Exactly 0 and 1 at x = 0.
+constexpr double kSmallArc = 1.0 / 16, kShortArc = 0.5;
+inline void sin_cos(double x, double omega, double* s, double* c) {
   constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
                    s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800, s15 = -1.0 / 1307674368000;
   constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320, c10 = -1.0 / 3628800,
                    c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200, c16 = 1.0 / 20922789888000;
   const double z = x * x;
-  if (short_arc) {
+  if (omega <= kSmallArc) {
+    *s = x + x * z * (s3 + z * s5);
+    *c = 1 + z * (c2 + z * (c4 + z * c6));
+  } else if (omega <= kShortArc) {
     *s = x + x * z * (s3 + z * (s5 + z * (s7 + z * s9)));
     *c = 1 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * c10))));
   } else {
@@ -71,7 +76,7 @@ inline void eval_piece(const Curve& c, size_t p, double s, int W, float* v, floa
     const double* a = c.coefs.data() + p * kSlerpStride;
     const double omega = a[8];
     double sn, cs;
-    sin_cos(s * omega, omega <= kShortArc, &sn, &cs);
+    sin_cos(s * omega, omega, &sn, &cs);
     for (int i = 0; i < 4; ++i) v[i] = float(cs * a[i] + sn * a[4 + i]);
     if constexpr (Deriv) {
       const double k = omega * c.inv_span[p];  // d/dt of s * omega

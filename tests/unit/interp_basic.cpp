@@ -213,6 +213,31 @@ TEST(InterpRotation, SlerpIsExactAndShortest) {
   EXPECT_LT(worst, 1e-6);
 }
 
+TEST(InterpRotation, SlerpIsExactOnEveryArcLength) {
+  // Arcs (half the rotation angle) around the lengths where the evaluation changes series.
+  for (double omega : {1e-4, 0.03, 0.0624, 0.0626, 0.2, 0.499, 0.501, 1.0, 1.4, 1.5707}) {
+    const glm::dvec4 a = axis_angle({0.2, 0.9, -0.4}, 0.7);
+    // b = a rotated by 2 omega about another axis: the arc between them is omega.
+    const glm::dvec4 d = axis_angle({-0.5, 0.1, 0.8}, 2 * omega);
+    const glm::dvec3 dv(d), av(a);
+    const glm::dvec4 b(d.w * av + a.w * dv + glm::cross(dv, av), d.w * a.w - glm::dot(dv, av));
+    Track t;
+    t.kind = Kind::Rotation;
+    t.width = 4;
+    t.times = {0, 1};
+    for (int i = 0; i < 4; ++i) t.values.push_back(float(a[i]));
+    for (int i = 0; i < 4; ++i) t.values.push_back(float(b[i]));
+    interp::Curve c = build(t, Mode::Slerp);
+    double worst = 0;
+    for (int k = 0; k <= 64; ++k) {
+      const double u = k / 64.0;
+      const glm::dvec4 want = ref_slerp(glm::normalize(q4(t.values, 0)), glm::normalize(q4(t.values, 1)), u, true);
+      worst = std::max(worst, glm::length(q4(at(c, u)) - want));
+    }
+    EXPECT_LT(worst, 2.5e-7) << "omega " << omega;  // float rounding of the output
+  }
+}
+
 TEST(InterpRotation, SlerpCopesWithNearlyEqualAndOppositeKeys) {
   const glm::dvec4 a = axis_angle({0.3, -0.5, 0.8}, 1.1);
   const glm::dvec4 tiny = axis_angle({1, 2, 3}, 2e-6);
