@@ -1,12 +1,5 @@
 // Sampling: a cursor walks the pieces over a sorted batch of times and evaluates each piece's
-// prepared form. No search and no allocation per sample.
-//
-// coefs per piece, by Form:
-//   Step             none (the key is output)
-//   Poly1, Poly3     power basis in s = (t - knot) / span, [power][component]
-//   Poly3Normalized  as Poly3 on quaternion components, then normalized (glTF CUBICSPLINE rule)
-//   FitNormalized    power basis in s - 1/2 of degree kFitDegree, [power][component], normalized
-//   Slerp            q0, q_perp, omega: cos(s omega) q0 + sin(s omega) q_perp
+// prepared form (layouts by Form in curve.h). No search and no allocation per sample.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -195,7 +188,8 @@ RunFn pick(const Curve& c, bool deriv) {
 // Which period a time falls in; 0 for the closed range [start, end].
 long period_index(double t, double lo, double hi, double period) {
   if (t >= lo && t <= hi) return 0;
-  return long(std::floor((t - lo) / period));
+  const double k = std::floor((t - lo) / period);
+  return long(std::clamp(k, -1e15, 1e15));  // beyond that a double time has no fraction left
 }
 
 }  // namespace
