@@ -1,5 +1,6 @@
 // The quaternion sphere: slerp segments and the seed's cubic Bezier (DoubleArc, BisectArc,
 // spherical de Casteljau).
+#include <algorithm>
 #include <cmath>
 
 #include "interp/build.h"
@@ -12,11 +13,16 @@ static double arc_angle(const glm::dvec4& a, const glm::dvec4& b) {
 }
 
 glm::dvec4 slerp_arc(const glm::dvec4& a, const glm::dvec4& b, double u) {
-  const double omega = arc_angle(a, b);
-  if (omega < 1e-9) return glm::normalize(a + u * (b - a));  // chord and arc agree to 1e-18
-  // seed: slerp(Q1, Q2, u) = sin((1-u) W) / sin W Q1 + sin(u W) / sin W Q2
-  const double inv_sin = 1 / std::sin(omega);
-  return std::sin((1 - u) * omega) * inv_sin * a + std::sin(u * omega) * inv_sin * b;
+  // seed: slerp(Q1, Q2, u) = sin((1-u) W) / sin W Q1 + sin(u W) / sin W Q2, written as the turn
+  // cos(u W) a + sin(u W) p in the plane of a and b, p the unit vector of b orthogonal to a.
+  // One acos and one sincos; acos's poor conditioning near 0 and pi moves the result by at
+  // most u * 1e-8 (the turn depends on W only through u W).
+  const double d = glm::dot(a, b);
+  const glm::dvec4 r = b - d * a;
+  const double len = glm::length(r);
+  if (len < 1e-12) return glm::normalize(a + u * (b - a));  // equal or opposite: no plane
+  const double omega = std::acos(std::clamp(d, -1.0, 1.0));
+  return std::cos(u * omega) * a + std::sin(u * omega) / len * r;
 }
 
 // seed-notes.md: DoubleArc(p, q) = 2 (p . q) q - p = q p^-1 q.
