@@ -9,3 +9,13 @@ target_link_libraries(bench_interp PRIVATE gb_interp benchmark::benchmark benchm
 add_executable(interp_plot interp_plot.cpp)
 target_compile_options(interp_plot PRIVATE ${GB_WARNINGS})
 target_link_libraries(interp_plot PRIVATE gb_interp)
+
+# Other rooms' kernels: bench/<room>/bench_<room>.cpp becomes bench_<room>, linked with gb_<room>
+# (its own main, BENCHMARK_MAIN). Scripts in those folders run the built tools end to end.
+foreach(room math io anim bake render)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${room}/bench_${room}.cpp)
+    add_executable(bench_${room} ${room}/bench_${room}.cpp)
+    target_compile_options(bench_${room} PRIVATE ${GB_WARNINGS})
+    target_link_libraries(bench_${room} PRIVATE gb_${room} benchmark::benchmark)
+  endif()
+endforeach()
