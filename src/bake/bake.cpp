@@ -324,8 +324,14 @@ void BakeJob::run() const {
       }
 
       const bool explicit_mode = chosen_mode(s.curves, track.path).has_value();
+      const bool step_as_is = !explicit_mode && track.interpolation == anim::Interpolation::Step;
+      // The faithful path: the sampler's own interpolation evaluated straight from its keys,
+      // without preparing a curve over every key of a long clip. Looping changes nothing inside
+      // the key range for step, linear and authored tangents, and the bake clamps outside it.
+      const bool direct = !explicit_mode && !s.keep_keys && !s.measure && s.curves.loop != anim::CurveSettings::Loop::On &&
+                          (step_as_is || s.output != Output::CubicSpline);
       interp::Curve curve;
-      std::string why = anim::build_track_curve(track, s.curves, &curve);
+      std::string why = direct ? "" : anim::build_track_curve(track, s.curves, &curve);
       if (!why.empty()) {
         std::string msg = io::where(file, cplace + " (" + anim::path_name(track.path) + ")", why);
         if (explicit_mode || s.curves.loop == anim::CurveSettings::Loop::On) {
@@ -337,7 +343,11 @@ void BakeJob::run() const {
       const interp::Mode mode = anim::resolve_mode(track, s.curves);
       const bool rotation = track.path == anim::Path::Rotation;
       const bool weights = track.path == anim::Path::Weights;
-      const double c_start = interp::curve_start(curve), c_end = interp::curve_end(curve);
+      const bool looped = direct ? s.curves.loop == anim::CurveSettings::Loop::Auto && track.key_count() > 1 &&
+                                       anim::closes_loop(track)
+                                 : curve.loop;
+      const double c_start = direct ? double(track.times.front()) : interp::curve_start(curve);
+      const double c_end = direct ? double(track.times.back()) : interp::curve_end(curve);
 
       ChannelReport cr;
       cr.channel = int(c);
@@ -347,13 +357,12 @@ void BakeJob::run() const {
       if (rotation && mode == interp::Mode::Linear) cr.mode = "slerp";
       cr.source_interpolation = anim::interpolation_name(track.interpolation);
       cr.source_keys = track.key_count();
-      cr.looped = curve.loop;
+      cr.looped = looped;
       cr.deviation_unit = rotation ? "degrees" : "units";
 
       // Where this channel is written: the shared grid, or its own keys (STEP under auto, keep-keys).
       Output output = s.output;
       Grid own;
-      const bool step_as_is = !explicit_mode && track.interpolation == anim::Interpolation::Step;
       if (step_as_is || s.keep_keys) {
         std::vector<float> key_times;
         if (step_as_is) {
@@ -379,22 +388,39 @@ void BakeJob::run() const {
 
       // A looped curve repeats outside its range, but the source clamps there (glTF): so does the bake.
       std::vector<double> samples = g.samples;
-      if (curve.loop)
+      if (looped)
         for (double& t : samples) t = std::clamp(t, c_start, c_end);
 
-      ResampleJob job;
-      job.curve = &curve;
-      job.times = samples;
-      job.output = output;
-      job.raw_rotation_tangents = true;
-      job.close_loop = curve.loop && g.samples.size() > 1 && g.samples.front() == c_start && g.samples.back() == c_end;
-      r.storage.emplace_back(job.expected_size());
+      const bool close_loop = looped && g.samples.size() > 1 && g.samples.front() == c_start && g.samples.back() == c_end;
+      if (direct) {
+        KeysJob job;
+        job.keys = {track.times, track.values, track.in_tangents, track.out_tangents, track.width,
+                    rotation ? interp::Kind::Rotation : interp::Kind::Vector};
+        job.interpolation = track.interpolation == anim::Interpolation::Step     ? Output::Step
+                          : track.interpolation == anim::Interpolation::Linear ? Output::Linear
+                                                                               : Output::CubicSpline;
+        r.storage.emplace_back(samples.size() * size_t(track.width));
+        job.times = samples;
+        job.values = r.storage.back();
+        if (!job.run()) io::fail(file, cplace, "internal: resampling failed");
+        if (close_loop)
+          std::memcpy(r.storage.back().data() + (samples.size() - 1) * size_t(track.width), r.storage.back().data(),
+                      sizeof(float) * size_t(track.width));
+      } else {
+        ResampleJob job;
+        job.curve = &curve;
+        job.times = samples;
+        job.output = output;
+        job.raw_rotation_tangents = true;
+        job.close_loop = close_loop;
+        r.storage.emplace_back(job.expected_size());
+        job.values = r.storage.back();
+        if (!job.run()) io::fail(file, cplace, "internal: resampling failed");
+      }
       std::vector<float>& values = r.storage.back();
-      job.values = values;
-      if (!job.run()) io::fail(file, cplace, "internal: resampling failed");
-      if (curve.loop && output == Output::CubicSpline) {
+      if (looped && output == Output::CubicSpline) {
         // Frames held by the clamp above do not move: zero tangents there.
-        const size_t w = size_t(curve.width);
+        const size_t w = size_t(track.width);
         for (size_t i = 0; i < samples.size(); ++i)
           if (g.samples[i] < c_start || g.samples[i] > c_end) {
             std::fill_n(&values[(3 * i) * w], w, 0.f);

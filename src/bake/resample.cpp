@@ -151,6 +151,69 @@ bool ResampleJob::run() const {
   return true;
 }
 
+bool KeysJob::validate() const {
+  const size_t n = keys.times.size(), w = size_t(keys.width);
+  if (n == 0 || w == 0 || keys.values.size() != n * w) return false;
+  if (interpolation == Output::CubicSpline && (keys.in_tangents.size() != n * w || keys.out_tangents.size() != n * w))
+    return false;
+  if (keys.kind == interp::Kind::Rotation && w != 4) return false;
+  for (size_t i = 1; i < times.size(); ++i)
+    if (!(times[i] >= times[i - 1])) return false;
+  return values.size() == times.size() * w;
+}
+
+bool KeysJob::run() const {
+  if (!validate()) return false;
+  const size_t n = keys.times.size(), w = size_t(keys.width);
+  const bool rotation = keys.kind == interp::Kind::Rotation;
+  const float* v = keys.values.data();
+  size_t k = 0;  // cursor: keys.times[k] <= t < keys.times[k + 1]
+  double tmp[4];
+  for (size_t i = 0; i < times.size(); ++i) {
+    const double t = times[i];
+    float* out = values.data() + i * w;
+    if (t <= keys.times[0] || n == 1) {
+      std::memcpy(out, v, sizeof(float) * w);
+      continue;
+    }
+    if (t >= keys.times[n - 1]) {
+      std::memcpy(out, v + (n - 1) * w, sizeof(float) * w);
+      continue;
+    }
+    while (k + 1 < n && keys.times[k + 1] <= t) ++k;
+    const double t0 = keys.times[k], t1 = keys.times[k + 1];
+    if (t == t0 || interpolation == Output::Step) {
+      std::memcpy(out, v + k * w, sizeof(float) * w);
+      continue;
+    }
+    const double h = t1 - t0, s = (t - t0) / h;
+    const float* a = v + k * w;
+    const float* b = v + (k + 1) * w;
+    if (interpolation == Output::Linear) {
+      if (rotation) {
+        slerp(a, b, s, tmp);
+        for (size_t c = 0; c < 4; ++c) out[c] = float(tmp[c]);
+      } else {
+        for (size_t c = 0; c < w; ++c) out[c] = float(double(a[c]) + s * (double(b[c]) - double(a[c])));
+      }
+      continue;
+    }
+    // glTF Appendix C: (2s^3-3s^2+1) v_k + (s^3-2s^2+s) h b_k + (-2s^3+3s^2) v_k+1 + (s^3-s^2) h a_k+1
+    const double s2 = s * s, s3 = s2 * s;
+    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = (s3 - 2 * s2 + s) * h, h01 = -2 * s3 + 3 * s2, h11 = (s3 - s2) * h;
+    const float* bk = keys.out_tangents.data() + k * w;
+    const float* ak1 = keys.in_tangents.data() + (k + 1) * w;
+    if (rotation) {
+      for (size_t c = 0; c < 4; ++c) tmp[c] = h00 * a[c] + h10 * bk[c] + h01 * b[c] + h11 * ak1[c];
+      normalize(tmp, 4);
+      for (size_t c = 0; c < 4; ++c) out[c] = float(tmp[c]);
+    } else {
+      for (size_t c = 0; c < w; ++c) out[c] = float(h00 * a[c] + h10 * bk[c] + h01 * b[c] + h11 * ak1[c]);
+    }
+  }
+  return true;
+}
+
 bool exact_at_keys(const interp::Curve& curve, Output output) {
   switch (curve.form) {
     case interp::Form::Step: return output == Output::Step;

@@ -1,5 +1,6 @@
 // gltf-bake bake IN -o OUT: reinterpret, loop, trim and resample the animations, write glTF back.
 // Only flag parsing here; the work is bake::BakeJob (src/bake/) and io::write (src/io/write.*).
+#include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -94,6 +95,11 @@ void run(const Flags& f, int* exit_code) {
   if (f.out == "-" && f.report == "-") throw UsageError("-o - and --report - both want standard output");
   if (f.out == "-" && !f.depfile.empty()) throw UsageError("--depfile needs -o FILE (a make target)");
   if (f.quiet && f.verbose) throw UsageError("-q and -v contradict each other");
+
+  // Channels come and go one at a time with buffers of similar sizes: keep freed memory for the
+  // next one instead of returning it to the kernel and faulting fresh zeroed pages back in.
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
 
   io::LoadOptions lo;
   lo.allow_external_uris = f.allow_external;

@@ -419,8 +419,9 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
       }
       size_t per_key = size_t(smp.width) * (cubic ? 3 : 1);
       if (smp.values.size() % (smp.times.size() * per_key) != 0) return sp + ": output count does not match the keys";
-      for (float v : smp.values)
-        if (!std::isfinite(v)) return sp + ": output value is not finite";
+      bool finite = true;
+      for (float v : smp.values) finite &= std::isfinite(v);  // no early exit: the loop vectorizes
+      if (!finite) return sp + ": output value is not finite";
       if (smp.storage != Storage::Float) {
         if (cubic) return sp + ": normalized integer storage needs LINEAR or STEP keys";
         bool is_signed = smp.storage == Storage::Short || smp.storage == Storage::Byte;
@@ -578,6 +579,7 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
   // identical input arrays shared, so one timeline per animation is written once.
   bool quantized = false;
   std::map<uint64_t, std::vector<std::pair<std::span<const float>, int64_t>>> inputs_seen;
+  std::map<std::pair<const float*, size_t>, int64_t> inputs_by_address;
   auto add_accessor = [&](const uint8_t* data, size_t bytes, size_t count, int components, Storage storage,
                           const Json* min, const Json* max) {
     Json view = Json::object();
@@ -612,15 +614,21 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
         continue;
       }
       int64_t input = -1;
-      uint64_t h = fnv1a(s.times);
-      for (auto& [span, index] : inputs_seen[h])
-        if (span.size() == s.times.size() && std::memcmp(span.data(), s.times.data(), s.times.size_bytes()) == 0)
-          input = index;
+      // The same array (one timeline per animation) is found by address; equal copies by content.
+      if (auto it = inputs_by_address.find({s.times.data(), s.times.size()}); it != inputs_by_address.end())
+        input = it->second;
+      uint64_t h = input < 0 ? fnv1a(s.times) : 0;
+      if (input < 0)
+        for (auto& [span, index] : inputs_seen[h])
+          if (span.size() == s.times.size() && std::memcmp(span.data(), s.times.data(), s.times.size_bytes()) == 0)
+            input = index;
+      if (input >= 0) inputs_by_address[{s.times.data(), s.times.size()}] = input;
       if (input < 0) {
         Json min = Json::array({s.times.front()}), max = Json::array({s.times.back()});
         input = add_accessor(reinterpret_cast<const uint8_t*>(s.times.data()), s.times.size_bytes(), s.times.size(), 1,
                              Storage::Float, &min, &max);
         inputs_seen[h].push_back({s.times, input});
+        inputs_by_address[{s.times.data(), s.times.size()}] = input;
       }
       const uint8_t* data = reinterpret_cast<const uint8_t*>(s.values.data());
       size_t bytes = s.values.size_bytes();
