@@ -9,42 +9,13 @@
 
 #include "io/document.h"
 #include "io/error.h"
+#include "files.h"
 
 namespace fs = std::filesystem;
 using io::Json;
+using namespace testfiles;
 
 namespace {
-
-fs::path temp_dir() {
-  fs::path d = fs::temp_directory_path() / ("gb_io_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-
-template <typename T>
-void put(std::vector<uint8_t>& b, T v) {
-  uint8_t raw[sizeof(T)];
-  std::memcpy(raw, &v, sizeof(T));
-  b.insert(b.end(), raw, raw + sizeof(T));
-}
-
-std::string write_text(const std::string& name, const std::string& text) {
-  fs::path p = temp_dir() / name;
-  std::ofstream(p, std::ios::binary) << text;
-  return p.string();
-}
-
-void write_bytes(const fs::path& p, const std::vector<uint8_t>& b) {
-  std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), b.size());
-}
-
-// A minimal document around one buffer file "buf.bin" (written next to it).
-std::string write_gltf(const std::string& name, Json j, const std::vector<uint8_t>& bin) {
-  write_bytes(temp_dir() / (name + ".bin"), bin);
-  j["asset"] = {{"version", "2.0"}};
-  j["buffers"] = Json::array({{{"uri", name + ".bin"}, {"byteLength", bin.size()}}});
-  return write_text(name + ".gltf", j.dump());
-}
 
 std::string error_of(const std::string& path, io::LoadOptions options = {}) {
   try {
