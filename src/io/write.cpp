@@ -373,9 +373,15 @@ std::string depfile_rule(const std::string& target, std::span<const std::string>
     }
     return out;
   };
-  std::string line = escape(target) + ":";
-  for (const std::string& d : deps) line += " " + escape(d);
-  return line + "\n";
+  // Appends only: GCC 12 warns falsely (-Wrestrict) on operator+ with a temporary here.
+  std::string line = escape(target);
+  line += ':';
+  for (const std::string& d : deps) {
+    line += ' ';
+    line += escape(d);
+  }
+  line += '\n';
+  return line;
 }
 
 void write_file_atomic(const std::string& path, std::span<const uint8_t> bytes) {
@@ -419,9 +425,14 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
       }
       size_t per_key = size_t(smp.width) * (cubic ? 3 : 1);
       if (smp.values.size() % (smp.times.size() * per_key) != 0) return sp + ": output count does not match the keys";
-      bool finite = true;
-      for (float v : smp.values) finite &= std::isfinite(v);  // no early exit: the loop vectorizes
-      if (!finite) return sp + ": output value is not finite";
+      // Exponent bits all ones: infinite or NaN. Integer OR without early exit, so it vectorizes.
+      uint32_t non_finite = 0;
+      for (float v : smp.values) {
+        uint32_t bits;
+        std::memcpy(&bits, &v, 4);
+        non_finite |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
+      }
+      if (non_finite) return sp + ": output value is not finite";
       if (smp.storage != Storage::Float) {
         if (cubic) return sp + ": normalized integer storage needs LINEAR or STEP keys";
         bool is_signed = smp.storage == Storage::Short || smp.storage == Storage::Byte;
