@@ -4,8 +4,7 @@
 #include <cmath>
 #include <numeric>
 
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/glcorearb.h>
+#include "render/gl.h"
 
 #include "render/context.h"
 
