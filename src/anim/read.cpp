@@ -2,6 +2,7 @@
 // rules, collecting every problem (an error drops that track, a warning keeps it).
 #include "anim/read.h"
 
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -44,6 +45,10 @@ struct Reader {
   }
 
   bool check_times(const std::vector<float>& t) {
+    // One branch-free pass for the common, valid case; the loop below only runs to say what is wrong.
+    bool ok = !t.empty() && t[0] >= 0 && t[0] <= FLT_MAX;
+    for (size_t k = 1; k < t.size(); ++k) ok &= (t[k] > t[k - 1]) & (t[k] <= FLT_MAX);
+    if (ok) return true;
     for (size_t k = 0; k < t.size(); ++k) {
       if (!std::isfinite(t[k])) {
         problem(true, "key time " + std::to_string(k) + " is not finite");
@@ -181,6 +186,15 @@ struct Reader {
   // bit for bit (so a frame on a key reproduces it); further ones are normalized, with a warning
   // past the validator's threshold.
   void normalize_rotations(Track& tr) {
+    // Unit keys (the usual case) are left alone after one vectorizable pass over squared lengths:
+    // |len - 1| <= 1e-6 holds when |len^2 - 1| <= 2e-6 (to first order, and safely inside it here).
+    double worst_sq = 0;
+    const float* v = tr.values.data();
+    for (size_t k = 0; k < tr.key_count(); ++k, v += 4) {
+      double len2 = double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3];
+      worst_sq = std::max(worst_sq, std::fabs(len2 - 1.0));
+    }
+    if (worst_sq <= 1.9e-6) return;
     size_t worst = 0;
     double worst_dev = 0;
     for (size_t k = 0; k < tr.key_count(); ++k) {

@@ -27,12 +27,13 @@ struct Document {
   std::string base_dir;  // folder that relative URIs resolve against
   bool glb = false;
 
-  std::vector<uint8_t> file_bytes;  // the whole input file
-  Json json;                        // the document, keys in file order
+  std::span<const uint8_t> file_bytes;  // the whole input file (mapped, or in owned_file)
+  Json json;                            // the document, keys in file order
 
   // buffers[i] is glTF buffer i's bytes (the GLB BIN chunk is a view into file_bytes).
   std::vector<std::span<const uint8_t>> buffers;
-  std::vector<std::vector<uint8_t>> owned;  // storage behind buffers that are not in file_bytes
+  std::vector<std::vector<uint8_t>> owned;  // decoded data URIs
+  std::vector<std::shared_ptr<const void>> storage;  // keeps file_bytes and external files alive
 
   std::vector<std::string> dependencies;  // external files read (buffers, images), for depfiles
   std::vector<std::string> warnings;      // non-fatal problems found while loading

@@ -12,6 +12,9 @@
 #include <iostream>
 #include <iterator>
 #include <map>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <draco/compression/decode.h>
@@ -34,29 +37,50 @@ uint32_t read_u32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
 }
 
-std::vector<uint8_t> read_file(const std::string& path, const std::string& shown) {
+std::vector<uint8_t> read_stream(FILE* f, const std::string& shown) {
   std::vector<uint8_t> bytes;
+  uint8_t chunk[1 << 16];
+  size_t got;
+  while ((got = std::fread(chunk, 1, sizeof chunk, f)) > 0) bytes.insert(bytes.end(), chunk, chunk + got);
+  if (std::ferror(f)) fail(shown, "", "read error");
+  return bytes;
+}
+
+// The file's bytes and what keeps them alive. A regular file is mapped read-only: the loader and
+// the writer only ever read the input, and a mapping spares zero-filling and copying a large
+// file (a tenth of a 46 MiB bake). Anything else (stdin, a pipe) is read into memory.
+std::span<const uint8_t> read_file(const std::string& path, const std::string& shown, std::shared_ptr<const void>* keep) {
   if (path == "-") {
-    std::istreambuf_iterator<char> it(std::cin), end;
-    for (; it != end; ++it) bytes.push_back(uint8_t(*it));
-    return bytes;
+    auto bytes = std::make_shared<std::vector<uint8_t>>(read_stream(stdin, shown));
+    *keep = bytes;
+    return *bytes;
   }
   std::error_code ec;
   if (fs::is_directory(path, ec)) fail(shown, "", "is a directory, not a glTF file");
-  FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) fail(shown, "", std::strerror(errno));
-  std::fseek(f, 0, SEEK_END);
-  long size = std::ftell(f);
-  std::fseek(f, 0, SEEK_SET);
-  if (size < 0) {
-    std::fclose(f);
-    fail(shown, "", "cannot determine the file size");
+  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail(shown, "", std::strerror(errno));
+  struct stat st;
+  if (::fstat(fd, &st) != 0) {
+    ::close(fd);
+    fail(shown, "", std::strerror(errno));
   }
-  bytes.resize(size_t(size));
-  size_t got = size ? std::fread(bytes.data(), 1, bytes.size(), f) : 0;
+  if (S_ISREG(st.st_mode) && st.st_size > 0) {
+    size_t size = size_t(st.st_size);
+    void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    ::close(fd);
+    if (map == MAP_FAILED) fail(shown, "", std::string("cannot map the file: ") + std::strerror(errno));
+    *keep = std::shared_ptr<const void>(map, [size](const void* p) { ::munmap(const_cast<void*>(p), size); });
+    return std::span<const uint8_t>(static_cast<const uint8_t*>(map), size);
+  }
+  FILE* f = ::fdopen(fd, "rb");
+  if (!f) {
+    ::close(fd);
+    fail(shown, "", std::strerror(errno));
+  }
+  auto bytes = std::make_shared<std::vector<uint8_t>>(read_stream(f, shown));
   std::fclose(f);
-  if (got != bytes.size()) fail(shown, "", "read error");
-  return bytes;
+  *keep = bytes;
+  return *bytes;
 }
 
 // RFC 3986 percent-decoding; a malformed escape is an error rather than a guess.
@@ -256,15 +280,16 @@ struct Loader {
           doc.owned.emplace_back();
           if (!base64_decode(std::string_view(u).substr(comma + 1), &doc.owned.back()))
             fail(file, place + ".uri", "invalid base64 in data URI");
+          bytes = std::span<const uint8_t>(doc.owned.back());
         } else {
           std::string path = resolve(u, place + ".uri");
           std::error_code ec;
           if (!fs::exists(path, ec)) fail(file, place + ".uri", "\"" + u + "\" not found (looked for " + path + ")");
-          doc.owned.push_back(read_file(path, path));
+          doc.storage.emplace_back();
+          bytes = read_file(path, path, &doc.storage.back());
           doc.dependencies.push_back(path);
           remember_external(u, path);
         }
-        bytes = std::span<const uint8_t>(doc.owned.back());
       }
       if (bytes.size() < byte_length)
         fail(file, place, "byteLength " + std::to_string(byte_length) + " but only " + std::to_string(bytes.size()) + " bytes are there");
@@ -410,7 +435,8 @@ Document load(const std::string& path, const LoadOptions& options) {
   Document doc;
   doc.path = path;
   Loader loader{doc, options, path == "-" ? "<stdin>" : path};
-  doc.file_bytes = read_file(path, loader.file);
+  doc.storage.emplace_back();
+  doc.file_bytes = read_file(path, loader.file, &doc.storage.back());
   if (path == "-") {
     doc.base_dir = fs::current_path().string();
   } else {

@@ -38,11 +38,14 @@ io::Document make_doc(const std::string& extra_extension = "") {
   doc.path = "mem.glb";
   doc.base_dir = ".";
   doc.glb = true;
-  std::vector<uint8_t>& b = doc.file_bytes;
+  auto bytes = std::make_shared<std::vector<uint8_t>>();
+  std::vector<uint8_t>& b = *bytes;
   put(b, std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0});  // 0..35 positions
   put(b, std::vector<float>{0, 1});                       // 36..43 input
   put(b, std::vector<float>{0, 0, 0, 2, 0, 0});           // 44..67 output
   put(b, std::vector<uint8_t>{9, 8, 7, 6});               // 68..71 unreferenced
+  doc.file_bytes = b;
+  doc.storage.push_back(bytes);
   doc.buffers.push_back(std::span<const uint8_t>(b));
   doc.json = io::Json::parse(R"({
     "asset": {"version": "2.0", "generator": "hand"},
