@@ -205,9 +205,16 @@ std::string sample_clip(const Clip& clip, const CurveSettings& settings, std::sp
     Sampled s;
     s.track = &track;
     s.values.resize(times.size() * track.width);
+    // A looped curve repeats past its range, but a player holds a track's ends (glTF): the bake
+    // clamps the same way.
+    std::vector<double> clamped;
+    if (curve.loop) {
+      clamped.assign(times.begin(), times.end());
+      for (double& t : clamped) t = std::clamp(t, interp::curve_start(curve), interp::curve_end(curve));
+    }
     interp::SampleJob job;
     job.curve = &curve;
-    job.times = times;
+    job.times = curve.loop ? std::span<const double>(clamped) : times;
     job.values = s.values;
     if (!job.run()) return at + ": curve and sample sizes disagree";
     out->push_back(std::move(s));

@@ -32,8 +32,8 @@ struct Track {
   const float* value(size_t k) const { return values.data() + k * width; }
 };
 
-// True when the track's last key value equals its first bit for bit: the track closes a loop itself
-// (implemented in track.cpp; bake's `--loop auto` and inspect both use it).
+// True when the track's last key value equals its first bit for bit (for rotations also its exact
+// negation, the same rotation): the track closes a loop itself. bake's `--loop auto` and inspect use it.
 bool closes_loop(const Track& track);
 
 struct Clip {

@@ -47,8 +47,13 @@ void normalize(double* q, int w) {
   double len = 0;
   for (int k = 0; k < w; ++k) len += q[k] * q[k];
   len = std::sqrt(len);
-  if (len > 0)
+  if (len > 1e-12) {
     for (int k = 0; k < w; ++k) q[k] /= len;
+  } else if (w == 4) {
+    // Authored keys q then -q pass the component curve through 0: hold the identity, as interp does.
+    q[0] = q[1] = q[2] = 0;
+    q[3] = 1;
+  }
 }
 
 // glTF Appendix C slerp: shortest path (negate b when the dot is negative).

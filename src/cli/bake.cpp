@@ -103,15 +103,7 @@ void run(const Flags& f, int* exit_code) {
 
   io::LoadOptions lo;
   lo.allow_external_uris = f.allow_external;
-  io::Document doc = io::load(f.in, lo);
-  // Draco streams are copied byte for byte, but a broken one must still fail here as it does in
-  // the loader: decode them (the loader does that only when building meshes).
-  if (const io::Json* used = io::member(doc.json, "extensionsUsed"); used && used->is_array() && f.in != "-" &&
-      std::find(used->begin(), used->end(), io::Json("KHR_draco_mesh_compression")) != used->end()) {
-    lo.meshes = true;
-    doc = io::load(f.in, lo);
-    doc.model.reset();
-  }
+  io::Document doc = io::load(f.in, lo);  // decodes Draco streams once to check them; copies them as they are
 
   bake::Result result;
   Progress progress;

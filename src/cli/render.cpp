@@ -221,7 +221,8 @@ void run(const Args& a) {
   std::vector<double> times;
   if (a.fps) times = render::fps_times(start, end, a.fps);
   else times = render::even_times(start, end, end > start ? (a.frames ? a.frames : 16) : 1);
-  if (times.size() > 4096) throw UsageError("more than 4096 tiles: lower --fps or --frames");
+  if (times.empty() || times.size() > size_t(render::kMaxTiles))
+    throw UsageError("more than " + std::to_string(render::kMaxTiles) + " tiles: lower --fps or --frames");
   std::vector<int> frames(times.size());
   for (size_t i = 0; i < frames.size(); ++i) frames[i] = int(i);
 

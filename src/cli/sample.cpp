@@ -224,11 +224,8 @@ void run_sample(const Flags& f) {
     std::sort(nodes.begin(), nodes.end());
     nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
 
-    // Outside the clip a player holds its ends (glTF clamps); a looped curve would wrap instead.
-    std::vector<double> eval(times);
-    for (double& t : eval) t = std::clamp(t, double(clip.start), double(clip.end));
     std::vector<anim::Sampled> sampled;
-    if (std::string why = anim::sample_clip(clip, settings, eval, &sampled); !why.empty()) {
+    if (std::string why = anim::sample_clip(clip, settings, times, &sampled); !why.empty()) {
       // A mode that cannot apply to a channel is the user's choice, not the file's fault.
       throw UsageError(file + ": " + why);
     }

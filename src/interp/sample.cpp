@@ -91,7 +91,16 @@ inline void eval_piece(const Curve& c, size_t p, double s, int W, float* v, floa
     } else {
       double r[4], q[4];
       for (int comp = 0; comp < 4; ++comp) power<D>(a, 4, comp, x, &r[comp], &q[comp]);
-      const double inv_len = 1 / std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+      const double len2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+      if (!(len2 > 1e-24)) {
+        // The component curve passes through 0 (authored keys q then -q: a legal full turn), where
+        // no rotation is defined: hold the identity rather than output NaN.
+        v[0] = v[1] = v[2] = 0;
+        v[3] = 1;
+        if constexpr (Deriv) d[0] = d[1] = d[2] = d[3] = 0;
+        return;
+      }
+      const double inv_len = 1 / std::sqrt(len2);
       double u[4];
       for (int comp = 0; comp < 4; ++comp) {
         u[comp] = r[comp] * inv_len;

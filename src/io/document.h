@@ -18,7 +18,7 @@ using Json = nlohmann::ordered_json;
 
 struct LoadOptions {
   bool allow_external_uris = false;  // let URIs be absolute or leave the asset's folder
-  bool meshes = false;               // also build tinygltf's model (decodes Draco)
+  bool meshes = false;               // also build tinygltf's model (Draco is checked either way)
   bool images = false;               // with meshes: decode images too (render needs them)
 };
 

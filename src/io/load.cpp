@@ -372,7 +372,6 @@ struct Loader {
   }
 
   void build_model() {
-    check_draco();
     auto model = std::make_shared<tinygltf::Model>();
     tinygltf::TinyGLTF gltf;
     tinygltf::FsCallbacks cb;
@@ -455,6 +454,9 @@ Document load(const std::string& path, const LoadOptions& options) {
   loader.read_buffers();
   loader.check_buffer_views();
   loader.read_images();
+  // Every command checks Draco data, even those that copy it untouched: a broken stream is a
+  // broken file, and tinygltf would skip it silently.
+  loader.check_draco();
   if (options.meshes) loader.build_model();
   return doc;
 }

@@ -98,6 +98,8 @@ std::vector<double> fps_times(double start, double end, double fps) {
   if (!(fps > 0)) return t;
   // Frame i sits at start + i / fps; the tolerance keeps an end that is a whole frame count.
   const double count = std::floor((end - start) * fps + 1e-6);
+  // A sheet never holds more than kMaxTiles; refuse before allocating (the caller names the flag).
+  if (!(count >= 0) || count + 1 > kMaxTiles) return t;
   for (int i = 0; i <= int(count); ++i) t.push_back(start + i / fps);
   return t;
 }
@@ -109,7 +111,9 @@ Framing orbit_camera(glm::vec3 min, glm::vec3 max, double azimuth_deg, double el
   const glm::vec3 world_up = std::abs(std::cos(el)) < 1e-4f ? glm::vec3(0, 0, -std::copysign(1.0f, el)) : glm::vec3(0, 1, 0);
   const glm::vec3 right = glm::normalize(glm::cross(world_up, back));
   const glm::vec3 up = glm::cross(back, right);
-  const float radius = std::max(0.5f * glm::length(max - min), 1e-6f);
+  // A point-like scene still gets a view: the floor scales with the distance from the origin,
+  // so eye and centre stay apart in float.
+  const float radius = std::max({0.5f * glm::length(max - min), 1e-4f * std::max(1.0f, glm::length(c)), 1e-3f});
   // The nearest distance at which every corner of the box is inside the frustum: for a corner at
   // (x, y, z) in the camera's frame around c, d >= z + max(|x| / tan(fov_x/2), |y| / tan(fov_y/2)).
   const float ty = std::tan(0.5f * kFovY) * 0.9f, tx = ty * aspect;  // 10 % margin

@@ -65,6 +65,8 @@ Framing orbit_camera(glm::vec3 min, glm::vec3 max, double azimuth_deg, double el
 // Tile times: `frames` evenly spaced over [start, end] (both ends included), or every 1 / fps
 // from start up to end (end itself included when it falls on the grid).
 std::vector<double> even_times(double start, double end, int frames);
+constexpr int kMaxTiles = 4096;
+// Frames start + i / fps up to end; empty when they would be more than kMaxTiles.
 std::vector<double> fps_times(double start, double end, double fps);
 
 // Per-pixel comparison used by golden tests: largest channel difference and the number of

@@ -61,10 +61,26 @@ void blit(Image& im, int x, int y, const uint8_t* src, int w, int h) {
   }
 }
 
+// stb_easy_font has glyphs for printable ASCII only and indexes its table with (c - 32): every
+// other byte would read outside it. Each UTF-8 sequence or control byte becomes one '?'.
+static std::string printable(const std::string& text) {
+  std::string s;
+  for (size_t i = 0; i < text.size(); ++i) {
+    unsigned char c = uint8_t(text[i]);
+    if (c == '\n' || (c >= 32 && c < 127)) {
+      s += char(c);
+    } else {
+      s += '?';
+      while (c >= 0xC0 && i + 1 < text.size() && (uint8_t(text[i + 1]) & 0xC0) == 0x80) ++i;
+    }
+  }
+  return s;
+}
+
 void draw_text(Image& im, int x, int y, const std::string& text, int scale, Rgba c) {
   // stb_easy_font emits axis-aligned quads (4 vertices of 16 bytes); about 270 bytes per character.
   std::vector<char> buf(text.size() * 300 + 64);
-  std::string s = text;
+  std::string s = printable(text);
   unsigned char col[4] = {c.r, c.g, c.b, c.a};
   const int quads = stb_easy_font_print(0, 0, s.data(), col, buf.data(), int(buf.size()));
   for (int q = 0; q < quads; ++q) {
@@ -80,7 +96,7 @@ void draw_text(Image& im, int x, int y, const std::string& text, int scale, Rgba
 }
 
 int text_width(const std::string& text, int scale) {
-  std::string s = text;
+  std::string s = printable(text);
   return stb_easy_font_width(s.data()) * scale;
 }
 

@@ -60,19 +60,14 @@ class Malformed(unittest.TestCase):
                 self.check(entry, lambda p: ["inspect", p], 1)
                 self.check(entry, lambda p: ["inspect", "--json", p], 1)
 
-    # sample and diff read no meshes, so only inspect (and render) meet broken Draco data.
     def test_sample(self):
         for entry in self.bad:
-            if entry["problem"]["stage"] == "meshes":
-                continue
             with self.subTest(file=entry["file"]):
                 self.check(entry, lambda p: ["sample", p], 1)
 
     def test_diff_exits_2(self):
         good = os.path.join(TESTDATA, "hierarchy.glb")
         for entry in self.bad:
-            if entry["problem"]["stage"] == "meshes":
-                continue
             with self.subTest(file=entry["file"]):
                 self.check(entry, lambda p: ["diff", good, p], 2)
 

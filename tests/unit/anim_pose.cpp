@@ -216,3 +216,28 @@ TEST(Pose, ValidateCatchesSizeMismatch) {
 }
 
 }  // namespace
+
+// --loop auto loops a track that closes itself; in a longer clip a player still holds that
+// track's last key after its range (glTF), so the pose does too instead of repeating it.
+TEST(Pose, LoopedShortTrackHoldsAfterItsRange) {
+  anim::Clip clip;
+  clip.index = 0;
+  clip.tracks.push_back(make_track(0, anim::Path::Translation, {0, 0.5f, 1}, {0, 0, 0, 1, 0, 0, 0, 0, 0}, 3));
+  clip.tracks.push_back(make_track(1, anim::Path::Translation, {0, 2}, {0, 0, 0, 0, 4, 0}, 3));
+  ASSERT_TRUE(anim::closes_loop(clip.tracks[0]));
+  const double times[] = {0.25, 1.5, 2};
+  std::vector<anim::Sampled> s;
+  ASSERT_EQ(anim::sample_clip(clip, {}, times, &s), "");
+  EXPECT_FLOAT_EQ(s[0].values[0], 0.5f);  // inside its range
+  EXPECT_EQ(s[0].values[3], 0.0f);        // t = 1.5: held at the last key, not replayed (0.5 then 1)
+  EXPECT_EQ(s[0].values[6], 0.0f);
+  EXPECT_FLOAT_EQ(s[1].values[4], 3.0f);  // the long track runs on
+}
+
+// A rotation track closes a loop when its last key is the exact negation of the first.
+TEST(Pose, RotationClosingOnMinusQClosesTheLoop) {
+  anim::Track t = make_track(0, anim::Path::Rotation, {0, 1, 2}, {0, 0, 0, 1, 0, 1, 0, 0, -0.0f, -0.0f, -0.0f, -1}, 4);
+  EXPECT_TRUE(anim::closes_loop(t));
+  t.values[11] = -0.999f;
+  EXPECT_FALSE(anim::closes_loop(t));
+}

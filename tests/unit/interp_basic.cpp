@@ -296,3 +296,27 @@ TEST(InterpBatch, BatchEqualsOneByOne) {
     }
   }
 }
+
+// glTF allows CUBICSPLINE rotation keys q then -q (a full turn); with zero tangents the component
+// curve passes through 0, where the result must still be a rotation, not NaN.
+TEST(InterpRotation, CubicSplineThroughZeroStaysDefined) {
+  itest::Track t;
+  t.kind = Kind::Rotation;
+  t.width = 4;
+  t.times = {0, 1};
+  t.values = {0, 0, 0, 1, 0, 0, 0, -1};
+  t.in = t.out = std::vector<float>(8, 0.0f);
+  interp::Curve c = itest::build(t, Mode::CubicSpline);
+  std::vector<double> times;
+  for (int i = 0; i <= 64; ++i) times.push_back(i / 64.0);
+  std::vector<float> d;
+  std::vector<float> v = itest::sample(c, times, &d);
+  for (size_t i = 0; i < times.size(); ++i) {
+    double len = 0;
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_TRUE(std::isfinite(v[i * 4 + k]) && std::isfinite(d[i * 4 + k])) << times[i];
+      len += double(v[i * 4 + k]) * v[i * 4 + k];
+    }
+    EXPECT_NEAR(len, 1.0, 1e-6) << times[i];
+  }
+}

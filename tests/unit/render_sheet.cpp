@@ -127,4 +127,34 @@ TEST(Compare, CountsDifferingPixels) {
   EXPECT_EQ(render::compare_images(a, render::make_image(3, 4, {}), 0).max_difference, 255);
 }
 
+
+// stb_easy_font only has printable ASCII; a UTF-8 name must not index outside its glyph table.
+TEST(Sheet, NonAsciiTextIsDrawnAsQuestionMarks) {
+  EXPECT_EQ(render::text_width("W\xc3\xa9lk\x01", 1), render::text_width("W?lk?", 1));
+  render::Image a, b;
+  a.width = b.width = 64;
+  a.height = b.height = 16;
+  a.rgba.assign(64 * 16 * 4, 0);
+  b.rgba = a.rgba;
+  render::draw_text(a, 0, 0, "\xe2\x82\xac" "1", 1, {255, 255, 255, 255});
+  render::draw_text(b, 0, 0, "?1", 1, {255, 255, 255, 255});
+  EXPECT_EQ(a.rgba, b.rgba);
+}
+
+// A scene collapsed to one point far from the origin still gets a finite view.
+TEST(Sheet, PointScenesFarFromTheOriginFrame) {
+  for (float at : {0.0f, 1.0f, 1000.0f, 1e6f}) {
+    const render::Framing f = render::orbit_camera(glm::vec3(at), glm::vec3(at), 30, 20, 1);
+    const glm::vec4 clip = f.projection * f.view * glm::vec4(glm::vec3(at), 1);
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(std::isfinite(clip[i])) << at;
+    EXPECT_NEAR(clip.x / clip.w, 0, 1e-2) << at;  // the point is in the middle of the tile
+    EXPECT_NEAR(clip.y / clip.w, 0, 1e-2) << at;
+  }
+}
+
+TEST(Sheet, TooManyFramesGiveNoTimes) {
+  EXPECT_TRUE(render::fps_times(0, 10, 1e12).empty());
+  EXPECT_TRUE(render::fps_times(0, 10, 1e3).empty());  // 10001 tiles
+  EXPECT_EQ(render::fps_times(0, 1, 4).size(), 5u);
+}
 }  // namespace
