@@ -2,6 +2,8 @@
 // loops are decided here so bake, render and sample agree on which tracks wrap.
 #include "anim/curves.h"
 
+#include "anim/pose.h"
+
 namespace anim {
 
 static const std::optional<interp::Mode>& chosen(const Track& track, const CurveSettings& s) {
@@ -33,7 +35,10 @@ std::string build_track_curve(const Track& track, const CurveSettings& settings,
   keys.in_tangents = track.in_tangents;
   keys.out_tangents = track.out_tangents;
   keys.width = track.width;
-  keys.kind = track.path == Path::Rotation ? interp::Kind::Rotation : interp::Kind::Vector;
+  // A KHR_animation_pointer track on /nodes/N/rotation is a quaternion too (slerp for LINEAR).
+  Path drives = track.path;
+  if (int node; track.path == Path::Pointer && !node_target(track, &node, &drives)) drives = Path::Pointer;
+  keys.kind = drives == Path::Rotation && track.width == 4 ? interp::Kind::Rotation : interp::Kind::Vector;
 
   interp::Mode mode = resolve_mode(track, settings);
   if (interp::mode_is_rotation_only(mode) && track.path != Path::Rotation)

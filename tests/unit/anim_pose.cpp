@@ -241,3 +241,21 @@ TEST(Pose, RotationClosingOnMinusQClosesTheLoop) {
   t.values[11] = -0.999f;
   EXPECT_FALSE(anim::closes_loop(t));
 }
+
+// A LINEAR KHR_animation_pointer track on a node's rotation is slerped like a rotation channel.
+TEST(Pose, RotationPointersSlerp) {
+  anim::Clip clip;
+  anim::Track t = make_track(-1, anim::Path::Pointer, {0, 1}, {0, 0, 0, 1, 0, 0, 1, 0}, 4);  // 0 to 180 deg about z
+  t.pointer = "/nodes/0/rotation";
+  clip.tracks.push_back(t);
+  const double times[] = {0.5};
+  std::vector<anim::Sampled> s;
+  ASSERT_EQ(anim::sample_clip(clip, {}, times, &s), "");
+  // Halfway along the great arc: 90 deg about z, (0, 0, sin 45, cos 45); a lerp would give the same
+  // direction here, so also check a quarter of the way, where they differ.
+  EXPECT_NEAR(s[0].values[2], std::sqrt(0.5), 1e-6);
+  const double quarter[] = {0.25};
+  ASSERT_EQ(anim::sample_clip(clip, {}, quarter, &s), "");
+  EXPECT_NEAR(s[0].values[2], std::sin(M_PI / 8), 1e-6);  // slerp: 45 deg, not normalize(lerp)
+  EXPECT_NEAR(s[0].values[3], std::cos(M_PI / 8), 1e-6);
+}
