@@ -181,9 +181,10 @@ bool node_target(const Track& track, int* node, Path* path) {
   auto [rest, ec] = std::from_chars(begin, end, n);
   if (ec != std::errc() || rest == begin || n < 0 || rest == end || *rest != '/') return false;
   const std::string prop(rest + 1, end);
-  if (prop == "translation" && track.width == 3) *path = Path::Translation;
-  else if (prop == "rotation" && track.width == 4) *path = Path::Rotation;
-  else if (prop == "scale" && track.width == 3) *path = Path::Scale;
+  // The value width is checked where tracks are read (anim/read.cpp), before any width is known here.
+  if (prop == "translation") *path = Path::Translation;
+  else if (prop == "rotation") *path = Path::Rotation;
+  else if (prop == "scale") *path = Path::Scale;
   else if (prop == "weights") *path = Path::Weights;
   else return false;
   *node = n;

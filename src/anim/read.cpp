@@ -2,6 +2,8 @@
 // rules, collecting every problem (an error drops that track, a warning keeps it).
 #include "anim/read.h"
 
+#include "anim/pose.h"
+
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -70,6 +72,8 @@ struct Reader {
   void read_channel(const Json& anim, const Json& channel, Clip& clip, std::set<std::pair<int, int>>& targets) {
     Track tr;
     tr.animation = clip.index;
+    Path drives = Path::Pointer;  // for a pointer track: the node path it drives, if any
+    int drives_node = -1;
     const Json* target = member(channel, "target");
     if (!target || !target->is_object()) return problem(true, "has no target");
     std::string path = io::get_string(*target, "path");
@@ -82,11 +86,22 @@ struct Reader {
         return problem(true, "path \"pointer\" without a KHR_animation_pointer JSON pointer");
       tr.path = Path::Pointer;
       tr.pointer = p->get<std::string>();
+      // A pointer at /nodes/N/{translation,rotation,scale,weights} obeys the rules of that channel.
+      if (int pn; node_target(tr, &pn, &drives)) {
+        if (!node(pn)) return;
+        if (member(*node(pn), "matrix"))
+          return problem(true, "pointer " + tr.pointer + " targets a node that has a matrix");
+        if (!targets.insert({pn, int(drives)}).second)
+          return problem(true, "a second channel on node " + std::to_string(pn) + " " + path_name(drives) + " in the same animation");
+        drives_node = pn;
+      }
     } else if (path == "translation" || path == "rotation" || path == "scale" || path == "weights") {
       tr.path = path == "translation" ? Path::Translation : path == "rotation" ? Path::Rotation
               : path == "scale"       ? Path::Scale       : Path::Weights;
       if (!node_json) return problem(false, "has no target node; viewers ignore it, and so does gltf-bake");
       if (!node_json->is_number_unsigned()) return problem(true, "target node is not a non-negative integer");
+      if (node_json->get<uint64_t>() > uint64_t(INT32_MAX))
+        return problem(true, "target node " + std::to_string(node_json->get<uint64_t>()) + " is out of range");
       tr.node = node_json->get<int>();
       const Json* n = node(tr.node);
       if (!n) return;
@@ -105,6 +120,8 @@ struct Reader {
       return problem(true, "sampler index is missing or out of range");
     tr.sampler = s->get<int>();
     const Json& sampler = (*samplers)[tr.sampler];
+    if (const Json* i = member(sampler, "interpolation"); i && !i->is_string())
+      return problem(true, "samplers[" + std::to_string(tr.sampler) + "].interpolation is not a string");
     std::string interp = io::get_string(sampler, "interpolation", "LINEAR");
     if (interp == "LINEAR") tr.interpolation = Interpolation::Linear;
     else if (interp == "STEP") tr.interpolation = Interpolation::Step;
@@ -115,7 +132,26 @@ struct Reader {
     const Json* outp = member(sampler, "output");
     if (!in || !in->is_number_unsigned() || !outp || !outp->is_number_unsigned())
       return problem(true, "samplers[" + std::to_string(tr.sampler) + "] needs input and output accessors");
+    const Json* accessors = member(doc.json, "accessors");
+    const uint64_t accessor_total = accessors && accessors->is_array() ? accessors->size() : 0;
+    if (in->get<uint64_t>() >= accessor_total || outp->get<uint64_t>() >= accessor_total)
+      return problem(true, "samplers[" + std::to_string(tr.sampler) + "] names accessor " +
+                               std::to_string(std::max(in->get<uint64_t>(), outp->get<uint64_t>())) + " of " +
+                               std::to_string(accessor_total));
     int in_acc = in->get<int>(), out_acc = outp->get<int>();
+
+    // Component types the spec allows: float times; float translation and scale; float or
+    // normalized (u)byte/(u)short rotations (signed) and weights (KHR_mesh_quantization).
+    bool in_norm = false, out_norm = false;
+    if (io::accessor_component_type(doc, in_acc, &in_norm) != 5126)
+      return problem(true, "sampler input accessor " + std::to_string(in_acc) + " is not FLOAT");
+    const int out_type = io::accessor_component_type(doc, out_acc, &out_norm);
+    const Path checked = tr.path == Path::Pointer ? drives : tr.path;
+    const bool out_ok = out_type == 5126 || (checked == Path::Rotation && out_norm && (out_type == 5120 || out_type == 5122)) ||
+                        (checked == Path::Weights && out_norm && out_type != 5125) || checked == Path::Pointer;
+    if (!out_ok)
+      return problem(true, "output accessor " + std::to_string(out_acc) + " has componentType " + std::to_string(out_type) +
+                               (out_norm ? " (normalized)" : "") + ", which " + path_name(checked) + " does not allow");
 
     // Decoding throws io::Error for malformed accessors: that makes the whole file unreadable.
     int in_components = io::accessor_components(doc, in_acc);
@@ -147,6 +183,13 @@ struct Reader {
       }
     }
     int expected_components = tr.path == Path::Weights ? 1 : tr.path == Path::Pointer ? out_components : width;
+    if (drives_node >= 0) {
+      // A node pointer must carry what the node's own channel would.
+      int want = drives == Path::Rotation ? 4 : drives == Path::Weights ? morph_target_count(doc, drives_node) : 3;
+      if (width != want)
+        return problem(true, "pointer " + tr.pointer + " has " + std::to_string(width) + " values per key, " +
+                                 path_name(drives) + " needs " + std::to_string(want));
+    }
     if (out_components != expected_components)
       return problem(true, "output accessor " + std::to_string(out_acc) + " has " + std::to_string(out_components) +
                                " components per element, " + path + " needs " + std::to_string(expected_components));

@@ -277,6 +277,8 @@ void BakeJob::run() const {
     Grid grid;
     std::span<const float> grid_times;
     if (!s.keep_keys && any) {
+      if (std::string why = check_frame_count(start, end, s.fps); !why.empty())
+        io::fail(file, "animations[" + std::to_string(a) + "]", why);
       grid = make_grid(start, end, s.fps, shift);
       r.storage.emplace_back(grid.times);
       grid_times = r.storage.back();

@@ -1,5 +1,7 @@
 #include "bake/grid.h"
 
+#include <cstdio>
+
 #include <cmath>
 
 namespace bake {
@@ -27,9 +29,23 @@ void push_end(Grid& g, double end, double shift) {
 
 }  // namespace
 
+double frame_count(double start, double end, double fps) {
+  if (!(start <= end) || !(fps > 0)) return 0;
+  return std::ceil((end - start) * fps) + 1;
+}
+
+std::string check_frame_count(double start, double end, double fps) {
+  const double n = frame_count(start, end, fps);
+  if (n <= kMaxFrames) return "";
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.6g .. %.6g s at %.6g fps is %.3g frames, more than the %.3g one clip may have", start,
+                end, fps, n, kMaxFrames);
+  return buf;
+}
+
 Grid make_grid(double start, double end, double fps, double shift) {
   Grid g;
-  if (!(start <= end) || !(fps > 0)) return g;
+  if (!(start <= end) || !(fps > 0) || frame_count(start, end, fps) > kMaxFrames) return g;
   // A frame within a nanosecond of the end is the end: (end - start) * fps can miss an integer
   // by one rounding (1.0 / 30 * 30 != 1), and a 1 ns last interval is not a frame.
   const double tiny = 1e-9 * std::max(1.0, std::fabs(end));

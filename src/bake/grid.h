@@ -1,5 +1,6 @@
 #pragma once
 // The frame grid of one baked animation.
+#include <string>
 #include <vector>
 
 namespace bake {
@@ -16,6 +17,14 @@ struct Grid {
 // exactly; the first and last frames are sampled exactly at start and end. Frames closer to the
 // next than float resolution allows are dropped. start > end gives an empty grid.
 Grid make_grid(double start, double end, double fps, double shift = 0);
+
+// The most frames one grid may hold (about 1.5 GB of float values for a single vec4 track): a
+// file claiming a clip of 1e30 s gets an error, not an allocation that never ends.
+constexpr double kMaxFrames = 5e7;
+// How many frames make_grid(start, end, fps) would make (as a double, so it cannot overflow).
+double frame_count(double start, double end, double fps);
+// "" or the one-line reason why that grid is too large.
+std::string check_frame_count(double start, double end, double fps);
 
 // The key times inside [start, end] plus the two cut points (keep-keys and STEP tracks on a
 // trimmed range): written and sampled like make_grid's frames.

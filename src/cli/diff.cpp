@@ -6,11 +6,13 @@
 #include <iostream>
 #include <map>
 
+#include "anim/curves.h"
 #include "anim/pose.h"
 #include "anim/read.h"
 #include "bake/grid.h"
 #include "cli/command.h"
 #include "io/error.h"
+#include "interp/curve.h"
 #include "io/json_util.h"
 #include "math/quat.h"
 
@@ -48,9 +50,12 @@ std::string node_key(const Side& s, int node) {
   return "index:" + std::to_string(node);
 }
 
+// A KHR_animation_pointer track on /nodes/N/path matches the plain channel it stands for.
 std::string track_key(const Side& s, const anim::Track& t) {
-  if (t.node < 0) return "pointer:" + t.pointer;
-  return node_key(s, t.node) + "/" + anim::path_name(t.path);
+  int node = t.node;
+  anim::Path path = t.path;
+  if (t.node < 0 && !(anim::node_target(t, &node, &path) && node < int(s.node_names.size()))) return "pointer:" + t.pointer;
+  return node_key(s, node) + "/" + anim::path_name(path);
 }
 
 std::string track_label(const Side& s, const anim::Track& t) {
@@ -117,10 +122,33 @@ struct Flags {
   bool allow_external = false;
 };
 
+void sample_other_pointers(const anim::Clip& clip, const anim::CurveSettings& settings, const std::vector<double>& times,
+                           const std::string& file, std::vector<anim::Sampled>* out) {
+  for (const anim::Track& t : clip.tracks) {
+    int node;
+    anim::Path path;
+    if (t.path != anim::Path::Pointer || anim::node_target(t, &node, &path)) continue;
+    interp::Curve curve;
+    if (std::string why = anim::build_track_curve(t, settings, &curve); !why.empty())
+      throw io::Error(file + ": animations[" + std::to_string(t.animation) + "] channels[" + std::to_string(t.channel) + "]: " + why);
+    anim::Sampled s;
+    s.track = &t;
+    s.values.resize(times.size() * size_t(t.width));
+    interp::SampleJob job;
+    job.curve = &curve;
+    job.times = times;
+    job.values = s.values;
+    job.run();
+    out->push_back(std::move(s));
+  }
+}
+
 // Compares one pair of clips; appends its report to out and returns whether all is within tolerance.
 bool compare_clips(const Flags& f, const Side& A, const anim::Clip& ca, const Side& B, const anim::Clip& cb, Json* out) {
   // One timeline: both ranges at fps, plus every source key of both, so no key's error hides between frames.
   double start = std::min(ca.start, cb.start), end = std::max(ca.end, cb.end);
+  if (std::string why = bake::check_frame_count(start, end, f.fps); !why.empty())
+    throw io::Error(f.a + " and " + f.b + ": animation " + std::to_string(ca.index) + ": " + why);
   std::vector<double> times = bake::make_grid(start, end, f.fps).samples;
   for (const anim::Clip* c : {&ca, &cb})
     for (const anim::Track& t : c->tracks) times.insert(times.end(), t.times.begin(), t.times.end());
@@ -133,6 +161,9 @@ bool compare_clips(const Flags& f, const Side& A, const anim::Clip& ca, const Si
   std::vector<anim::Sampled> sa, sb;
   if (std::string why = anim::sample_clip(ca, settings, times, &sa); !why.empty()) throw io::Error(f.a + ": " + why);
   if (std::string why = anim::sample_clip(cb, settings, times, &sb); !why.empty()) throw io::Error(f.b + ": " + why);
+  // sample_clip keeps what poses nodes; pointers at materials, cameras or lights are compared too.
+  sample_other_pointers(ca, settings, times, f.a, &sa);
+  sample_other_pointers(cb, settings, times, f.b, &sb);
 
   std::map<std::string, const anim::Sampled*> in_b;
   for (const anim::Sampled& s : sb) in_b[track_key(B, *s.track)] = &s;
@@ -322,6 +353,12 @@ void add_diff(CLI::App& app, int* exit_code) {
     } catch (const io::Error& e) {
       // diff's trouble exit is 2, as with diff(1) and cmp(1): 1 means "they differ".
       std::fprintf(stderr, "gltf-bake: %s\n", e.what());
+      *exit_code = kUsageError;
+    } catch (const std::bad_alloc&) {
+      std::fprintf(stderr, "gltf-bake: out of memory\n");
+      *exit_code = kUsageError;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "gltf-bake: internal error: %s\n", e.what());
       *exit_code = kUsageError;
     }
   });

@@ -6,6 +6,7 @@
 
 #include <tiny_gltf.h>
 
+#include "anim/pose.h"
 #include "anim/read.h"
 #include "cli/command.h"
 #include "io/document.h"
@@ -118,7 +119,7 @@ void print_json(const io::Document& doc, const anim::Animations& anims) {
   Json out;
   const Json& j = doc.json;
   Summary s = summarize_meshes(j);
-  out["file"] = doc.path;
+  out["file"] = doc.path == "-" ? "<stdin>" : doc.path;
   out["format"] = doc.glb ? "glb" : "gltf";
   out["generator"] = io::get_string(j["asset"], "generator");
   out["version"] = io::get_string(j["asset"], "version");
@@ -192,7 +193,7 @@ std::string range_text(const std::vector<float>& lo, const std::vector<float>& h
 void print_table(const io::Document& doc, const anim::Animations& anims) {
   const Json& j = doc.json;
   Summary s = summarize_meshes(j);
-  std::printf("%s: %s, glTF %s, generator \"%s\"\n", doc.path.c_str(), doc.glb ? "GLB" : "glTF JSON",
+  std::printf("%s: %s, glTF %s, generator \"%s\"\n", doc.path == "-" ? "<stdin>" : doc.path.c_str(), doc.glb ? "GLB" : "glTF JSON",
               io::get_string(j["asset"], "version").c_str(), io::get_string(j["asset"], "generator").c_str());
   auto join = [](const std::vector<std::string>& v) {
     std::string s;
@@ -250,6 +251,12 @@ void add_inspect(CLI::App& app, int* exit_code) {
     options.meshes = true;  // decodes Draco, so a broken primitive is reported here too
     io::Document doc = io::load(flags->file, options);
     anim::Animations anims = anim::read_animations(doc);
+    // The node hierarchy is what sample, render and diff stand on: its errors are problems too.
+    try {
+      anim::read_rig(doc);
+    } catch (const io::Error& e) {
+      anims.problems.push_back({true, e.what()});
+    }
     if (flags->json) print_json(doc, anims);
     else print_table(doc, anims);
     bool errors = false;

@@ -104,13 +104,14 @@ struct NodeValues {
   std::vector<double> translation, rotation, scale, matrix;
 };
 
-NodeValues node_values(const anim::Pose& pose, int n, bool world, const Output& out) {
+NodeValues node_values(const anim::Rig& rig, const anim::Pose& pose, int n, bool world, const Output& out) {
   NodeValues v;
   glm::dmat4 m;
   math::Trs trs;
-  if (world) {
-    m = glm::dmat4(pose.world[n]);
-    math::matrix_to_trs(m, &trs);  // a sheared world matrix prints its nearest TRS
+  if (world || rig.nodes[n].has_matrix) {
+    // A node given as a matrix has no TRS of its own: print its matrix, decomposed.
+    m = glm::dmat4(world ? pose.world[n] : rig.nodes[n].matrix);
+    math::matrix_to_trs(m, &trs);  // a sheared matrix prints its nearest TRS
   } else {
     const anim::Trs& t = pose.local[n];
     trs.translation = glm::dvec3(t.translation);
@@ -142,7 +143,7 @@ int resolve_node(const anim::Rig& rig, const std::string& want, const std::strin
   char* end = nullptr;
   long index = std::strtol(want.c_str(), &end, 10);
   if (!want.empty() && *end == '\0' && index >= 0 && size_t(index) < rig.nodes.size()) return int(index);
-  throw io::Error(file + ": no node named or numbered \"" + want + "\"");
+  throw UsageError("--nodes: " + file + " has no node named or numbered \"" + want + "\"");
 }
 
 void run_sample(const Flags& f) {
@@ -170,7 +171,7 @@ void run_sample(const Flags& f) {
       char* end = nullptr;
       long index = std::strtol(a.c_str(), &end, 10);
       if (found < 0 && !a.empty() && *end == '\0' && index >= 0 && size_t(index) < anims.clips.size()) found = int(index);
-      if (found < 0) throw io::Error(file + ": no animation named or numbered \"" + a + "\"");
+      if (found < 0) throw UsageError("--animation: " + file + " has no animation named or numbered \"" + a + "\"");
       clips.push_back(found);
     }
   }
@@ -205,6 +206,8 @@ void run_sample(const Flags& f) {
     } else {
       double a = clip.start, b = clip.end;
       if (has_range) { a = range_a; b = range_b; }
+      if (std::string why = bake::check_frame_count(a, b, f.fps); !why.empty())
+        throw io::Error(file + ": animations[" + std::to_string(clip.index) + "]: " + why);
       times = bake::make_grid(a, b, f.fps).samples;
     }
     if (has_range && !f.times_text.empty())
@@ -238,7 +241,7 @@ void run_sample(const Flags& f) {
     for (size_t i = 0; i < times.size(); ++i) {
       io::Json jsample = {{"time", tidy(times[i])}, {"nodes", io::Json::array()}};
       for (int n : nodes) {
-        NodeValues v = node_values(poses[i], n, world, out);
+        NodeValues v = node_values(rig, poses[i], n, world, out);
         const std::vector<float>& w = poses[i].weights[n];
         if (f.format == "csv") {
           csv += std::to_string(clip.index) + "," + num(times[i]) + "," + std::to_string(n) + "," + csv_field(rig.nodes[n].name) + ",";

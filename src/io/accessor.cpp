@@ -90,19 +90,26 @@ Layout layout(const Document& doc, const Json& a, const std::string& place) {
   if (!l.components) fail(doc.path, place + ".type", "missing or not a glTF accessor type");
   l.count = get_uint(a, "count", doc.path, place, true);
   if (l.count == 0) fail(doc.path, place + ".count", "must be at least 1");
+  if (l.count > uint64_t(INT32_MAX)) fail(doc.path, place + ".count", std::to_string(l.count) + " is too large");
   const Json* norm = member(a, "normalized");
-  l.normalized = norm && norm->is_boolean() && norm->get<bool>();
+  if (norm && !norm->is_boolean()) fail(doc.path, place + ".normalized", "must be true or false");
+  l.normalized = norm && norm->get<bool>();
   return l;
 }
 
 // Checks that `count` elements of `elem_size` bytes at `offset` with `stride` fit in view.
+// Written so that no sum or product can wrap around in 64 bits, whatever the file claims.
 void check_fits(const Document& doc, const View& view, uint64_t offset, uint64_t stride, uint64_t count, uint64_t elem_size,
                 const std::string& place) {
-  uint64_t need = offset + stride * (count - 1) + elem_size;
-  if (need > view.bytes.size())
-    fail(doc.path, place,
-         std::to_string(count) + " elements need " + std::to_string(need) + " bytes but the bufferView has " +
-             std::to_string(view.bytes.size()));
+  const uint64_t size = view.bytes.size();
+  const bool fits = offset <= size && elem_size <= size - offset && count - 1 <= (size - offset - elem_size) / stride;
+  if (!fits) {
+    // The bytes needed, saturated at the 64-bit maximum for the message.
+    const long double need = (long double)offset + (long double)stride * (long double)(count - 1) + elem_size;
+    const std::string shown = need < 1.8e19L ? std::to_string(uint64_t(need)) : "more than 2^64";
+    fail(doc.path, place, std::to_string(count) + " elements need " + shown + " bytes but the bufferView has " +
+                              std::to_string(size));
+  }
 }
 
 }  // namespace
@@ -114,9 +121,14 @@ int accessor_components(const Document& doc, int accessor) {
 
 int accessor_count(const Document& doc, int accessor) {
   std::string place = "accessors[" + std::to_string(accessor) + "]";
-  uint64_t count = layout(doc, accessor_json(doc, accessor, place), place).count;
-  if (count > uint64_t(INT32_MAX)) fail(doc.path, place + ".count", "too large");
-  return int(count);
+  return int(layout(doc, accessor_json(doc, accessor, place), place).count);  // layout caps it at INT32_MAX
+}
+
+int accessor_component_type(const Document& doc, int accessor, bool* normalized) {
+  std::string place = "accessors[" + std::to_string(accessor) + "]";
+  Layout l = layout(doc, accessor_json(doc, accessor, place), place);
+  if (normalized) *normalized = l.normalized;
+  return l.component_type;
 }
 
 std::vector<float> read_accessor_floats(const Document& doc, int accessor) {

@@ -50,5 +50,6 @@ Document load(const std::string& path, const LoadOptions& options = {});
 std::vector<float> read_accessor_floats(const Document& doc, int accessor);
 int accessor_count(const Document& doc, int accessor);       // validated "count"
 int accessor_components(const Document& doc, int accessor);  // 1 SCALAR .. 16 MAT4
+int accessor_component_type(const Document& doc, int accessor, bool* normalized);  // 5120 .. 5126
 
 }  // namespace io

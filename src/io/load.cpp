@@ -49,7 +49,8 @@ std::vector<uint8_t> read_stream(FILE* f, const std::string& shown) {
 // The file's bytes and what keeps them alive. A regular file is mapped read-only: the loader and
 // the writer only ever read the input, and a mapping spares zero-filling and copying a large
 // file (a tenth of a 46 MiB bake). Anything else (stdin, a pipe) is read into memory.
-std::span<const uint8_t> read_file(const std::string& path, const std::string& shown, std::shared_ptr<const void>* keep) {
+std::span<const uint8_t> read_file(const std::string& path, const std::string& shown, std::shared_ptr<const void>* keep,
+                                   size_t limit = SIZE_MAX) {
   if (path == "-") {
     auto bytes = std::make_shared<std::vector<uint8_t>>(read_stream(stdin, shown));
     *keep = bytes;
@@ -65,7 +66,7 @@ std::span<const uint8_t> read_file(const std::string& path, const std::string& s
     fail(shown, "", std::strerror(errno));
   }
   if (S_ISREG(st.st_mode) && st.st_size > 0) {
-    size_t size = size_t(st.st_size);
+    size_t size = std::min(size_t(st.st_size), limit);  // a buffer maps only its byteLength
     void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
     ::close(fd);
     if (map == MAP_FAILED) fail(shown, "", std::string("cannot map the file: ") + std::strerror(errno));
@@ -145,7 +146,13 @@ struct Loader {
   const LoadOptions& options;
   std::string file;  // the name shown in messages
   // tinygltf's path for each external file (base_dir joined with the raw URI) -> resolved path.
-  std::map<std::string, std::string> external = {};
+  // For buffers, the bytes already read (tinygltf gets exactly byteLength of them).
+  struct External {
+    std::string path;
+    std::span<const uint8_t> bytes;
+    bool read = false;
+  };
+  std::map<std::string, External> external = {};
 
   // Decodes, checks and resolves an external URI; returns the path to read.
   std::string resolve(const std::string& uri, const std::string& place) {
@@ -176,13 +183,15 @@ struct Loader {
 
   // tinygltf asks for external files by base_dir joined with the URI, decoded or not depending
   // on the version: answer to both spellings.
-  void remember_external(const std::string& uri, const std::string& path) {
-    external[tinygltf_path(uri)] = path;
+  void remember_external(const std::string& uri, const std::string& path, std::span<const uint8_t> bytes = {},
+                         bool read = false) {
+    External e{path, bytes, read};
+    external[tinygltf_path(uri)] = e;
     std::string decoded;
     if (!percent_decode(uri, &decoded)) return;
-    external[tinygltf_path(decoded)] = path;
+    external[tinygltf_path(decoded)] = e;
     std::replace(decoded.begin(), decoded.end(), '+', ' ');  // tinygltf decodes '+' as a space too
-    external[tinygltf_path(decoded)] = path;
+    external[tinygltf_path(decoded)] = e;
   }
 
   std::string tinygltf_path(const std::string& uri) const {
@@ -204,6 +213,8 @@ struct Loader {
     if (read_u32(&b[16]) != kChunkJson) fail(file, "GLB JSON chunk", "the first chunk is not of type JSON");
     if (uint64_t(20) + json_len > length)
       fail(file, "GLB JSON chunk", "length " + std::to_string(json_len) + " runs past the end of the file (" + std::to_string(length) + " bytes)");
+    if (json_len % 4 != 0)
+      fail(file, "GLB JSON chunk", "length " + std::to_string(json_len) + " is not a multiple of 4 (GLB chunks are padded)");
     parse_json(reinterpret_cast<const char*>(&b[20]), json_len);
     uint64_t off = 20 + uint64_t(json_len);
     off = (off + 3) & ~uint64_t(3);
@@ -242,6 +253,8 @@ struct Loader {
       size_t cut = what.find("syntax error");
       fail(file, "JSON line " + std::to_string(line) + " column " + std::to_string(col),
            cut == std::string::npos ? what : what.substr(cut));
+    } catch (const Json::exception& e) {
+      fail(file, "JSON", e.what());  // e.g. a number too large for a double
     }
     if (!doc.json.is_object()) fail(file, "JSON", "the top level is not an object");
   }
@@ -253,6 +266,30 @@ struct Loader {
     if (!version || !version->is_string()) fail(file, "asset.version", "missing or not a string");
     std::string v = version->get<std::string>();
     if (v.rfind("2.", 0) != 0) fail(file, "asset.version", "\"" + v + "\" is not glTF 2.x");
+  }
+
+  // A required extension changes how the file must be read. gltf-bake reads the geometry and
+  // animation ones it knows; one that compresses buffer data would be read as garbage, so it is
+  // refused; any other is passed through as it is, with a warning.
+  void check_required_extensions() {
+    static const char* const kRead[] = {"KHR_draco_mesh_compression", "KHR_mesh_quantization", "KHR_texture_transform",
+                                        "KHR_animation_pointer", "KHR_materials_unlit", "KHR_lights_punctual"};
+    const Json* req = member(doc.json, "extensionsRequired");
+    if (!req) return;
+    if (!req->is_array()) fail(file, "extensionsRequired", "not an array");
+    for (size_t i = 0; i < req->size(); ++i) {
+      const Json& e = (*req)[i];
+      if (!e.is_string()) fail(file, "extensionsRequired[" + std::to_string(i) + "]", "not a string");
+      const std::string name = e.get<std::string>();
+      if (name == "EXT_meshopt_compression" || name == "KHR_meshopt_compression")
+        fail(file, "extensionsRequired[" + std::to_string(i) + "]",
+             name + " compresses buffer data, which gltf-bake cannot read (decode it first, e.g. gltfpack without -c)");
+      bool known = name.rfind("KHR_materials_", 0) == 0;
+      for (const char* k : kRead) known = known || name == k;
+      if (!known)
+        doc.warnings.push_back(where(file, "extensionsRequired[" + std::to_string(i) + "]",
+                                     name + " is not interpreted by gltf-bake; its data is kept as it is"));
+    }
   }
 
   void read_buffers() {
@@ -275,7 +312,7 @@ struct Loader {
         std::string u = uri->get<std::string>();
         if (is_data_uri(u)) {
           size_t comma = u.find(',');
-          if (comma == std::string::npos || u.compare(comma - 7, 7, ";base64") != 0)
+          if (comma == std::string::npos || comma < 12 || u.compare(comma - 7, 7, ";base64") != 0)
             fail(file, place + ".uri", "data URI is not base64");
           doc.owned.emplace_back();
           if (!base64_decode(std::string_view(u).substr(comma + 1), &doc.owned.back()))
@@ -286,9 +323,9 @@ struct Loader {
           std::error_code ec;
           if (!fs::exists(path, ec)) fail(file, place + ".uri", "\"" + u + "\" not found (looked for " + path + ")");
           doc.storage.emplace_back();
-          bytes = read_file(path, path, &doc.storage.back());
+          bytes = read_file(path, file + ": " + place + ".uri \"" + u + "\"", &doc.storage.back(), byte_length);
           doc.dependencies.push_back(path);
-          remember_external(u, path);
+          remember_external(u, path, bytes.first(std::min<size_t>(byte_length, bytes.size())), true);
         }
       }
       if (bytes.size() < byte_length)
@@ -309,7 +346,7 @@ struct Loader {
       if (buffer >= doc.buffers.size()) fail(file, place + ".buffer", "index " + std::to_string(buffer) + " is out of range");
       uint64_t offset = get_uint(v, "byteOffset", file, place, false);
       uint64_t length = get_uint(v, "byteLength", file, place, true);
-      if (offset + length > doc.buffers[buffer].size())
+      if (offset > doc.buffers[buffer].size() || length > doc.buffers[buffer].size() - offset)
         fail(file, place, "bytes " + std::to_string(offset) + ".." + std::to_string(offset + length) + " run past the end of buffer " +
                               std::to_string(buffer) + " (" + std::to_string(doc.buffers[buffer].size()) + " bytes)");
       if (const Json* stride = member(v, "byteStride")) {
@@ -387,12 +424,26 @@ struct Loader {
         if (err) *err = "not an allowed external file: " + path;
         return false;
       }
-      std::ifstream in(it->second, std::ios::binary);
-      if (!in) {
-        if (err) *err = "cannot read " + it->second;
+      if (it->second.read) {
+        out->assign(it->second.bytes.begin(), it->second.bytes.end());
+        return true;
+      }
+      std::error_code ec;
+      if (!fs::is_regular_file(it->second.path, ec)) {
+        if (err) *err = "not a regular file: " + it->second.path;
         return false;
       }
-      out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      std::ifstream in(it->second.path, std::ios::binary);
+      if (!in) {
+        if (err) *err = "cannot read " + it->second.path;
+        return false;
+      }
+      try {
+        out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      } catch (const std::exception& e) {
+        if (err) *err = "cannot read " + it->second.path + ": " + e.what();
+        return false;
+      }
       return true;
     };
     cb.WriteWholeFile = nullptr;
@@ -451,6 +502,7 @@ Document load(const std::string& path, const LoadOptions& options) {
     loader.parse_json(reinterpret_cast<const char*>(b.data()), b.size());
   }
   loader.check_asset();
+  loader.check_required_extensions();
   loader.read_buffers();
   loader.check_buffer_views();
   loader.read_images();

@@ -26,7 +26,8 @@ class DocsMakefile(unittest.TestCase):
         shutil.rmtree(self.tmp)
 
     def make(self, *args):
-        return subprocess.run(["make", "-s", f"GLTF_BAKE={BIN}", *args], cwd=self.tmp, capture_output=True, text=True)
+        binary = os.path.abspath(BIN) if os.sep in BIN else BIN  # make runs in another folder
+        return subprocess.run(["make", "-s", f"GLTF_BAKE={binary}", *args], cwd=self.tmp, capture_output=True, text=True)
 
     def test_golden_check_passes_then_catches_a_change(self):
         self.assertEqual(self.make("golden").returncode, 0)

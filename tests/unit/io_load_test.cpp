@@ -86,10 +86,25 @@ TEST(Accessor, RangeClaimsFailBeforeAllocating) {
   std::vector<uint8_t> bin(1024, 0);
   Json j;
   j["bufferViews"] = Json::array({{{"buffer", 0}, {"byteLength", 1024}}});
-  j["accessors"] = Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 2147483648u}, {"type", "SCALAR"}}});
+  j["accessors"] = Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 2147483647u}, {"type", "SCALAR"}}});
   std::string e = error_of(write_gltf("huge", j, bin));
   EXPECT_NE(e.find("accessors[0]"), std::string::npos) << e;
   EXPECT_NE(e.find("bufferView has 1024"), std::string::npos) << e;
+  j["accessors"][0]["count"] = 2147483648u;
+  e = error_of(write_gltf("huger", j, bin));
+  EXPECT_NE(e.find("accessors[0].count: 2147483648 is too large"), std::string::npos) << e;
+
+  // Claims whose byte arithmetic would wrap around 64 bits.
+  j["accessors"] = Json::array({{{"bufferView", 0}, {"byteOffset", 18446744073709551592ull}, {"componentType", 5126},
+                                 {"count", 2}, {"type", "SCALAR"}}});
+  e = error_of(write_gltf("wrap_offset", j, bin));
+  EXPECT_NE(e.find("accessors[0]: 2 elements need more than 2^64 bytes"), std::string::npos) << e;
+  j["accessors"] = Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "SCALAR"}}});
+  j["bufferViews"] = Json::array({{{"buffer", 0}, {"byteOffset", 18446744072635809792ull}, {"byteLength", 1073741836}}});
+  e = error_of(write_gltf("wrap_view", j, bin));
+  EXPECT_NE(e.find("bufferViews[0]: bytes"), std::string::npos) << e;
+  EXPECT_NE(e.find("run past the end of buffer 0"), std::string::npos) << e;
+  j["bufferViews"] = Json::array({{{"buffer", 0}, {"byteLength", 1024}}});
 
   j["accessors"] = Json::array({{{"bufferView", 0}, {"byteOffset", 1020}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}}});
   e = error_of(write_gltf("past", j, bin));
