@@ -131,7 +131,11 @@ int accessor_component_type(const Document& doc, int accessor, bool* normalized)
   return l.component_type;
 }
 
-std::vector<float> read_accessor_floats(const Document& doc, int accessor) {
+namespace {
+
+// Validation and decoding share one path, so what check_accessor accepts is exactly what
+// read_accessor_floats can read; check_only stops before anything is allocated.
+std::vector<float> decode_accessor(const Document& doc, int accessor, bool check_only) {
   std::string place = "accessors[" + std::to_string(accessor) + "]";
   const Json& a = accessor_json(doc, accessor, place);
   Layout l = layout(doc, a, place);
@@ -151,7 +155,7 @@ std::vector<float> read_accessor_floats(const Document& doc, int accessor) {
       stride = view.stride;
     }
     check_fits(doc, view, offset, stride, l.count, elem, place);
-  } else if (l.count * l.components > (uint64_t(1) << 24)) {
+  } else if (!check_only && l.count * l.components > (uint64_t(1) << 24)) {
     // No bytes back these zeros: refuse a claim that would only allocate.
     fail(doc.path, place, "count " + std::to_string(l.count) + " without a bufferView is implausibly large");
   }
@@ -180,6 +184,7 @@ std::vector<float> read_accessor_floats(const Document& doc, int accessor) {
     check_fits(doc, val_view, val_offset, elem, sparse_count, elem, sp + ".values");
   }
 
+  if (check_only) return {};
   std::vector<float> out(l.count * l.components, 0.0f);
   if (bv) {
     const uint8_t* base = view.bytes.data() + offset;
@@ -215,5 +220,11 @@ std::vector<float> read_accessor_floats(const Document& doc, int accessor) {
   }
   return out;
 }
+
+}  // namespace
+
+std::vector<float> read_accessor_floats(const Document& doc, int accessor) { return decode_accessor(doc, accessor, false); }
+
+void check_accessor(const Document& doc, int accessor) { decode_accessor(doc, accessor, true); }
 
 }  // namespace io

@@ -48,6 +48,8 @@ Document load(const std::string& path, const LoadOptions& options = {});
 // byteStride, byteOffset, normalized integer decoding (KHR_mesh_quantization formulas) and sparse
 // substitution. Returns count * components floats. Throws io::Error naming "accessors[i]".
 std::vector<float> read_accessor_floats(const Document& doc, int accessor);
+// Every check of read_accessor_floats, without reading or allocating.
+void check_accessor(const Document& doc, int accessor);
 int accessor_count(const Document& doc, int accessor);       // validated "count"
 int accessor_components(const Document& doc, int accessor);  // 1 SCALAR .. 16 MAT4
 int accessor_component_type(const Document& doc, int accessor, bool* normalized);  // 5120 .. 5126

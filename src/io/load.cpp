@@ -409,6 +409,9 @@ struct Loader {
   }
 
   void build_model() {
+    // tinygltf's own messages name no place: check every accessor our way first.
+    if (const Json* accessors = member(doc.json, "accessors"))
+      for (size_t i = 0; i < array_size(*accessors, file, "accessors"); ++i) check_accessor(doc, int(i));
     auto model = std::make_shared<tinygltf::Model>();
     tinygltf::TinyGLTF gltf;
     tinygltf::FsCallbacks cb;

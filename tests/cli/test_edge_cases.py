@@ -130,6 +130,14 @@ class EdgeCases(unittest.TestCase):
         self.assertEqual(code, 1)
         self.assertIn("nodes[", err)
 
+    def test_inspect_names_the_place_of_mesh_accessor_errors(self):
+        # inspect also builds meshes through tinygltf, whose messages name no place: ours come first.
+        d = gltf([0, 1], [0, 0, 0, 1, 1, 1])
+        d["accessors"].append({"componentType": 5126, "count": "3", "type": "VEC3"})
+        code, _, err = run("inspect", self.write("count.gltf", d))
+        self.assertEqual(code, 1)
+        self.assertIn("accessors[2].count: must be a non-negative integer", err)
+
     def test_sample_names_that_match_nothing_are_usage_errors(self):
         p = self.write("ok.gltf", gltf([0, 1], [0, 0, 0, 1, 1, 1]))
         self.assertEqual(run("sample", p, "--animation", "7")[0], 2)
