@@ -22,6 +22,7 @@
 #include "io/document.h"
 #include "io/error.h"
 #include "io/json_util.h"
+#include "io/uri.h"
 
 namespace fs = std::filesystem;
 
@@ -82,63 +83,6 @@ std::span<const uint8_t> read_file(const std::string& path, const std::string& s
   std::fclose(f);
   *keep = bytes;
   return *bytes;
-}
-
-// RFC 3986 percent-decoding; a malformed escape is an error rather than a guess.
-bool percent_decode(const std::string& in, std::string* out) {
-  out->clear();
-  for (size_t i = 0; i < in.size(); ++i) {
-    if (in[i] != '%') {
-      out->push_back(in[i]);
-      continue;
-    }
-    if (i + 2 >= in.size() || !std::isxdigit(uint8_t(in[i + 1])) || !std::isxdigit(uint8_t(in[i + 2])))
-      return false;
-    out->push_back(char(std::stoi(in.substr(i + 1, 2), nullptr, 16)));
-    i += 2;
-  }
-  return true;
-}
-
-int base64_value(uint8_t c) {
-  if (c >= 'A' && c <= 'Z') return c - 'A';
-  if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-  if (c >= '0' && c <= '9') return c - '0' + 52;
-  if (c == '+' || c == '-') return 62;
-  if (c == '/' || c == '_') return 63;
-  return -1;
-}
-
-// RFC 4648 base64 (standard or URL alphabet, padding optional).
-bool base64_decode(std::string_view in, std::vector<uint8_t>* out) {
-  while (!in.empty() && in.back() == '=') in.remove_suffix(1);
-  if (in.size() % 4 == 1) return false;
-  out->clear();
-  out->reserve(in.size() * 3 / 4);
-  uint32_t acc = 0;
-  int bits = 0;
-  for (uint8_t c : in) {
-    int v = base64_value(c);
-    if (v < 0) return false;
-    acc = acc << 6 | uint32_t(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out->push_back(uint8_t(acc >> bits));
-    }
-  }
-  return true;
-}
-
-bool is_data_uri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
-
-// An URI with a scheme ("http:", "file:") names something outside the asset's folder.
-bool has_scheme(const std::string& uri) {
-  size_t colon = uri.find(':');
-  if (colon == std::string::npos || colon == 0) return false;
-  for (size_t i = 0; i < colon; ++i)
-    if (!std::isalnum(uint8_t(uri[i])) && uri[i] != '+' && uri[i] != '-' && uri[i] != '.') return false;
-  return true;
 }
 
 struct Loader {

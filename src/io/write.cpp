@@ -2,6 +2,8 @@
 // bufferView and the new key data out in one buffer, and streams the file through an atomic rename.
 #include "io/write.h"
 
+#include "io/uri.h"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -181,43 +183,6 @@ struct Layout {
   }
 };
 
-std::string percent_encode_path(const std::string& path) {
-  static const char* hex = "0123456789ABCDEF";
-  std::string out;
-  for (unsigned char c : path) {
-    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~' || c == '/') {
-      out.push_back(char(c));
-    } else {
-      out.push_back('%');
-      out.push_back(hex[c >> 4]);
-      out.push_back(hex[c & 15]);
-    }
-  }
-  return out;
-}
-
-bool percent_decode(const std::string& in, std::string* out) {
-  out->clear();
-  for (size_t i = 0; i < in.size(); ++i) {
-    if (in[i] != '%') {
-      out->push_back(in[i]);
-      continue;
-    }
-    if (i + 2 >= in.size() || !std::isxdigit(uint8_t(in[i + 1])) || !std::isxdigit(uint8_t(in[i + 2]))) return false;
-    out->push_back(char(std::stoi(in.substr(i + 1, 2), nullptr, 16)));
-    i += 2;
-  }
-  return true;
-}
-
-bool has_scheme(const std::string& uri) {
-  size_t colon = uri.find(':');
-  if (colon == std::string::npos || colon == 0) return false;
-  for (size_t i = 0; i < colon; ++i)
-    if (!std::isalnum(uint8_t(uri[i])) && uri[i] != '+' && uri[i] != '-' && uri[i] != '.') return false;
-  return true;
-}
-
 fs::path absolute_dir(const std::string& dir) {
   std::error_code ec;
   fs::path p = fs::weakly_canonical(fs::absolute(dir.empty() ? fs::path(".") : fs::path(dir)), ec);
@@ -241,24 +206,6 @@ void rebase_image_uris(Json& root, const std::string& from_dir, const fs::path& 
   }
 }
 
-std::string base64(std::span<const uint8_t> in) {
-  static const char* abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    uint32_t v = uint32_t(in[i]) << 16 | uint32_t(in[i + 1]) << 8 | in[i + 2];
-    out += {abc[v >> 18], abc[(v >> 12) & 63], abc[(v >> 6) & 63], abc[v & 63]};
-  }
-  if (i + 1 == in.size()) {
-    uint32_t v = uint32_t(in[i]) << 16;
-    out += {abc[v >> 18], abc[(v >> 12) & 63], '=', '='};
-  } else if (i + 2 == in.size()) {
-    uint32_t v = uint32_t(in[i]) << 16 | uint32_t(in[i + 1]) << 8;
-    out += {abc[v >> 18], abc[(v >> 12) & 63], abc[(v >> 6) & 63], '='};
-  }
-  return out;
-}
 
 // A file being written: a temporary beside the target until commit() renames it into place.
 struct TempFile {
@@ -704,7 +651,7 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
     std::vector<uint8_t> bytes(layout.size, 0);
     for (const Piece& p : layout.pieces)
       if (p.size) std::memcpy(bytes.data() + p.offset, p.data, p.size);
-    buffer["uri"] = "data:application/octet-stream;base64," + base64(bytes);
+    buffer["uri"] = "data:application/octet-stream;base64," + base64_encode(bytes);
   }
   if (layout.size > 0) {
     out["buffers"] = Json::array({std::move(buffer)});
