@@ -56,7 +56,7 @@ struct DeviationJob {
   std::span<const float> values;   // the written output
   Output output = Output::Linear;
   bool weights = false;            // per-component (max) rather than Euclidean distance
-  int probes = 4;
+  int probes = 9;  // the largest error between two frames is found to within about 1 %
   double* result = nullptr;        // out
 
   bool validate() const;

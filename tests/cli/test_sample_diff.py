@@ -290,8 +290,8 @@ class Diff(unittest.TestCase):
         for c in json.loads(out)["animations"][0]["channels"]:
             key = (names[c["channel"].split('"')[1]], c["path"])
             slack = fine[key] + (1e-4 if c["path"] == "rotation" else 1e-6)
-            # The report probes 4 points per frame interval, so it may read a few percent low.
-            self.assertLessEqual(c["max"], bound[key] * 1.05 + slack, c)
+            # The report probes 9 points per frame interval, so it may read about 1 % low.
+            self.assertLessEqual(c["max"], bound[key] * 1.02 + slack, c)
             if bound[key] > 1e-3:
                 self.assertGreaterEqual(c["max"], bound[key] * 0.8 - slack, c)
                 checked += 1
