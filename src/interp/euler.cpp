@@ -34,6 +34,18 @@ glm::dvec3 other_solution(const glm::dvec3& a, const math::EulerOrder& order) {
 
 glm::dvec4 to_xyzw(const glm::dquat& q) { return {q.x, q.y, q.z, q.w}; }
 
+// At gimbal lock the rotation fixes only the first angle plus or minus the third, so the angles
+// may slide along (1, 0, +-1). Returns that direction, found by trying both (which sign depends
+// on the order and flavour), or zero when the angles are not locked.
+glm::dvec3 lock_direction(const glm::dvec3& e, const math::EulerOrder& order) {
+  const glm::dquat q = math::euler_to_quat(e, order);
+  for (double sign : {1.0, -1.0}) {
+    const glm::dvec3 d(1.0, 0.0, sign);
+    if (std::abs(glm::dot(math::euler_to_quat(e + 0.25 * d, order), q)) > 1 - 1e-12) return d;
+  }
+  return glm::dvec3(0.0);
+}
+
 }  // namespace
 
 std::string build_euler(const Sequence& quats, std::span<const float> authored, bool closed,
@@ -56,6 +68,9 @@ std::string build_euler(const Sequence& quats, std::span<const float> authored, 
         const double* first = a.at(1);
         e = nearest_turns(glm::dvec3(first[0], first[1], first[2]), prev);
       } else {
+        // Locked: of all the triples of this rotation, take the one nearest the previous key.
+        if (const glm::dvec3 d = lock_direction(e, order); d != glm::dvec3(0.0))
+          e += d * (glm::dot(nearest_turns(prev, e) - e, d) / glm::dot(d, d));
         const glm::dvec3 e1 = nearest_turns(e, prev), e2 = nearest_turns(other_solution(e, order), prev);
         e = distance2(e1, prev) <= distance2(e2, prev) ? e1 : e2;
       }

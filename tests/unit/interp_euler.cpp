@@ -169,3 +169,29 @@ TEST(InterpEuler, DerivativeAndUnitLength) {
     }
   }
 }
+
+// A key exactly at gimbal lock fixes only a + c (or a - c): its angles are the ones of that family
+// nearest the previous key, so the angle curve does not swing (extrinsic xyz at b = 90 degrees
+// keeps a - c; nearest to (0.3, 0.2, 0.1) with a - c = 0.1 is a = 0.25, c = 0.15).
+TEST(InterpEuler, LockedKeysTakeTheNearestAngles) {
+  math::EulerOrder xyz;
+  ASSERT_TRUE(math::parse_euler_order("xyz", &xyz));
+  const glm::dvec3 keys[] = {{0.3, 0.2, 0.1}, {0.5, M_PI / 2, 0.4}, {0.7, 0.2, 0.6}};
+  itest::Track t;
+  t.kind = Kind::Rotation;
+  t.width = 4;
+  t.times = {0, 1, 2};
+  for (const glm::dvec3& k : keys) {
+    glm::dquat q = math::euler_to_quat(k, xyz);
+    for (double c : {q.x, q.y, q.z, q.w}) t.values.push_back(float(c));
+  }
+  Options o;
+  o.euler_order = xyz;
+  interp::Curve c = itest::build(t, Mode::Euler, o);
+  // Halfway to the locked key the angles are halfway to (0.25, pi/2, 0.15).
+  const glm::dvec3 mid = 0.5 * (keys[0] + glm::dvec3(0.25, M_PI / 2, 0.15));
+  const glm::dquat want = math::euler_to_quat(mid, xyz);
+  std::vector<float> v = itest::at(c, 0.5);
+  const double dot = v[0] * want.x + v[1] * want.y + v[2] * want.z + v[3] * want.w;
+  EXPECT_NEAR(std::abs(dot), 1.0, 1e-6);
+}
