@@ -149,7 +149,10 @@ std::string build_curve(const Keys& keys, Mode mode, const Options& o, Curve* ou
   const float* last = keys.values.data() + size_t(n - 1) * w;
   const bool repeats = n >= 2 && (same_bits(first, last, w) || (rot && negated_bits(first, last, w)));
   const double t_first = keys.times[0], t_last = keys.times[n - 1];
-  const double slack = 1e-6 * std::max(1.0, std::abs(t_last));
+  // Four float ulps of the last time: rounding of a stored time, relative to the times themselves
+  // (a fixed fraction of t refused valid periods of short tracks far from t = 0).
+  const float t_last_f = float(std::abs(t_last));
+  const double slack = 4.0 * (double(std::nextafter(t_last_f, INFINITY)) - double(t_last_f));
   const bool longer = o.period > 0 && t_first + o.period > t_last + slack;
   bool append = false;
   if (o.loop && o.period > 0 && t_first + o.period < t_last - slack)

@@ -217,3 +217,17 @@ TEST(InterpLoop, QuaternionHemisphereHoldsAcrossTheSeam) {
       }
   }
 }
+
+// A short track far from t = 0 loops with a period just longer than its range: the tolerance
+// for "the same as the range" is float rounding of the times, not a fixed fraction of t.
+TEST(InterpLoop, ShortTrackFarFromZeroAcceptsItsPeriod) {
+  itest::Track t;
+  t.times = {1000.0f, 1000.00048828125f};
+  t.values = {0.0f, 1.0f};
+  interp::Options o;
+  o.loop = true;
+  o.period = 0.0008;
+  interp::Curve c;
+  EXPECT_EQ(interp::build_curve(t.keys(), interp::Mode::Linear, o, &c), "");
+  EXPECT_DOUBLE_EQ(interp::curve_end(c), 1000.0 + 0.0008);
+}
