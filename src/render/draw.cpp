@@ -18,6 +18,7 @@ layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
 layout(location = 3) in vec4 a_color;
 uniform mat4 u_view_projection;
+uniform float u_point_size;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec4 v_color;
@@ -26,6 +27,7 @@ void main() {
   v_uv = a_uv;
   v_color = a_color;
   gl_Position = u_view_projection * vec4(a_position, 1.0);
+  gl_PointSize = u_point_size;
 }
 )";
 
@@ -38,6 +40,7 @@ uniform sampler2D u_texture;
 uniform int u_alpha_mode;   // 0 opaque, 1 mask, 2 blend
 uniform float u_cutoff;
 uniform int u_lit;
+uniform float u_shade;  // unlit points and lines: darkened on a light background so they show
 uniform vec3 u_light;
 out vec4 o_color;
 // sRGB transfer function (IEC 61966-2-1).
@@ -57,7 +60,7 @@ void main() {
     float sky = 0.5 + 0.5 * n.y;
     rgb *= 0.22 + 0.18 * sky + 0.7 * key;
   }
-  o_color = vec4(to_srgb(rgb), u_alpha_mode == 2 ? c.a : 1.0);
+  o_color = vec4(to_srgb(rgb * u_shade), u_alpha_mode == 2 ? c.a : 1.0);
 }
 )";
 
@@ -313,7 +316,15 @@ std::string DrawJob::run() const {
   glUniform3fv(uniform(r.program, "u_light"), 1, &view.light[0]);
   glUniform1i(uniform(r.program, "u_texture"), 0);
   const GLint u_base = uniform(r.program, "u_base_color"), u_alpha = uniform(r.program, "u_alpha_mode"),
-              u_cutoff = uniform(r.program, "u_cutoff"), u_lit = uniform(r.program, "u_lit");
+              u_cutoff = uniform(r.program, "u_cutoff"), u_lit = uniform(r.program, "u_lit"),
+              u_shade = uniform(r.program, "u_shade");
+  // Points and lines have no surface to light: a default white material would vanish on the
+  // default white background, so they are drawn darker there, and points a few pixels wide.
+  const float luma = 0.2126f * background.r + 0.7152f * background.g + 0.0722f * background.b;
+  const float line_shade = luma > 0.5f ? 0.2f : 1.0f;
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  glUniform1f(uniform(r.program, "u_point_size"), std::max(3.0f, float(r.height) / 96.0f));
+  glUniform1f(u_shade, 1.0f);
   glActiveTexture(GL_TEXTURE0);
 
   // Lines: grid and trails, unlit, in the colour of each vertex.
@@ -322,6 +333,7 @@ std::string DrawJob::run() const {
     glUniform4f(u_base, 1, 1, 1, 1);
     glUniform1i(u_alpha, 2);
     glUniform1i(u_lit, 0);
+    glUniform1f(u_shade, 1.0f);
     glBindTexture(GL_TEXTURE_2D, r.white_texture);
     glBindVertexArray(r.line_vao);
     glBindBuffer(GL_ARRAY_BUFFER, r.line_vbo);
@@ -393,6 +405,7 @@ std::string DrawJob::run() const {
     glUniform1i(u_alpha, int(m.alpha));
     glUniform1f(u_cutoff, m.cutoff);
     glUniform1i(u_lit, m.unlit || p.topology != Topology::Triangles ? 0 : 1);
+    glUniform1f(u_shade, p.topology == Topology::Triangles ? 1.0f : line_shade);
     const GLuint tex = m.texture >= 0 && size_t(m.texture) < gpu->textures.size() && gpu->textures[m.texture]
                            ? gpu->textures[m.texture]
                            : r.white_texture;

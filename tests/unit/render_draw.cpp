@@ -15,6 +15,7 @@
 #include "anim/read.h"
 #include "render/context.h"
 #include "render/job.h"
+#include "files.h"
 
 namespace {
 
@@ -166,6 +167,38 @@ TEST(Render, ContextIsCoreProfileOnLlvmpipe) {
   EXPECT_TRUE(ctx.core);
   EXPECT_FALSE(ctx.version.empty());
   render::destroy_context(ctx);
+}
+
+// Points and lines with glTF's default material (white) must show on the default white background.
+TEST(Render, DefaultMaterialPointsAndLinesShowOnWhite) {
+  for (int mode : {0, 1}) {  // POINTS, LINES
+    std::vector<uint8_t> bin;
+    for (float v : {-1.f, -1.f, 0.f, 1.f, -1.f, 0.f, 1.f, 1.f, 0.f, -1.f, 1.f, 0.f}) testfiles::put(bin, v);
+    for (float t : {0.f, 1.f}) testfiles::put(bin, t);
+    for (float v : {0.f, 0.f, 0.f, 0.5f, 0.f, 0.f}) testfiles::put(bin, v);
+    io::Json j;
+    j["meshes"] = io::Json::array({{{"primitives", io::Json::array({{{"attributes", {{"POSITION", 0}}}, {"mode", mode}}})}}});
+    j["nodes"] = io::Json::array({{{"mesh", 0}}});
+    j["bufferViews"] = io::Json::array({{{"buffer", 0}, {"byteLength", 48}}, {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 8}},
+                                        {{"buffer", 0}, {"byteOffset", 56}, {"byteLength", 24}}});
+    j["accessors"] = io::Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 4}, {"type", "VEC3"},
+                                       {"min", {-1, -1, 0}}, {"max", {1, 1, 0}}},
+                                      {{"bufferView", 1}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}},
+                                      {{"bufferView", 2}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}}});
+    j["animations"] = io::Json::array({{{"samplers", io::Json::array({{{"input", 1}, {"output", 2}}})},
+                                        {"channels", io::Json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}})}}});
+    const std::string path = testfiles::write_gltf("prims" + std::to_string(mode), j, bin);
+    Asset a;
+    io::LoadOptions o;
+    o.meshes = true;
+    a.doc = io::load(path, o);
+    a.anims = anim::read_animations(a.doc);
+    a.rig = anim::read_rig(a.doc);
+    a.meshes = render::read_meshes(*a.doc.model, path);
+    const render::Image im = render_row(a, 1, 96);
+    const Stats dark = tile_stats(im, 96, 0, [](int r, int g, int b) { return r < 200 && g < 200 && b < 200; });
+    EXPECT_GT(dark.count, mode == 0 ? 12u : 60u) << "mode " << mode;
+  }
 }
 
 render::Image load_png(const fs::path& p) {
