@@ -27,12 +27,12 @@ std::string fmt(double v) {
 
 struct Reader {
   const io::Document& doc;
-  Animations& out;
+  std::vector<Problem>& problems;
   std::string place;  // "animations[a] "name" channels[c]"
   bool failed = false;
 
   void problem(bool error, const std::string& what) {
-    out.problems.push_back({error, io::where(doc.path == "-" ? "<stdin>" : doc.path, place, what)});
+    problems.push_back({error, io::where(doc.path == "-" ? "<stdin>" : doc.path, place, what)});
     if (error) failed = true;
   }
 
@@ -69,9 +69,11 @@ struct Reader {
     return true;
   }
 
-  void read_channel(const Json& anim, const Json& channel, Clip& clip, std::set<std::pair<int, int>>& targets) {
+  // Fills *out and sets `read` when the channel reads without error.
+  bool read = false;
+  void read_channel(const Json& anim, const Json& channel, int animation, Targets& targets, Track* out) {
     Track tr;
-    tr.animation = clip.index;
+    tr.animation = animation;
     Path drives = Path::Pointer;  // for a pointer track: the node path it drives, if any
     int drives_node = -1;
     const Json* target = member(channel, "target");
@@ -222,7 +224,8 @@ struct Reader {
     }
     if (tr.path == Path::Rotation) normalize_rotations(tr);
     if (failed) return;
-    clip.tracks.push_back(std::move(tr));
+    *out = std::move(tr);
+    read = true;
   }
 
   // glTF expects unit quaternions; players normalize. Keys within 1e-6 of unit length are kept
@@ -271,6 +274,20 @@ int morph_target_count(const io::Document& doc, int node) {
   return count;
 }
 
+static std::string animation_place(size_t a, const std::string& name) {
+  return "animations[" + std::to_string(a) + "]" + (name.empty() ? "" : " \"" + name + "\"");
+}
+
+bool read_track(const io::Document& doc, int animation, int channel, Targets* targets, Track* out,
+                std::vector<Problem>* problems) {
+  const Json& anim = doc.json["animations"][size_t(animation)];
+  const Json& channels = anim["channels"];
+  Reader r{doc, *problems, animation_place(size_t(animation), io::get_string(anim, "name")) + " channels[" + std::to_string(channel) + "]"};
+  r.read_channel(anim, channels[size_t(channel)], animation, *targets, out);
+  if (r.read) out->channel = channel;
+  return r.read;
+}
+
 Animations read_animations(const io::Document& doc) {
   Animations out;
   const Json* anims = member(doc.json, "animations");
@@ -282,19 +299,16 @@ Animations read_animations(const io::Document& doc) {
     Clip clip;
     clip.index = int(a);
     clip.name = io::get_string(anim, "name");
-    std::string aplace = "animations[" + std::to_string(a) + "]" + (clip.name.empty() ? "" : " \"" + clip.name + "\"");
     const Json* channels = member(anim, "channels");
     if (!channels || !channels->is_array()) {
-      out.problems.push_back({true, io::where(file, aplace, "has no channels array")});
+      out.problems.push_back({true, io::where(file, animation_place(a, clip.name), "has no channels array")});
       out.clips.push_back(std::move(clip));
       continue;
     }
-    std::set<std::pair<int, int>> targets;
+    Targets targets;
     for (size_t c = 0; c < channels->size(); ++c) {
-      Reader r{doc, out, aplace + " channels[" + std::to_string(c) + "]"};
-      size_t before = clip.tracks.size();
-      r.read_channel(anim, (*channels)[c], clip, targets);
-      if (clip.tracks.size() > before) clip.tracks.back().channel = int(c);
+      Track t;
+      if (read_track(doc, int(a), int(c), &targets, &t, &out.problems)) clip.tracks.push_back(std::move(t));
     }
     bool first = true;
     for (const Track& t : clip.tracks) {

@@ -38,61 +38,6 @@ std::string animation_place(int a, const std::string& name) {
   return "animations[" + std::to_string(a) + "]" + (name.empty() ? "" : " \"" + name + "\"");
 }
 
-// Reads one channel at a time through anim::read_animations (so every check the loader makes
-// applies here too) on a copy of the document that holds only that channel's animation; the
-// buffers are borrowed, not copied.
-struct ChannelReader {
-  const io::Document& doc;
-  io::Document sub;
-  std::string name;
-  int animation = -1;
-
-  explicit ChannelReader(const io::Document& d) : doc(d) {
-    sub.path = d.path;
-    sub.base_dir = d.base_dir;
-    sub.glb = d.glb;
-    sub.buffers = d.buffers;
-    sub.json = Json::object();
-    for (auto it = d.json.begin(); it != d.json.end(); ++it)
-      if (it.key() != "animations") sub.json[it.key()] = it.value();
-  }
-
-  void begin_animation(int a, const Json& anim) {
-    animation = a;
-    name = io::get_string(anim, "name");
-    Json stub = Json::object();
-    if (!name.empty()) stub["name"] = name;
-    stub["channels"] = Json::array();
-    const Json* samplers = member(anim, "samplers");
-    stub["samplers"] = samplers ? *samplers : Json::array();
-    sub.json["animations"] = Json::array({std::move(stub)});
-  }
-
-  // The problems name animation 0 channel 0 of the copy; put the real indices back.
-  std::string fix(const std::string& message, int channel) const {
-    std::string name_part = name.empty() ? "" : " \"" + name + "\"";
-    std::string from = "animations[0]" + name_part + " channels[0]";
-    std::string to = animation_place(animation, name) + " channels[" + std::to_string(channel) + "]";
-    size_t at = message.find(from);
-    if (at == std::string::npos) return message;
-    return message.substr(0, at) + to + message.substr(at + from.size());
-  }
-
-  anim::Animations read(int channel, const Json& channel_json) {
-    Json& chans = sub.json["animations"][0]["channels"];
-    chans = Json::array({channel_json});
-    anim::Animations got = anim::read_animations(sub);
-    for (anim::Problem& p : got.problems) p.message = fix(p.message, channel);
-    for (anim::Clip& clip : got.clips)
-      for (anim::Track& t : clip.tracks) {
-        t.animation = animation;
-        t.channel = channel;
-      }
-    chans = Json::array();
-    return got;
-  }
-};
-
 const std::optional<interp::Mode>& chosen_mode(const anim::CurveSettings& s, anim::Path p) {
   static const std::optional<interp::Mode> none;
   switch (p) {
@@ -188,7 +133,6 @@ void BakeJob::run() const {
     if (const Json* ch = member((*anims)[size_t(a)], "channels"); ch && ch->is_array()) total_channels += ch->size();
   }
 
-  ChannelReader reader(d);
   std::vector<std::string> errors;
   for (size_t a = 0; a < anims->size(); ++a) {
     const Json& anim = (*anims)[a];
@@ -286,15 +230,16 @@ void BakeJob::run() const {
     }
 
     // Pass 2: one channel at a time.
-    reader.begin_animation(int(a), anim);
-    std::set<std::pair<int, int>> targets;
+    anim::Targets targets;  // duplicates are found across the animation's channels
     for (size_t c = 0; c < channels->size(); ++c) {
       const Json& ch = (*channels)[c];
       const std::string cplace = aplace + " channels[" + std::to_string(c) + "]";
-      anim::Animations got = reader.read(int(c), ch);
+      std::vector<anim::Problem> problems;
+      anim::Track track;
+      const bool read = anim::read_track(d, int(a), int(c), &targets, &track, &problems);
       bool failed = false;
       std::string warning;
-      for (const anim::Problem& p : got.problems) {
+      for (const anim::Problem& p : problems) {
         if (p.error) {
           errors.push_back(p.message);
           failed = true;
@@ -305,16 +250,9 @@ void BakeJob::run() const {
       }
       if (s.progress) s.progress(++done_channels, total_channels);
       if (failed) continue;
-      if (got.clips.empty() || got.clips[0].tracks.empty()) {
+      if (!read) {
         // Not an error but nothing to reinterpret (e.g. no target node): keep it as it was.
         keep_channel(c, warning.empty() ? "not readable as a track" : warning, channel_path(ch));
-        continue;
-      }
-      anim::Track track = std::move(got.clips[0].tracks[0]);
-      got = {};
-      if (track.path != anim::Path::Pointer && !targets.insert({track.node, int(track.path)}).second) {
-        errors.push_back(io::where(file, cplace, "a second channel on node " + std::to_string(track.node) + " " +
-                                                     anim::path_name(track.path) + " in the same animation"));
         continue;
       }
       if (track.path == anim::Path::Pointer) {
