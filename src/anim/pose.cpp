@@ -39,7 +39,7 @@ glm::mat4 trs_matrix(const Trs& t) { return math::trs_to_matrix(t.translation, t
 }  // namespace
 
 Rig read_rig(const io::Document& doc) {
-  const std::string& file = doc.path;
+  const std::string file = io::display_name(doc);
   Rig rig;
   static const io::Json kEmpty = io::Json::array();
   auto array = [&](const char* key) -> const io::Json& {

@@ -32,7 +32,7 @@ struct Reader {
   bool failed = false;
 
   void problem(bool error, const std::string& what) {
-    problems.push_back({error, io::where(doc.path == "-" ? "<stdin>" : doc.path, place, what)});
+    problems.push_back({error, io::where(io::display_name(doc), place, what)});
     if (error) failed = true;
   }
 
@@ -292,7 +292,7 @@ Animations read_animations(const io::Document& doc) {
   Animations out;
   const Json* anims = member(doc.json, "animations");
   if (!anims) return out;
-  std::string file = doc.path == "-" ? "<stdin>" : doc.path;
+  const std::string file = io::display_name(doc);
   if (!anims->is_array()) io::fail(file, "animations", "not an array");
   for (size_t a = 0; a < anims->size(); ++a) {
     const Json& anim = (*anims)[a];

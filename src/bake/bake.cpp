@@ -32,7 +32,6 @@ std::string fmt(double v) {
   return buf;
 }
 
-std::string file_name(const io::Document& doc) { return doc.path == "-" ? "<stdin>" : doc.path; }
 
 std::string animation_place(int a, const std::string& name) {
   return "animations[" + std::to_string(a) + "]" + (name.empty() ? "" : " \"" + name + "\"");
@@ -85,7 +84,7 @@ std::vector<int> select_animations(const io::Document& doc, const std::vector<st
       for (size_t a = 0; a < count && a < 20; ++a)
         list += (a ? ", " : "") + std::to_string(a) + " \"" + io::get_string((*anims)[a], "name") + "\"";
       if (count > 20) list += ", ...";
-      throw UsageError(file_name(doc) + ": --animation " + sel + ": no animation has that name or index" +
+      throw UsageError(io::display_name(doc) + ": --animation " + sel + ": no animation has that name or index" +
                        (count ? " (the file has " + list + ")" : " (the file has no animations)"));
     }
   }
@@ -115,7 +114,7 @@ void BakeJob::run() const {
   const io::Document& d = *doc;
   const Settings& s = settings;
   Result& r = *result;
-  const std::string file = file_name(d);
+  const std::string file = io::display_name(d);
   r.report.fps = s.keep_keys ? 0 : s.fps;
   r.report.output_interpolation = s.keep_keys ? "keys" : output_name(s.output);
 

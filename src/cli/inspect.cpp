@@ -119,7 +119,7 @@ void print_json(const io::Document& doc, const anim::Animations& anims) {
   Json out;
   const Json& j = doc.json;
   Summary s = summarize_meshes(j);
-  out["file"] = doc.path == "-" ? "<stdin>" : doc.path;
+  out["file"] = io::display_name(doc);
   out["format"] = doc.glb ? "glb" : "gltf";
   out["generator"] = io::get_string(j["asset"], "generator");
   out["version"] = io::get_string(j["asset"], "version");
@@ -193,7 +193,7 @@ std::string range_text(const std::vector<float>& lo, const std::vector<float>& h
 void print_table(const io::Document& doc, const anim::Animations& anims) {
   const Json& j = doc.json;
   Summary s = summarize_meshes(j);
-  std::printf("%s: %s, glTF %s, generator \"%s\"\n", doc.path == "-" ? "<stdin>" : doc.path.c_str(), doc.glb ? "GLB" : "glTF JSON",
+  std::printf("%s: %s, glTF %s, generator \"%s\"\n", io::display_name(doc).c_str(), doc.glb ? "GLB" : "glTF JSON",
               io::get_string(j["asset"], "version").c_str(), io::get_string(j["asset"], "generator").c_str());
   auto join = [](const std::vector<std::string>& v) {
     std::string s;

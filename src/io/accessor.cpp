@@ -55,13 +55,13 @@ struct View {
 
 View buffer_view(const Document& doc, uint64_t index, const std::string& place) {
   const Json* views = member(doc.json, "bufferViews");
-  if (!views || index >= views->size()) fail(doc.path, place, "bufferView " + std::to_string(index) + " is out of range");
+  if (!views || index >= views->size()) fail(display_name(doc), place, "bufferView " + std::to_string(index) + " is out of range");
   const Json& v = (*views)[index];
   // Ranges were checked against the buffer at load time (check_buffer_views).
-  uint64_t buffer = get_uint(v, "buffer", doc.path, "", true);
+  uint64_t buffer = get_uint(v, "buffer", display_name(doc), "", true);
   View out;
-  out.bytes = doc.buffers[buffer].subspan(get_uint(v, "byteOffset", doc.path, "", false), get_uint(v, "byteLength", doc.path, "", true));
-  out.stride = get_uint(v, "byteStride", doc.path, "", false);
+  out.bytes = doc.buffers[buffer].subspan(get_uint(v, "byteOffset", display_name(doc), "", false), get_uint(v, "byteLength", display_name(doc), "", true));
+  out.stride = get_uint(v, "byteStride", display_name(doc), "", false);
   return out;
 }
 
@@ -75,24 +75,24 @@ struct Layout {
 const Json& accessor_json(const Document& doc, int accessor, const std::string& place) {
   const Json* accessors = member(doc.json, "accessors");
   if (accessor < 0 || !accessors || !accessors->is_array() || size_t(accessor) >= accessors->size())
-    fail(doc.path, place, "accessor index " + std::to_string(accessor) + " is out of range");
+    fail(display_name(doc), place, "accessor index " + std::to_string(accessor) + " is out of range");
   const Json& a = (*accessors)[accessor];
-  if (!a.is_object()) fail(doc.path, place, "not an object");
+  if (!a.is_object()) fail(display_name(doc), place, "not an object");
   return a;
 }
 
 Layout layout(const Document& doc, const Json& a, const std::string& place) {
   Layout l;
-  l.component_type = int(get_uint(a, "componentType", doc.path, place, true));
+  l.component_type = int(get_uint(a, "componentType", display_name(doc), place, true));
   if (!component_size(l.component_type))
-    fail(doc.path, place + ".componentType", std::to_string(l.component_type) + " is not a glTF component type");
+    fail(display_name(doc), place + ".componentType", std::to_string(l.component_type) + " is not a glTF component type");
   l.components = type_components(get_string(a, "type"));
-  if (!l.components) fail(doc.path, place + ".type", "missing or not a glTF accessor type");
-  l.count = get_uint(a, "count", doc.path, place, true);
-  if (l.count == 0) fail(doc.path, place + ".count", "must be at least 1");
-  if (l.count > uint64_t(INT32_MAX)) fail(doc.path, place + ".count", std::to_string(l.count) + " is too large");
+  if (!l.components) fail(display_name(doc), place + ".type", "missing or not a glTF accessor type");
+  l.count = get_uint(a, "count", display_name(doc), place, true);
+  if (l.count == 0) fail(display_name(doc), place + ".count", "must be at least 1");
+  if (l.count > uint64_t(INT32_MAX)) fail(display_name(doc), place + ".count", std::to_string(l.count) + " is too large");
   const Json* norm = member(a, "normalized");
-  if (norm && !norm->is_boolean()) fail(doc.path, place + ".normalized", "must be true or false");
+  if (norm && !norm->is_boolean()) fail(display_name(doc), place + ".normalized", "must be true or false");
   l.normalized = norm && norm->get<bool>();
   return l;
 }
@@ -107,7 +107,7 @@ void check_fits(const Document& doc, const View& view, uint64_t offset, uint64_t
     // The bytes needed, saturated at the 64-bit maximum for the message.
     const long double need = (long double)offset + (long double)stride * (long double)(count - 1) + elem_size;
     const std::string shown = need < 1.8e19L ? std::to_string(uint64_t(need)) : "more than 2^64";
-    fail(doc.path, place, std::to_string(count) + " elements need " + shown + " bytes but the bufferView has " +
+    fail(display_name(doc), place, std::to_string(count) + " elements need " + shown + " bytes but the bufferView has " +
                               std::to_string(size));
   }
 }
@@ -144,20 +144,20 @@ std::vector<float> decode_accessor(const Document& doc, int accessor, bool check
 
   // Validate every range first: nothing is allocated for a count the bytes cannot back.
   View view;
-  uint64_t offset = get_uint(a, "byteOffset", doc.path, place, false);
+  uint64_t offset = get_uint(a, "byteOffset", display_name(doc), place, false);
   uint64_t stride = elem;
   const Json* bv = member(a, "bufferView");
   if (bv) {
-    if (!bv->is_number_unsigned()) fail(doc.path, place + ".bufferView", "must be a non-negative integer");
+    if (!bv->is_number_unsigned()) fail(display_name(doc), place + ".bufferView", "must be a non-negative integer");
     view = buffer_view(doc, bv->get<uint64_t>(), place + ".bufferView");
     if (view.stride) {
-      if (view.stride < elem) fail(doc.path, place, "byteStride " + std::to_string(view.stride) + " is smaller than one element");
+      if (view.stride < elem) fail(display_name(doc), place, "byteStride " + std::to_string(view.stride) + " is smaller than one element");
       stride = view.stride;
     }
     check_fits(doc, view, offset, stride, l.count, elem, place);
   } else if (!check_only && l.count * l.components > (uint64_t(1) << 24)) {
     // No bytes back these zeros: refuse a claim that would only allocate.
-    fail(doc.path, place, "count " + std::to_string(l.count) + " without a bufferView is implausibly large");
+    fail(display_name(doc), place, "count " + std::to_string(l.count) + " without a bufferView is implausibly large");
   }
 
   const Json* sparse = member(a, "sparse");
@@ -167,20 +167,20 @@ std::vector<float> decode_accessor(const Document& doc, int accessor, bool check
   int idx_type = 0;
   if (sparse) {
     std::string sp = place + ".sparse";
-    sparse_count = get_uint(*sparse, "count", doc.path, sp, true);
+    sparse_count = get_uint(*sparse, "count", display_name(doc), sp, true);
     if (sparse_count == 0 || sparse_count > l.count)
-      fail(doc.path, sp + ".count", std::to_string(sparse_count) + " must be from 1 to the accessor's count " + std::to_string(l.count));
+      fail(display_name(doc), sp + ".count", std::to_string(sparse_count) + " must be from 1 to the accessor's count " + std::to_string(l.count));
     const Json* ind = member(*sparse, "indices");
     const Json* val = member(*sparse, "values");
-    if (!ind || !val) fail(doc.path, sp, "needs indices and values");
-    idx_type = int(get_uint(*ind, "componentType", doc.path, sp + ".indices", true));
+    if (!ind || !val) fail(display_name(doc), sp, "needs indices and values");
+    idx_type = int(get_uint(*ind, "componentType", display_name(doc), sp + ".indices", true));
     if (idx_type != kUnsignedByte && idx_type != kUnsignedShort && idx_type != kUnsignedInt)
-      fail(doc.path, sp + ".indices.componentType", "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
-    idx_view = buffer_view(doc, get_uint(*ind, "bufferView", doc.path, sp + ".indices", true), sp + ".indices.bufferView");
-    idx_offset = get_uint(*ind, "byteOffset", doc.path, sp + ".indices", false);
+      fail(display_name(doc), sp + ".indices.componentType", "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+    idx_view = buffer_view(doc, get_uint(*ind, "bufferView", display_name(doc), sp + ".indices", true), sp + ".indices.bufferView");
+    idx_offset = get_uint(*ind, "byteOffset", display_name(doc), sp + ".indices", false);
     check_fits(doc, idx_view, idx_offset, component_size(idx_type), sparse_count, component_size(idx_type), sp + ".indices");
-    val_view = buffer_view(doc, get_uint(*val, "bufferView", doc.path, sp + ".values", true), sp + ".values.bufferView");
-    val_offset = get_uint(*val, "byteOffset", doc.path, sp + ".values", false);
+    val_view = buffer_view(doc, get_uint(*val, "bufferView", display_name(doc), sp + ".values", true), sp + ".values.bufferView");
+    val_offset = get_uint(*val, "byteOffset", display_name(doc), sp + ".values", false);
     check_fits(doc, val_view, val_offset, elem, sparse_count, elem, sp + ".values");
   }
 
@@ -208,10 +208,10 @@ std::vector<float> decode_accessor(const Document& doc, int accessor, bool check
         index = v;
       }
       if (index >= l.count)
-        fail(doc.path, place + ".sparse.indices", "index " + std::to_string(index) + " at " + std::to_string(s) +
+        fail(display_name(doc), place + ".sparse.indices", "index " + std::to_string(index) + " at " + std::to_string(s) +
                                                       " is out of range (count " + std::to_string(l.count) + ")");
       if (s > 0 && index <= previous)
-        fail(doc.path, place + ".sparse.indices", "indices must strictly increase (" + std::to_string(index) + " after " +
+        fail(display_name(doc), place + ".sparse.indices", "indices must strictly increase (" + std::to_string(index) + " after " +
                                                       std::to_string(previous) + ")");
       previous = index;
       for (int c = 0; c < l.components; ++c)

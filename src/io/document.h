@@ -41,6 +41,9 @@ struct Document {
   std::shared_ptr<tinygltf::Model> model;  // set when LoadOptions::meshes
 };
 
+// The name messages give the document: its path, or "<stdin>".
+inline std::string display_name(const Document& doc) { return doc.path == "-" ? "<stdin>" : doc.path; }
+
 // Reads path ("-" = stdin). Throws io::Error with "FILE: PLACE: problem" on anything malformed.
 Document load(const std::string& path, const LoadOptions& options = {});
 

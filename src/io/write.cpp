@@ -488,12 +488,12 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
     }
     Json view = views[b];
     if (view.contains("extensions") && view["extensions"].contains("EXT_meshopt_compression"))
-      fail(doc.path, "bufferViews[" + std::to_string(b) + "]", "EXT_meshopt_compression is not supported by the writer yet");
+      fail(display_name(doc), "bufferViews[" + std::to_string(b) + "]", "EXT_meshopt_compression is not supported by the writer yet");
     size_t buffer = view.value("buffer", size_t(0));
     size_t offset = view.value("byteOffset", size_t(0));
     size_t length = view.value("byteLength", size_t(0));
     if (buffer >= doc.buffers.size() || offset + length > doc.buffers[buffer].size())
-      fail(doc.path, "bufferViews[" + std::to_string(b) + "]", "lies outside its buffer");
+      fail(display_name(doc), "bufferViews[" + std::to_string(b) + "]", "lies outside its buffer");
     size_t at = layout.add(doc.buffers[buffer].data() + offset, length);
     view["buffer"] = 0;
     if (at == 0 && !view.contains("byteOffset")) {
