@@ -2,6 +2,8 @@
 // and from the words "about the world axes" / "about the turned axes", never from math/ itself.
 #include <gtest/gtest.h>
 
+#include "math_rng.h"
+
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -52,15 +54,8 @@ double max_diff(const glm::dmat3& a, const glm::dmat3& b) {
 }
 
 // Deterministic across standard libraries (std distributions are not).
-struct Rng {
-  uint64_t s = 0x9E3779B97F4A7C15ull;
-  double next(double lo, double hi) {  // splitmix64
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return lo + (hi - lo) * double(z >> 11) / double(1ull << 53);
-  }
+struct Rng : mtest::SplitMix {
+  Rng() : SplitMix(0x9E3779B97F4A7C15ull) {}
 };
 
 std::vector<math::EulerOrder> all_orders() {

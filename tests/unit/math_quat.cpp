@@ -1,6 +1,8 @@
 // Quaternions against the textbook axis matrices, Rodrigues' formula and hand-worked turns.
 #include <gtest/gtest.h>
 
+#include "math_rng.h"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -45,15 +47,8 @@ double quat_diff(const glm::dquat& a, const glm::dquat& b) {
   return std::min(plus, minus);
 }
 
-struct Rng {
-  uint64_t s = 0x2545F4914F6CDD1Dull;
-  double next(double lo, double hi) {  // splitmix64
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return lo + (hi - lo) * double(z >> 11) / double(1ull << 53);
-  }
+struct Rng : mtest::SplitMix {
+  Rng() : SplitMix(0x2545F4914F6CDD1Dull) {}
   glm::dvec3 axis() {
     glm::dvec3 v;
     do v = glm::dvec3(next(-1, 1), next(-1, 1), next(-1, 1));

@@ -1,6 +1,8 @@
 // M = T * R * S layout checked against matrices written out by hand; decomposition round trips.
 #include <gtest/gtest.h>
 
+#include "math_rng.h"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -12,15 +14,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Rng {
-  uint64_t s = 0xD1B54A32D192ED03ull;
-  double next(double lo, double hi) {  // splitmix64
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    return lo + (hi - lo) * double(z >> 11) / double(1ull << 53);
-  }
+struct Rng : mtest::SplitMix {
+  Rng() : SplitMix(0xD1B54A32D192ED03ull) {}
   glm::dquat rotation() {
     glm::dvec3 n;
     do n = glm::dvec3(next(-1, 1), next(-1, 1), next(-1, 1));
