@@ -192,14 +192,14 @@ bool node_target(const Track& track, int* node, Path* path) {
 }
 
 std::string sample_clip(const Clip& clip, const CurveSettings& settings, std::span<const double> times,
-                        std::vector<Sampled>* out) {
+                        std::vector<Sampled>* out, bool all_tracks) {
   out->clear();
   for (size_t i = 1; i < times.size(); ++i)
     if (times[i] < times[i - 1]) return "sample times are not sorted";
   for (const Track& track : clip.tracks) {
     int node;
     Path path;
-    if (!node_target(track, &node, &path)) continue;  // material or camera pointers: nothing to pose
+    if (!node_target(track, &node, &path) && !all_tracks) continue;  // material or camera pointers: nothing to pose
     const std::string at = "animations[" + std::to_string(track.animation) + "] channels[" + std::to_string(track.channel) + "]";
     interp::Curve curve;
     if (std::string why = build_track_curve(track, settings, &curve); !why.empty()) return at + ": " + why;

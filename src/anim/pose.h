@@ -66,8 +66,9 @@ struct Sampled {
 // Builds each track's curve through build_track_curve (the same curves as bake) and samples all
 // times, sorted ascending, in one batch per track. Returns "" or the first problem as
 // "animations[a] channels[c]: reason".
+// With all_tracks, pointer tracks that drive no node (materials, cameras, lights) are sampled too.
 std::string sample_clip(const Clip& clip, const CurveSettings& settings, std::span<const double> times,
-                        std::vector<Sampled>* out);
+                        std::vector<Sampled>* out, bool all_tracks = false);
 
 // The node and path a track drives, also for KHR_animation_pointer tracks on
 // /nodes/N/{translation,rotation,scale,weights}. False when it drives no node.

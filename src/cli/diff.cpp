@@ -12,7 +12,6 @@
 #include "bake/grid.h"
 #include "cli/command.h"
 #include "io/error.h"
-#include "interp/curve.h"
 #include "io/json_util.h"
 #include "math/quat.h"
 
@@ -122,27 +121,6 @@ struct Flags {
   bool allow_external = false;
 };
 
-void sample_other_pointers(const anim::Clip& clip, const anim::CurveSettings& settings, const std::vector<double>& times,
-                           const std::string& file, std::vector<anim::Sampled>* out) {
-  for (const anim::Track& t : clip.tracks) {
-    int node;
-    anim::Path path;
-    if (t.path != anim::Path::Pointer || anim::node_target(t, &node, &path)) continue;
-    interp::Curve curve;
-    if (std::string why = anim::build_track_curve(t, settings, &curve); !why.empty())
-      throw io::Error(file + ": animations[" + std::to_string(t.animation) + "] channels[" + std::to_string(t.channel) + "]: " + why);
-    anim::Sampled s;
-    s.track = &t;
-    s.values.resize(times.size() * size_t(t.width));
-    interp::SampleJob job;
-    job.curve = &curve;
-    job.times = times;
-    job.values = s.values;
-    job.run();
-    out->push_back(std::move(s));
-  }
-}
-
 // Compares one pair of clips; appends its report to out and returns whether all is within tolerance.
 bool compare_clips(const Flags& f, const Side& A, const anim::Clip& ca, const Side& B, const anim::Clip& cb, Json* out) {
   // One timeline: both ranges at fps, plus every source key of both, so no key's error hides between frames.
@@ -159,11 +137,9 @@ bool compare_clips(const Flags& f, const Side& A, const anim::Clip& ca, const Si
   anim::CurveSettings settings;
   settings.loop = anim::CurveSettings::Loop::Off;
   std::vector<anim::Sampled> sa, sb;
-  if (std::string why = anim::sample_clip(ca, settings, times, &sa); !why.empty()) throw io::Error(f.a + ": " + why);
-  if (std::string why = anim::sample_clip(cb, settings, times, &sb); !why.empty()) throw io::Error(f.b + ": " + why);
-  // sample_clip keeps what poses nodes; pointers at materials, cameras or lights are compared too.
-  sample_other_pointers(ca, settings, times, f.a, &sa);
-  sample_other_pointers(cb, settings, times, f.b, &sb);
+  // Every track, pointers at materials, cameras or lights too (the pose ignores those).
+  if (std::string why = anim::sample_clip(ca, settings, times, &sa, true); !why.empty()) throw io::Error(f.a + ": " + why);
+  if (std::string why = anim::sample_clip(cb, settings, times, &sb, true); !why.empty()) throw io::Error(f.b + ": " + why);
 
   std::map<std::string, const anim::Sampled*> in_b;
   for (const anim::Sampled& s : sb) in_b[track_key(B, *s.track)] = &s;

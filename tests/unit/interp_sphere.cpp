@@ -56,10 +56,9 @@ TEST(InterpBezierSphere, DoubleArcProductFormEqualsReflection) {
   }
 }
 
-TEST(InterpBezierSphere, MatchesTheSeedsConstruction) {
-  const Track t = rotation_track(9, 11, 1.0);
-  interp::Curve c = build(t, Mode::BezierSphere);
-  // Aligned unit keys with the virtual end keys by DoubleArc (reflection of the neighbour).
+// The keys as the seed's construction sees them: unit, hemisphere-aligned, with a virtual key
+// beyond each end by DoubleArc (the reflection of the neighbour), q[0] and q[n + 1].
+std::vector<glm::dvec4> padded_keys(const Track& t) {
   std::vector<glm::dvec4> q(t.count() + 2);
   for (size_t k = 0; k < t.count(); ++k) {
     glm::dvec4 x = glm::normalize(q4(t.values, k));
@@ -69,6 +68,14 @@ TEST(InterpBezierSphere, MatchesTheSeedsConstruction) {
   const size_t n = t.count();
   q[0] = 2 * glm::dot(q[2], q[1]) * q[1] - q[2];
   q[n + 1] = 2 * glm::dot(q[n - 1], q[n]) * q[n] - q[n - 1];
+  return q;
+}
+
+TEST(InterpBezierSphere, MatchesTheSeedsConstruction) {
+  const Track t = rotation_track(9, 11, 1.0);
+  interp::Curve c = build(t, Mode::BezierSphere);
+  const std::vector<glm::dvec4> q = padded_keys(t);
+  const size_t n = t.count();
   double worst = 0;
   for (size_t j = 0; j + 1 < n; ++j)
     for (int i = 1; i < 50; ++i) {
@@ -181,15 +188,8 @@ TEST(InterpBezierSphere, FitStaysWithinItsMeasuredErrorOnWildTracks) {
       Options o;
       o.handle = h;
       interp::Curve c = build(t, Mode::BezierSphere, o);
-      std::vector<glm::dvec4> q(t.count() + 2);
-      for (size_t k = 0; k < t.count(); ++k) {
-        glm::dvec4 x = glm::normalize(q4(t.values, k));
-        if (k > 0 && glm::dot(x, q[k]) < 0) x = -x;
-        q[k + 1] = x;
-      }
+      const std::vector<glm::dvec4> q = padded_keys(t);
       const size_t n = t.count();
-      q[0] = 2 * glm::dot(q[2], q[1]) * q[1] - q[2];
-      q[n + 1] = 2 * glm::dot(q[n - 1], q[n]) * q[n] - q[n - 1];
       // The seed's control points with the handle: A = slerp(Q, A_seed, h), B = DoubleArc(A, Q).
       auto A = [&](int k) {
         const glm::dvec4 L = mul(mul(q[k], conj(q[k - 1])), q[k]);
