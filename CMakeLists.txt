@@ -57,10 +57,16 @@ pkg_get_variable(OSMESA_INCLUDEDIR osmesa includedir)
 gb_room(render DEPS gb_anim ${CMAKE_DL_LIBS})
 target_include_directories(gb_render SYSTEM PUBLIC ${OSMESA_INCLUDEDIR})
 
+# The commands as an object library (their self-registration must not be dropped by the linker),
+# so that the fuzz targets can run the same command line in-process.
 file(GLOB GB_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
-add_executable(gltf-bake ${GB_CLI_SOURCES})
+list(REMOVE_ITEM GB_CLI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/main.cpp)
+add_library(gb_cli OBJECT ${GB_CLI_SOURCES})
+target_compile_options(gb_cli PRIVATE ${GB_WARNINGS})
+target_link_libraries(gb_cli PUBLIC gb_bake gb_render CLI11::CLI11)
+add_executable(gltf-bake src/cli/main.cpp)
 target_compile_options(gltf-bake PRIVATE ${GB_WARNINGS})
-target_link_libraries(gltf-bake PRIVATE gb_bake gb_render CLI11::CLI11)
+target_link_libraries(gltf-bake PRIVATE gb_cli)
 
 # The generator of the project's own test assets (data/ and the malformed cases).
 file(GLOB GB_GEN_SOURCES CONFIGURE_DEPENDS data/gen/*.cpp)
@@ -79,3 +85,12 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# libFuzzer targets (clang only, off by default so the normal build stays GCC): tests/fuzz/.
+option(GB_FUZZ "Build the libFuzzer + ASan/UBSan fuzz targets (needs clang)" OFF)
+if(GB_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
+  add_subdirectory(tests/fuzz)
+endif()
+
+# Install rules and packaging (cmake --install, cpack -G DEB).
+include(cmake/install.cmake OPTIONAL)

@@ -308,11 +308,10 @@ void BakeJob::run() const {
           key_times = track.times;
           output = Output::Step;
         } else {
-          for (size_t k = 0; k < curve.key_at.size(); ++k)
-            if (curve.key_at[k] >= 0) key_times.push_back(float(curve.knots[k]));
-          output = curve.form == interp::Form::Step ? Output::Step
-                 : curve.form == interp::Form::Poly1 || curve.form == interp::Form::Slerp ? Output::Linear
-                                                                                         : Output::CubicSpline;
+          for (double t : interp::key_times(curve)) key_times.push_back(float(t));
+          interp::Mode exact = interp::Mode::CubicSpline;
+          interp::exact_gltf_mode(curve, &exact);
+          output = exact == interp::Mode::Step ? Output::Step : exact == interp::Mode::Linear ? Output::Linear : Output::CubicSpline;
           if (!exact_at_keys(curve, output)) cr.note = "keep-keys: this mode is not a glTF curve; tangents are the curve's derivative";
         }
         double ks = s.has_range ? start : double(key_times.front());

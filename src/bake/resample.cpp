@@ -10,37 +10,6 @@ namespace {
 
 constexpr double kDegrees = 57.295779513082320876798154814105;
 
-bool poly3(const interp::Curve& c) {
-  return c.form == interp::Form::Poly3 || c.form == interp::Form::Poly3Normalized;
-}
-
-// The knot index that t sits on exactly, or -1.
-int knot_at(const interp::Curve& c, double t) {
-  auto it = std::lower_bound(c.knots.begin(), c.knots.end(), t);
-  return it != c.knots.end() && *it == t ? int(it - c.knots.begin()) : -1;
-}
-
-// One-sided per-second derivatives of the raw (not normalized) cubic at knot i, from the power
-// basis in s = (t - knot_p) * inv_span: d/dt at s = 0 is c1 * inv, at s = 1 (c1 + 2 c2 + 3 c3) * inv.
-void raw_tangents(const interp::Curve& c, int i, float* in, float* out) {
-  const int w = c.width;
-  const int pieces = int(c.knots.size()) - 1;
-  for (int k = 0; k < w; ++k) {
-    in[k] = 0;
-    out[k] = 0;
-  }
-  if (i > 0) {
-    const double* a = c.coefs.data() + size_t(i - 1) * c.stride;
-    for (int k = 0; k < w; ++k) in[k] = float((a[w + k] + 2 * a[2 * w + k] + 3 * a[3 * w + k]) * c.inv_span[i - 1]);
-  }
-  if (i < pieces) {
-    const double* a = c.coefs.data() + size_t(i) * c.stride;
-    for (int k = 0; k < w; ++k) out[k] = float(a[w + k] * c.inv_span[i]);
-  }
-  if (i == 0) std::memcpy(in, out, sizeof(float) * w);
-  if (i == pieces) std::memcpy(out, in, sizeof(float) * w);
-}
-
 double dot4(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]; }
 
 void normalize(double* q, int w) {
@@ -131,11 +100,9 @@ bool ResampleJob::run() const {
   interp::SampleJob at{curve, times, v, d_out};
   interp::SampleJob left{curve, before, scratch, d_in};
   if (!at.run() || !left.run()) return false;
-  for (size_t i = 0; i < n; ++i) {
-    if (!poly3(*curve) || (rotation && !raw_rotation_tangents)) continue;
-    int knot = knot_at(*curve, times[i]);
-    if (knot >= 0) raw_tangents(*curve, knot, &d_in[i * w], &d_out[i * w]);
-  }
+  if (!rotation || raw_rotation_tangents)
+    for (size_t i = 0; i < n; ++i)
+      interp::knot_tangents(*curve, times[i], std::span(&d_in[i * w], w), std::span(&d_out[i * w], w));
   if (close_loop && n > 1) {
     float* last = &v[(n - 1) * w];
     // A rotation loop may close on the other hemisphere: the copied value takes its tangents' sign.
@@ -220,13 +187,9 @@ bool KeysJob::run() const {
 }
 
 bool exact_at_keys(const interp::Curve& curve, Output output) {
-  switch (curve.form) {
-    case interp::Form::Step: return output == Output::Step;
-    case interp::Form::Poly1: case interp::Form::Slerp: return output == Output::Linear;
-    case interp::Form::Poly3: case interp::Form::Poly3Normalized: return output == Output::CubicSpline;
-    case interp::Form::FitNormalized: return false;
-  }
-  return false;
+  interp::Mode m;
+  if (!interp::exact_gltf_mode(curve, &m)) return false;
+  return output == (m == interp::Mode::Step ? Output::Step : m == interp::Mode::Linear ? Output::Linear : Output::CubicSpline);
 }
 
 bool DeviationJob::validate() const {

@@ -23,4 +23,8 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Parses argv (argv[0] is the program name), runs the command, returns its exit code. Every error
+// is caught and printed as one line on stderr; nothing calls exit().
+int run(int argc, const char* const* argv);
+
 }  // namespace cli

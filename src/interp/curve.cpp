@@ -280,4 +280,43 @@ double curve_start(const Curve& c) { return c.knots.empty() ? 0.0 : c.knots.fron
 double curve_end(const Curve& c) { return c.knots.empty() ? 0.0 : c.knots.back(); }
 double curve_period(const Curve& c) { return c.loop ? curve_end(c) - curve_start(c) : 0.0; }
 
+std::vector<double> key_times(const Curve& c) {
+  std::vector<double> out;
+  for (size_t k = 0; k < c.key_at.size(); ++k)
+    if (c.key_at[k] >= 0) out.push_back(c.knots[k]);
+  return out;
+}
+
+bool exact_gltf_mode(const Curve& c, Mode* out) {
+  switch (c.form) {
+    case Form::Step: *out = Mode::Step; return true;
+    case Form::Poly1: case Form::Slerp: *out = Mode::Linear; return true;
+    case Form::Poly3: case Form::Poly3Normalized: *out = Mode::CubicSpline; return true;
+    case Form::FitNormalized: return false;
+  }
+  return false;
+}
+
+bool knot_tangents(const Curve& c, double t, std::span<float> in, std::span<float> out) {
+  const size_t w = size_t(c.width);
+  if ((c.form != Form::Poly3 && c.form != Form::Poly3Normalized) || in.size() != w || out.size() != w) return false;
+  auto it = std::lower_bound(c.knots.begin(), c.knots.end(), t);
+  if (it == c.knots.end() || *it != t) return false;
+  const size_t i = size_t(it - c.knots.begin()), pieces = c.knots.size() - 1;
+  // Power basis in s = (t - knot_p) * inv_span: d/dt at s = 0 is c1 * inv, at s = 1 (c1 + 2 c2 + 3 c3) * inv.
+  std::fill(in.begin(), in.end(), 0.f);
+  std::fill(out.begin(), out.end(), 0.f);
+  if (i > 0) {
+    const double* a = c.coefs.data() + (i - 1) * size_t(c.stride);
+    for (size_t k = 0; k < w; ++k) in[k] = float((a[w + k] + 2 * a[2 * w + k] + 3 * a[3 * w + k]) * c.inv_span[i - 1]);
+  }
+  if (i < pieces) {
+    const double* a = c.coefs.data() + i * size_t(c.stride);
+    for (size_t k = 0; k < w; ++k) out[k] = float(a[w + k] * c.inv_span[i]);
+  }
+  if (i == 0) std::copy(out.begin(), out.end(), in.begin());
+  if (i == pieces) std::copy(in.begin(), in.end(), out.begin());
+  return true;
+}
+
 }  // namespace interp

@@ -122,6 +122,24 @@ double curve_start(const Curve& curve);  // first key time
 double curve_end(const Curve& curve);    // last key time; looped: first key time + period
 double curve_period(const Curve& curve); // looped: curve_end - curve_start; open: 0
 
+// What callers outside interp may ask of a built curve; its fields are interp's own.
+
+// The times at which the curve passes through a key exactly: the source keys (and a loop's
+// closing key), ascending.
+std::vector<double> key_times(const Curve& curve);
+
+// The glTF interpolation that plays the curve back exactly from its values at key_times():
+// Mode::Step, Mode::Linear (slerp for rotations) or Mode::CubicSpline with knot_tangents() as
+// tangents. False when none does (bezier-sphere and euler curves are fitted, not glTF pieces).
+bool exact_gltf_mode(const Curve& curve, Mode* out);
+
+// For curves whose pieces are cubic polynomials on the components (Hermite modes and cubicspline,
+// rotations before normalizing): the one-sided per-second derivatives of that polynomial at the
+// key time t, width floats each (an end's missing side copies the other). glTF's CUBICSPLINE
+// with these tangents reproduces the curve exactly. False when t is not a key time or the curve
+// is not of that kind.
+bool knot_tangents(const Curve& curve, double t, std::span<float> in, std::span<float> out);
+
 // Evaluates the curve at a sorted batch of times (ozz-style job: fill, validate, run).
 struct SampleJob {
   const Curve* curve = nullptr;
