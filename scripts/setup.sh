@@ -8,7 +8,10 @@ packages=(
   build-essential cmake ninja-build pkg-config python3
   libtinygltf-dev libglm-dev libdraco-dev libosmesa6-dev
   nlohmann-json3-dev libstb-dev libgtest-dev libcli11-dev libbenchmark-dev
+  libmeshoptimizer-dev
   gltfpack time
+  # fuzz targets (clang's libFuzzer + sanitizers), man page, packaging checks, the lizard venv
+  clang libclang-rt-14-dev help2man dpkg-dev python3-venv
 )
 # Node.js runs the Khronos glTF-Validator in the tests; keep a Node that is already there.
 command -v node >/dev/null 2>&1 || packages+=(nodejs)
@@ -25,9 +28,13 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-# The validator is an npm package pinned by tools/validator/package-lock.json.
-if [ -f tools/validator/package.json ] && [ ! -d tools/validator/node_modules/gltf-validator ]; then
-  echo "setup: installing gltf-validator"
-  (cd tools/validator && if [ -f package-lock.json ]; then npm ci --silent --no-audit --no-fund; else npm install --silent --no-audit --no-fund; fi)
-fi
+# Node tools (the Khronos validator, three.js playback), each an npm package pinned by its own
+# package-lock.json; installed again only when the lock file is newer than what is installed.
+for dir in tools/*/; do
+  [ -f "$dir/package.json" ] || continue
+  if [ ! -f "$dir/node_modules/.package-lock.json" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
+    echo "setup: installing npm packages in $dir"
+    (cd "$dir" && if [ -f package-lock.json ]; then npm ci --silent --no-audit --no-fund; else npm install --silent --no-audit --no-fund; fi)
+  fi
+done
 echo "setup: done"
