@@ -175,6 +175,7 @@ void write_accessor_assets(Out& out);
 void write_draco_assets(Out& out);
 void write_render_scenes(Out& out);
 void write_loop_assets(Out& out);
+void write_playback_assets(Out& out);  // playback/: hemisphere flips, spins, loops, an image
 void write_bad_assets(Out& out);
 void write_samples(Out& out, const fs::path& folder, const std::string& prefix);
 
