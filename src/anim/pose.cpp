@@ -1,7 +1,6 @@
 #include "anim/pose.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cstring>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -166,56 +165,23 @@ Rig read_rig(const io::Document& doc) {
   return rig;
 }
 
-bool node_target(const Track& track, int* node, Path* path) {
-  if (track.path != Path::Pointer) {
-    *node = track.node;
-    *path = track.path;
-    return track.node >= 0;
-  }
-  // KHR_animation_pointer: "/nodes/<i>/<property>".
-  const std::string& p = track.pointer;
-  if (p.rfind("/nodes/", 0) != 0) return false;
-  const char* begin = p.data() + 7;
-  const char* end = p.data() + p.size();
-  int n = -1;
-  auto [rest, ec] = std::from_chars(begin, end, n);
-  if (ec != std::errc() || rest == begin || n < 0 || rest == end || *rest != '/') return false;
-  const std::string prop(rest + 1, end);
-  // The value width is checked where tracks are read (anim/read.cpp), before any width is known here.
-  if (prop == "translation") *path = Path::Translation;
-  else if (prop == "rotation") *path = Path::Rotation;
-  else if (prop == "scale") *path = Path::Scale;
-  else if (prop == "weights") *path = Path::Weights;
-  else return false;
-  *node = n;
-  return true;
-}
-
 std::string sample_clip(const Clip& clip, const CurveSettings& settings, std::span<const double> times,
                         std::vector<Sampled>* out, bool all_tracks) {
   out->clear();
   for (size_t i = 1; i < times.size(); ++i)
     if (times[i] < times[i - 1]) return "sample times are not sorted";
   for (const Track& track : clip.tracks) {
-    int node;
-    Path path;
-    if (!node_target(track, &node, &path) && !all_tracks) continue;  // material or camera pointers: nothing to pose
+    if (track.path == Path::Pointer && !all_tracks) continue;  // material or camera pointers: nothing to pose
     const std::string at = "animations[" + std::to_string(track.animation) + "] channels[" + std::to_string(track.channel) + "]";
     interp::Curve curve;
     if (std::string why = build_track_curve(track, settings, &curve); !why.empty()) return at + ": " + why;
     Sampled s;
     s.track = &track;
     s.values.resize(times.size() * track.width);
-    // A looped curve repeats past its range, but a player holds a track's ends (glTF): the bake
-    // clamps the same way.
-    std::vector<double> clamped;
-    if (curve.loop) {
-      clamped.assign(times.begin(), times.end());
-      for (double& t : clamped) t = std::clamp(t, interp::curve_start(curve), interp::curve_end(curve));
-    }
+    const std::vector<double> held = held_times(curve, times);
     interp::SampleJob job;
     job.curve = &curve;
-    job.times = curve.loop ? std::span<const double>(clamped) : times;
+    job.times = held;
     job.values = s.values;
     if (!job.run()) return at + ": curve and sample sizes disagree";
     out->push_back(std::move(s));
@@ -268,9 +234,9 @@ void PoseJob::run() const {
   }
   const int node_count = int(rig->nodes.size());
   for (const Sampled& s : tracks) {
-    int node;
-    Path path;
-    if (!node_target(*s.track, &node, &path) || node >= node_count || rig->nodes[node].has_matrix) continue;
+    const int node = s.track->node;
+    const Path path = s.track->path;
+    if (path == Path::Pointer || node < 0 || node >= node_count || rig->nodes[node].has_matrix) continue;
     const int w = s.track->width;
     for (size_t i = 0; i < poses.size(); ++i) {
       const float* v = s.values.data() + i * w;

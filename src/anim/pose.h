@@ -70,10 +70,6 @@ struct Sampled {
 std::string sample_clip(const Clip& clip, const CurveSettings& settings, std::span<const double> times,
                         std::vector<Sampled>* out, bool all_tracks = false);
 
-// The node and path a track drives, also for KHR_animation_pointer tracks on
-// /nodes/N/{translation,rotation,scale,weights}. False when it drives no node.
-bool node_target(const Track& track, int* node, Path* path);
-
 // Applies sampled tracks on the rest pose, then computes world and joint matrices, for every time.
 struct PoseJob {
   const Rig* rig = nullptr;

@@ -2,15 +2,16 @@
 // rules, collecting every problem (an error drops that track, a warning keeps it).
 #include "anim/read.h"
 
-#include "anim/pose.h"
-
 #include <cfloat>
+#include <charconv>
 #include <cmath>
-#include <cstdio>
+#include <map>
 #include <set>
 
 #include "io/error.h"
+#include "io/gltf.h"
 #include "io/json_util.h"
+#include "io/text.h"
 
 namespace anim {
 
@@ -19,11 +20,7 @@ namespace {
 using io::Json;
 using io::member;
 
-std::string fmt(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
+std::string fmt(double v) { return io::number(v); }
 
 struct Reader {
   const io::Document& doc;
@@ -89,7 +86,7 @@ struct Reader {
       tr.path = Path::Pointer;
       tr.pointer = p->get<std::string>();
       // A pointer at /nodes/N/{translation,rotation,scale,weights} obeys the rules of that channel.
-      if (int pn; node_target(tr, &pn, &drives)) {
+      if (int pn; parse_node_pointer(tr.pointer, &pn, &drives)) {
         if (!node(pn)) return;
         if (member(*node(pn), "matrix"))
           return problem(true, "pointer " + tr.pointer + " targets a node that has a matrix");
@@ -125,10 +122,8 @@ struct Reader {
     if (const Json* i = member(sampler, "interpolation"); i && !i->is_string())
       return problem(true, "samplers[" + std::to_string(tr.sampler) + "].interpolation is not a string");
     std::string interp = io::get_string(sampler, "interpolation", "LINEAR");
-    if (interp == "LINEAR") tr.interpolation = Interpolation::Linear;
-    else if (interp == "STEP") tr.interpolation = Interpolation::Step;
-    else if (interp == "CUBICSPLINE") tr.interpolation = Interpolation::CubicSpline;
-    else return problem(true, "samplers[" + std::to_string(tr.sampler) + "] has unknown interpolation \"" + interp + "\"");
+    if (!io::parse_interpolation(interp, &tr.interpolation))
+      return problem(true, "samplers[" + std::to_string(tr.sampler) + "] has unknown interpolation \"" + interp + "\"");
 
     const Json* in = member(sampler, "input");
     const Json* outp = member(sampler, "output");
@@ -145,12 +140,13 @@ struct Reader {
     // Component types the spec allows: float times; float translation and scale; float or
     // normalized (u)byte/(u)short rotations (signed) and weights (KHR_mesh_quantization).
     bool in_norm = false, out_norm = false;
-    if (io::accessor_component_type(doc, in_acc, &in_norm) != 5126)
+    if (io::accessor_component_type(doc, in_acc, &in_norm) != io::kFloat)
       return problem(true, "sampler input accessor " + std::to_string(in_acc) + " is not FLOAT");
     const int out_type = io::accessor_component_type(doc, out_acc, &out_norm);
     const Path checked = tr.path == Path::Pointer ? drives : tr.path;
-    const bool out_ok = out_type == 5126 || (checked == Path::Rotation && out_norm && (out_type == 5120 || out_type == 5122)) ||
-                        (checked == Path::Weights && out_norm && out_type != 5125) || checked == Path::Pointer;
+    const bool out_ok = out_type == io::kFloat ||
+                        (checked == Path::Rotation && out_norm && (out_type == io::kByte || out_type == io::kShort)) ||
+                        (checked == Path::Weights && out_norm && out_type != io::kUnsignedInt) || checked == Path::Pointer;
     if (!out_ok)
       return problem(true, "output accessor " + std::to_string(out_acc) + " has componentType " + std::to_string(out_type) +
                                (out_norm ? " (normalized)" : "") + ", which " + path_name(checked) + " does not allow");
@@ -222,6 +218,11 @@ struct Reader {
     } else {
       tr.values = std::move(raw);
     }
+    // From here on a node pointer is the node channel it stands for (the pointer string stays).
+    if (drives_node >= 0) {
+      tr.node = drives_node;
+      tr.path = drives;
+    }
     if (tr.path == Path::Rotation) normalize_rotations(tr);
     if (failed) return;
     *out = std::move(tr);
@@ -274,15 +275,103 @@ int morph_target_count(const io::Document& doc, int node) {
   return count;
 }
 
-static std::string animation_place(size_t a, const std::string& name) {
+std::string animation_place(int a, const std::string& name) {
   return "animations[" + std::to_string(a) + "]" + (name.empty() ? "" : " \"" + name + "\"");
+}
+
+bool parse_node_pointer(const std::string& p, int* node, Path* path) {
+  if (p.rfind("/nodes/", 0) != 0) return false;
+  const char* begin = p.data() + 7;
+  const char* end = p.data() + p.size();
+  int n = -1;
+  auto [rest, ec] = std::from_chars(begin, end, n);
+  if (ec != std::errc() || rest == begin || n < 0 || rest == end || *rest != '/') return false;
+  const std::string_view prop(rest + 1, end);
+  if (prop == "translation") *path = Path::Translation;
+  else if (prop == "rotation") *path = Path::Rotation;
+  else if (prop == "scale") *path = Path::Scale;
+  else if (prop == "weights") *path = Path::Weights;
+  else return false;
+  *node = n;
+  return true;
+}
+
+std::vector<int> select_animations(const std::vector<std::string>& names, const std::vector<std::string>& selectors,
+                                   const std::string& file) {
+  const size_t count = names.size();
+  std::vector<char> picked(count, selectors.empty());
+  for (const std::string& sel : selectors) {
+    bool found = false;
+    for (size_t a = 0; a < count; ++a)
+      if (names[a] == sel) picked[a] = 1, found = true;
+    if (!found && !sel.empty() && sel.size() < 10 && sel.find_first_not_of("0123456789") == std::string::npos) {
+      const size_t i = std::stoul(sel);
+      if (i < count) picked[i] = 1, found = true;
+    }
+    if (found) continue;
+    std::string list;
+    for (size_t a = 0; a < count && a < 20; ++a) list += (a ? ", " : "") + std::to_string(a) + " \"" + names[a] + "\"";
+    if (count > 20) list += ", ...";
+    throw io::UsageError(file + ": --animation " + sel + ": no animation has that name or index" +
+                         (count ? " (the file has " + list + ")" : " (the file has no animations)"));
+  }
+  std::vector<int> out;
+  for (size_t a = 0; a < count; ++a)
+    if (picked[a]) out.push_back(int(a));
+  return out;
+}
+
+std::vector<ClipOutline> outline_animations(const io::Document& doc) {
+  std::vector<ClipOutline> out;
+  const Json* anims = member(doc.json, "animations");
+  if (!anims) return out;
+  if (!anims->is_array()) io::fail(io::display_name(doc), "animations", "not an array");
+  std::map<int, std::pair<float, float>> input_range;  // per input accessor: first and last time
+  for (size_t a = 0; a < anims->size(); ++a) {
+    const Json& anim = (*anims)[a];
+    ClipOutline clip;
+    clip.index = int(a);
+    clip.name = io::get_string(anim, "name");
+    const Json* channels = member(anim, "channels");
+    const Json* samplers = member(anim, "samplers");
+    const size_t n_samplers = samplers && samplers->is_array() ? samplers->size() : 0;
+    if (channels && channels->is_array())
+      for (const Json& ch : *channels) {
+        ChannelOutline c;
+        const Json* target = member(ch, "target");
+        const Json* node = target ? member(*target, "node") : nullptr;
+        c.path = target ? io::get_string(*target, "path") : "";
+        if (node && node->is_number_unsigned() && node->get<uint64_t>() <= uint64_t(INT32_MAX)) c.node = node->get<int>();
+        const Json* s = member(ch, "sampler");
+        if (s && s->is_number_unsigned() && s->get<uint64_t>() < n_samplers) c.sampler = s->get<int>();
+        const Json* smp = c.sampler >= 0 ? &(*samplers)[size_t(c.sampler)] : nullptr;
+        c.interpolation = smp ? io::get_string(*smp, "interpolation", "LINEAR") : "";
+        if (c.interpolation.empty()) c.interpolation = "LINEAR";
+        clip.channels.push_back(c);
+        // The clip's range: inputs of channels that drive something.
+        const Json* in = smp ? member(*smp, "input") : nullptr;
+        if (!in || !in->is_number_unsigned() || (!node && c.path != "pointer")) continue;
+        const int acc = in->get<int>();
+        auto it = input_range.find(acc);
+        if (it == input_range.end()) {
+          std::vector<float> t = io::read_accessor_floats(doc, acc);
+          if (t.empty()) continue;
+          it = input_range.emplace(acc, std::make_pair(t.front(), t.back())).first;
+        }
+        clip.start = clip.has_times ? std::min(clip.start, double(it->second.first)) : it->second.first;
+        clip.end = clip.has_times ? std::max(clip.end, double(it->second.second)) : it->second.second;
+        clip.has_times = true;
+      }
+    out.push_back(std::move(clip));
+  }
+  return out;
 }
 
 bool read_track(const io::Document& doc, int animation, int channel, Targets* targets, Track* out,
                 std::vector<Problem>* problems) {
   const Json& anim = doc.json["animations"][size_t(animation)];
   const Json& channels = anim["channels"];
-  Reader r{doc, *problems, animation_place(size_t(animation), io::get_string(anim, "name")) + " channels[" + std::to_string(channel) + "]"};
+  Reader r{doc, *problems, animation_place(animation, io::get_string(anim, "name")) + " channels[" + std::to_string(channel) + "]"};
   r.read_channel(anim, channels[size_t(channel)], animation, *targets, out);
   if (r.read) out->channel = channel;
   return r.read;
@@ -301,7 +390,7 @@ Animations read_animations(const io::Document& doc) {
     clip.name = io::get_string(anim, "name");
     const Json* channels = member(anim, "channels");
     if (!channels || !channels->is_array()) {
-      out.problems.push_back({true, io::where(file, animation_place(a, clip.name), "has no channels array")});
+      out.problems.push_back({true, io::where(file, animation_place(int(a), clip.name), "has no channels array")});
       out.clips.push_back(std::move(clip));
       continue;
     }

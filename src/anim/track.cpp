@@ -17,15 +17,6 @@ const char* path_name(Path p) {
   return "?";
 }
 
-const char* interpolation_name(Interpolation i) {
-  switch (i) {
-    case Interpolation::Step: return "STEP";
-    case Interpolation::Linear: return "LINEAR";
-    case Interpolation::CubicSpline: return "CUBICSPLINE";
-  }
-  return "?";
-}
-
 bool closes_loop(const Track& track) {
   size_t n = track.key_count();
   if (n < 2) return false;

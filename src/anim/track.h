@@ -5,21 +5,27 @@
 #include <string>
 #include <vector>
 
+#include "io/gltf.h"
+
 namespace anim {
 
+// What a track animates: a node's translation, rotation, scale or morph weights, or (Pointer) any
+// other property a KHR_animation_pointer names.
 enum class Path { Translation, Rotation, Scale, Weights, Pointer };
-enum class Interpolation { Step, Linear, CubicSpline };
+const char* path_name(Path p);  // "translation", ...
 
-const char* path_name(Path p);                    // "translation", ...
-const char* interpolation_name(Interpolation i);  // "STEP", "LINEAR", "CUBICSPLINE"
+using io::Interpolation;  // the sampler's glTF interpolation
 
 struct Track {
   int animation = -1;  // index into gltf.animations
   int channel = -1;    // index into that animation's channels
   int sampler = -1;    // index into that animation's samplers
-  int node = -1;       // target node, -1 for a pointer channel
-  std::string pointer; // KHR_animation_pointer JSON pointer, empty otherwise
+  // The node and path it drives, resolved once when the channel is read: the channel's target, or
+  // for a KHR_animation_pointer on /nodes/N/{translation,rotation,scale,weights} node N and that
+  // path (it plays exactly like the node channel). Other pointers: node -1, path Pointer.
+  int node = -1;
   Path path = Path::Translation;
+  std::string pointer;  // the KHR_animation_pointer JSON pointer of a pointer channel, else empty
   Interpolation interpolation = Interpolation::Linear;
   int width = 0;  // floats per key: 3 (T, S), 4 (R, as x y z w), N morph targets, pointer's size
 
@@ -29,6 +35,7 @@ struct Track {
   std::vector<float> out_tangents;  // n * width for CUBICSPLINE, empty otherwise
 
   size_t key_count() const { return times.size(); }
+  bool is_pointer() const { return !pointer.empty(); }
   const float* value(size_t k) const { return values.data() + k * width; }
 };
 

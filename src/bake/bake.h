@@ -1,15 +1,15 @@
 #pragma once
 // Baking a document's animations: one frame grid per animation, every channel's chosen curve
 // resampled onto it (or onto its own keys), ready for io::write. Shaped like an ozz job: fill
-// BakeJob, validate(), run().
+// BakeJob, validate(), run(). run() reads the document only through anim/ (outlines and Tracks).
 #include <deque>
 #include <functional>
-#include <optional>
-#include <stdexcept>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "anim/curves.h"
+#include "bake/grid.h"
 #include "bake/report.h"
 #include "bake/resample.h"
 #include "io/document.h"
@@ -17,16 +17,10 @@
 
 namespace bake {
 
-// A choice that does not fit this file (a mode for a path it cannot drive, a loop without a
-// period, an animation that does not exist): the CLI's usage error.
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
 struct Settings {
   anim::CurveSettings curves;
   double fps = 30;
-  Output output = Output::Linear;
+  Interpolation output = Interpolation::Linear;
   bool keep_keys = false;           // the curve at the source key times, no densification
   bool has_range = false;
   double range_start = 0, range_end = 0;
@@ -39,7 +33,7 @@ struct Settings {
 
 struct Result {
   std::vector<io::AnimationOut> animations;  // for io::write; spans point into storage
-  std::deque<std::vector<float>> storage;
+  std::deque<std::vector<float>> storage;    // deque: growing it never moves what spans point at
   Report report;
   std::vector<std::string> warnings;  // problems in the input that did not stop the bake
 };
@@ -50,12 +44,16 @@ struct BakeJob {
   Result* result = nullptr;
 
   std::string validate() const;  // "" or the problem with the settings
-  // Throws io::Error for bad input and bake::UsageError for choices that do not fit the file.
+  // Throws io::Error for bad input and io::UsageError for choices that do not fit the file.
   void run() const;
 };
 
-// Indices of the animations `selectors` name (by exact name first, then by index); throws
-// UsageError naming the ones that match nothing.
-std::vector<int> select_animations(const io::Document& doc, const std::vector<std::string>& selectors);
+// One selected animation's timeline: the baked range on the source timeline, the shift that
+// makes a trimmed clip start at 0, and the shared frame grid (empty with keep-keys).
+struct Plan {
+  double start = 0, end = 0, shift = 0;
+  Grid grid;
+  std::span<const float> grid_times;  // grid.times, as stored in Result::storage (written once)
+};
 
 }  // namespace bake

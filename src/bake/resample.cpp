@@ -57,23 +57,14 @@ double angle_degrees(const double* a, const float* b) {
 
 }  // namespace
 
-const char* output_name(Output o) {
-  switch (o) {
-    case Output::Linear: return "LINEAR";
-    case Output::Step: return "STEP";
-    case Output::CubicSpline: return "CUBICSPLINE";
-  }
-  return "LINEAR";
-}
-
 size_t ResampleJob::expected_size() const {
   if (!curve) return 0;
-  return times.size() * size_t(curve->width) * (output == Output::CubicSpline ? 3 : 1);
+  return times.size() * size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
 }
 
 bool ResampleJob::validate() const {
   if (!curve || curve->width < 1 || times.empty()) return false;
-  if (output == Output::CubicSpline && times.size() < 2) return false;
+  if (output == Interpolation::CubicSpline && times.size() < 2) return false;
   for (size_t i = 1; i < times.size(); ++i)
     if (!(times[i] >= times[i - 1])) return false;
   return values.size() == expected_size();
@@ -84,7 +75,7 @@ bool ResampleJob::run() const {
   const size_t n = times.size(), w = size_t(curve->width);
   const bool rotation = curve->kind == interp::Kind::Rotation;
 
-  if (output != Output::CubicSpline) {
+  if (output != Interpolation::CubicSpline) {
     interp::SampleJob job{curve, times, values, {}};
     if (!job.run()) return false;
     if (close_loop && n > 1) std::memcpy(values.data() + (n - 1) * w, values.data(), sizeof(float) * w);
@@ -126,7 +117,7 @@ bool ResampleJob::run() const {
 bool KeysJob::validate() const {
   const size_t n = keys.times.size(), w = size_t(keys.width);
   if (n == 0 || w == 0 || keys.values.size() != n * w) return false;
-  if (interpolation == Output::CubicSpline && (keys.in_tangents.size() != n * w || keys.out_tangents.size() != n * w))
+  if (interpolation == Interpolation::CubicSpline && (keys.in_tangents.size() != n * w || keys.out_tangents.size() != n * w))
     return false;
   if (keys.kind == interp::Kind::Rotation && w != 4) return false;
   for (size_t i = 1; i < times.size(); ++i)
@@ -154,14 +145,14 @@ bool KeysJob::run() const {
     }
     while (k + 1 < n && keys.times[k + 1] <= t) ++k;
     const double t0 = keys.times[k], t1 = keys.times[k + 1];
-    if (t == t0 || interpolation == Output::Step) {
+    if (t == t0 || interpolation == Interpolation::Step) {
       std::memcpy(out, v + k * w, sizeof(float) * w);
       continue;
     }
     const double h = t1 - t0, s = (t - t0) / h;
     const float* a = v + k * w;
     const float* b = v + (k + 1) * w;
-    if (interpolation == Output::Linear) {
+    if (interpolation == Interpolation::Linear) {
       if (rotation) {
         slerp(a, b, s, tmp);
         for (size_t c = 0; c < 4; ++c) out[c] = float(tmp[c]);
@@ -186,15 +177,15 @@ bool KeysJob::run() const {
   return true;
 }
 
-bool exact_at_keys(const interp::Curve& curve, Output output) {
+bool exact_at_keys(const interp::Curve& curve, Interpolation output) {
   interp::Mode m;
   if (!interp::exact_gltf_mode(curve, &m)) return false;
-  return output == (m == interp::Mode::Step ? Output::Step : m == interp::Mode::Linear ? Output::Linear : Output::CubicSpline);
+  return output == (m == interp::Mode::Step ? Interpolation::Step : m == interp::Mode::Linear ? Interpolation::Linear : Interpolation::CubicSpline);
 }
 
 bool DeviationJob::validate() const {
   if (!curve || !result || probes < 1 || times.empty()) return false;
-  size_t per = size_t(curve->width) * (output == Output::CubicSpline ? 3 : 1);
+  size_t per = size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
   return values.size() == times.size() * per;
 }
 
@@ -220,9 +211,9 @@ bool DeviationJob::run() const {
     const double h = times[k + 1] - times[k];
     for (int j = 1; j <= probes; ++j, ++p) {
       const double s = double(j) / (probes + 1);
-      if (output == Output::Step) {
+      if (output == Interpolation::Step) {
         for (size_t c = 0; c < w; ++c) played[c] = values[k * w + c];
-      } else if (output == Output::Linear) {
+      } else if (output == Interpolation::Linear) {
         if (rotation) {
           slerp(&values[k * w], &values[(k + 1) * w], s, played.data());
         } else {

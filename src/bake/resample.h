@@ -5,17 +5,17 @@
 #include <vector>
 
 #include "interp/curve.h"
+#include "io/gltf.h"
 
 namespace bake {
 
-enum class Output { Linear, Step, CubicSpline };
-const char* output_name(Output o);  // "LINEAR", "STEP", "CUBICSPLINE"
+using io::Interpolation;  // what a written sampler plays: STEP, LINEAR or CUBICSPLINE
 
 // Samples curve at times and writes glTF sampler output (ozz-style: fill, validate, run).
 struct ResampleJob {
   const interp::Curve* curve = nullptr;
   std::span<const double> times;  // ascending sample times
-  Output output = Output::Linear;
+  Interpolation output = Interpolation::Linear;
   // CUBICSPLINE: tangents are the curve's derivative on each side of a key (incoming, outgoing).
   // Rotations on a component-wise Hermite curve get the raw component tangents instead, so glTF's
   // normalize(Hermite) reproduces the curve exactly; otherwise the normalized curve's derivative.
@@ -35,7 +35,7 @@ struct ResampleJob {
 // LINEAR rotations are shortest-path slerp, CUBICSPLINE rotations are normalized.
 struct KeysJob {
   interp::Keys keys;
-  Output interpolation = Output::Linear;  // the sampler's: STEP, LINEAR or CUBICSPLINE
+  Interpolation interpolation = Interpolation::Linear;  // the sampler's: STEP, LINEAR or CUBICSPLINE
   std::span<const double> times;          // ascending
   std::span<float> values;                // out: times * width
   bool validate() const;
@@ -44,7 +44,7 @@ struct KeysJob {
 
 // Whether glTF can play the curve back exactly from its keys with `output` (Hermite pieces as
 // CUBICSPLINE, linear as LINEAR, step as STEP): keep-keys is lossless exactly then.
-bool exact_at_keys(const interp::Curve& curve, Output output);
+bool exact_at_keys(const interp::Curve& curve, Interpolation output);
 
 // Largest difference between the curve and a glTF player's evaluation of (key_times, values)
 // written with `output`, probed at `probes` evenly spaced points inside every interval.
@@ -54,7 +54,7 @@ struct DeviationJob {
   const interp::Curve* curve = nullptr;
   std::span<const double> times;   // the sample times of the written keys
   std::span<const float> values;   // the written output
-  Output output = Output::Linear;
+  Interpolation output = Interpolation::Linear;
   bool weights = false;            // per-component (max) rather than Euclidean distance
   int probes = 9;  // the largest error between two frames is found to within about 1 %
   double* result = nullptr;        // out

@@ -72,9 +72,9 @@ void run(const Flags& f, int* exit_code) {
   bake::Settings s;
   s.curves = curve_settings(f.interp);
   s.fps = f.fps;
-  if (f.output == "linear") s.output = bake::Output::Linear;
-  else if (f.output == "step") s.output = bake::Output::Step;
-  else if (f.output == "cubicspline") s.output = bake::Output::CubicSpline;
+  if (f.output == "linear") s.output = io::Interpolation::Linear;
+  else if (f.output == "step") s.output = io::Interpolation::Step;
+  else if (f.output == "cubicspline") s.output = io::Interpolation::CubicSpline;
   else throw UsageError("--output " + f.output + ": choose linear, step or cubicspline");
   s.keep_keys = f.keep_keys;
   if (!f.range.empty()) {
@@ -113,9 +113,6 @@ void run(const Flags& f, int* exit_code) {
   if (std::string problem = job.validate(); !problem.empty()) throw UsageError(problem);
   try {
     job.run();
-  } catch (const bake::UsageError& e) {
-    progress.finish();
-    throw UsageError(e.what());
   } catch (...) {
     progress.finish();
     throw;

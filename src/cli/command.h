@@ -5,23 +5,23 @@
 
 #include <CLI/CLI.hpp>
 
+#include "io/error.h"
+
 namespace cli {
 
 // Exit codes shared by every command (documented in docs/cli.md).
 enum Exit { kOk = 0, kInputError = 1, kUsageError = 2 };
 
 // A command adds its subcommand to app; its callback stores the exit code in *exit_code.
-// Callbacks report bad input by throwing io::Error (exit 1) and bad usage by throwing
-// CLI::ValidationError or cli::UsageError (exit 2).
+// Callbacks follow the error convention of io/error.h: bad input throws io::Error (exit 1), bad
+// usage io::UsageError or CLI11's own parse errors (exit 2); cli::run catches and prints.
 using AddCommand = void (*)(CLI::App& app, int* exit_code);
 
 struct Command {
   Command(int order, AddCommand add);  // order: place in --help (inspect 10, bake 20, ...)
 };
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using io::UsageError;
 
 // Parses argv (argv[0] is the program name), runs the command, returns its exit code. Every error
 // is caught and printed as one line on stderr; nothing calls exit().

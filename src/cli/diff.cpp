@@ -51,14 +51,12 @@ std::string node_key(const Side& s, int node) {
 
 // A KHR_animation_pointer track on /nodes/N/path matches the plain channel it stands for.
 std::string track_key(const Side& s, const anim::Track& t) {
-  int node = t.node;
-  anim::Path path = t.path;
-  if (t.node < 0 && !(anim::node_target(t, &node, &path) && node < int(s.node_names.size()))) return "pointer:" + t.pointer;
-  return node_key(s, node) + "/" + anim::path_name(path);
+  if (t.node < 0 || t.node >= int(s.node_names.size())) return "pointer:" + t.pointer;
+  return node_key(s, t.node) + "/" + anim::path_name(t.path);
 }
 
 std::string track_label(const Side& s, const anim::Track& t) {
-  if (t.node < 0) return std::string("pointer ") + t.pointer;
+  if (t.node < 0 || t.node >= int(s.node_names.size())) return std::string("pointer ") + t.pointer;
   return "node " + std::to_string(t.node) + " \"" + s.node_names[t.node] + "\" " + anim::path_name(t.path);
 }
 
@@ -166,8 +164,7 @@ bool compare_clips(const Flags& f, const Side& A, const anim::Clip& ca, const Si
     matched[key] = true;
     const anim::Sampled& o = *it->second;
     // A pointer at a node's TRS is judged in that path's unit.
-    anim::Path path = t.path;
-    if (int node; t.path == anim::Path::Pointer && !anim::node_target(t, &node, &path)) path = anim::Path::Pointer;
+    const anim::Path path = t.path;
     Json ch = {{"channel", track_label(A, t)}, {"path", anim::path_name(path)}, {"unit", unit_of(path)}};
     double tol = f.tol.of(path);
     if (o.track->width != t.width) {

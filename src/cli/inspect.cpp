@@ -146,15 +146,15 @@ void print_json(const io::Document& doc, const anim::Animations& anims) {
       Json ch;
       ch["index"] = t.channel;
       ch["sampler"] = t.sampler;
-      if (t.node >= 0) {
+      if (!t.is_pointer()) {
         ch["node"] = t.node;
         ch["node_name"] = c.node_name;
       } else {
         ch["node"] = nullptr;
         ch["pointer"] = t.pointer;
       }
-      ch["path"] = anim::path_name(t.path);
-      ch["interpolation"] = anim::interpolation_name(t.interpolation);
+      ch["path"] = t.is_pointer() ? "pointer" : anim::path_name(t.path);
+      ch["interpolation"] = io::interpolation_name(t.interpolation);
       ch["keys"] = t.key_count();
       ch["width"] = t.width;
       ch["start"] = tidy(t.times.front());
@@ -216,11 +216,11 @@ void print_table(const io::Document& doc, const anim::Animations& anims) {
                 "start", "end", "spacing min/max", "fps", "const", "loop", "range");
     for (const anim::Track& t : clip.tracks) {
       ChannelInfo c = describe(doc, t);
-      std::string target = t.node >= 0 ? "node " + std::to_string(t.node) + " \"" + c.node_name + "\"" : t.pointer;
+      std::string target = !t.is_pointer() ? "node " + std::to_string(t.node) + " \"" + c.node_name + "\"" : t.pointer;
       if (target.size() > 28) target = target.substr(0, 25) + "...";
       std::string spacing = num(c.min_spacing) + "/" + num(c.max_spacing);
       std::printf("  %-3d %-28s %-11s %-11s %6zu %9s %9s %19s %4s %-5s %-4s %s\n", t.channel, target.c_str(),
-                  anim::path_name(t.path), anim::interpolation_name(t.interpolation), t.key_count(),
+                  t.is_pointer() ? "pointer" : anim::path_name(t.path), io::interpolation_name(t.interpolation), t.key_count(),
                   num(t.times.front()).c_str(), num(t.times.back()).c_str(), spacing.c_str(),
                   c.fps ? std::to_string(c.fps).c_str() : "-", c.constant ? "yes" : "no", anim::closes_loop(t) ? "yes" : "no",
                   range_text(c.lo, c.hi).c_str());

@@ -88,7 +88,9 @@ anim::Clip merge_clips(const anim::Animations& a) {
     m.start = std::min(m.start, c.start);
     m.end = std::max(m.end, c.end);
     for (const anim::Track& t : c.tracks) {
-      auto same = [&](const anim::Track& o) { return o.node == t.node && o.path == t.path && o.pointer == t.pointer; };
+      auto same = [&](const anim::Track& o) {
+        return o.node == t.node && o.path == t.path && (t.path != anim::Path::Pointer || o.pointer == t.pointer);
+      };
       m.tracks.erase(std::remove_if(m.tracks.begin(), m.tracks.end(), same), m.tracks.end());
       m.tracks.push_back(t);
     }

@@ -160,21 +160,9 @@ void run_sample(const Flags& f) {
     if (p.error) throw io::Error(p.message);
   anim::Rig rig = anim::read_rig(doc);
 
-  std::vector<int> clips;
-  if (f.animations.empty()) {
-    for (const anim::Clip& c : anims.clips) clips.push_back(c.index);
-  } else {
-    for (const std::string& a : f.animations) {
-      int found = -1;
-      for (const anim::Clip& c : anims.clips)
-        if (c.name == a) { found = c.index; break; }
-      char* end = nullptr;
-      long index = std::strtol(a.c_str(), &end, 10);
-      if (found < 0 && !a.empty() && *end == '\0' && index >= 0 && size_t(index) < anims.clips.size()) found = int(index);
-      if (found < 0) throw UsageError("--animation: " + file + " has no animation named or numbered \"" + a + "\"");
-      clips.push_back(found);
-    }
-  }
+  std::vector<std::string> names;
+  for (const anim::Clip& c : anims.clips) names.push_back(c.name);
+  const std::vector<int> clips = anim::select_animations(names, f.animations, file);
   double range_a = 0, range_b = 0;
   bool has_range = !f.range.empty();
   if (has_range && !parse_range(f.range, &range_a, &range_b))
@@ -218,11 +206,8 @@ void run_sample(const Flags& f) {
     if (!f.nodes.empty()) {
       for (const std::string& n : f.nodes) nodes.push_back(resolve_node(rig, n, file));
     } else {
-      for (const anim::Track& t : clip.tracks) {
-        int node;
-        anim::Path path;
-        if (anim::node_target(t, &node, &path) && node < int(rig.nodes.size())) nodes.push_back(node);
-      }
+      for (const anim::Track& t : clip.tracks)
+        if (t.node >= 0 && t.node < int(rig.nodes.size())) nodes.push_back(t.node);
     }
     std::sort(nodes.begin(), nodes.end());
     nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());

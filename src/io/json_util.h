@@ -15,6 +15,12 @@ inline const Json* member(const Json& j, const char* key) {
   return it == j.end() ? nullptr : &*it;
 }
 
+inline Json* member(Json& j, const char* key) {
+  if (!j.is_object()) return nullptr;
+  auto it = j.find(key);
+  return it == j.end() ? nullptr : &*it;
+}
+
 inline size_t array_size(const Json& j, const std::string& file, const std::string& place) {
   if (!j.is_array()) fail(file, place, "not an array");
   return j.size();

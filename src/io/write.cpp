@@ -2,12 +2,6 @@
 // bufferView and the new key data out in one buffer, and streams the file through an atomic rename.
 #include "io/write.h"
 
-#include "io/uri.h"
-
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -18,14 +12,15 @@
 #include <set>
 
 #include "io/error.h"
+#include "io/json_util.h"
+#include "io/output.h"
+#include "io/uri.h"
 
 namespace fs = std::filesystem;
 
 namespace io {
 
 namespace {
-
-constexpr int kFloat = 5126, kByte = 5120, kUnsignedByte = 5121, kShort = 5122, kUnsignedShort = 5123;
 
 // Extensions known to hold no accessor or bufferView index we would not remap. With any other
 // extension in use, old accessors and views are kept (unreferenced) rather than renumbered under it.
@@ -44,11 +39,7 @@ size_t align4(size_t n) { return (n + 3) & ~size_t(3); }
 
 bool is_int(const Json& j) { return j.is_number_integer() || j.is_number_unsigned(); }
 
-Json* child(Json& j, const char* key) {
-  if (!j.is_object()) return nullptr;
-  auto it = j.find(key);
-  return it == j.end() ? nullptr : &*it;
-}
+Json* child(Json& j, const char* key) { return member(j, key); }
 
 // Calls f(int_json) for every accessor index outside animations, the same sites for marking and
 // remapping so the two can never disagree.
@@ -92,14 +83,15 @@ void for_each_view_ref_outside_accessors(Json& root, F&& f) {
               if (Json* v = child(*draco, "bufferView"); v && is_int(*v)) f(*v);
 }
 
-template <class F>
-void for_each_view_ref_of_accessor(Json& accessor, F&& f) {
-  if (Json* v = child(accessor, "bufferView"); v && is_int(*v)) f(*v);
-  if (Json* sparse = child(accessor, "sparse")) {
-    if (Json* idx = child(*sparse, "indices"))
-      if (Json* v = child(*idx, "bufferView"); v && is_int(*v)) f(*v);
-    if (Json* val = child(*sparse, "values"))
-      if (Json* v = child(*val, "bufferView"); v && is_int(*v)) f(*v);
+// J is Json or const Json: liveness only reads, renumbering rewrites.
+template <class J, class F>
+void for_each_view_ref_of_accessor(J& accessor, F&& f) {
+  if (auto* v = member(accessor, "bufferView"); v && is_int(*v)) f(*v);
+  if (auto* sparse = member(accessor, "sparse")) {
+    if (auto* idx = member(*sparse, "indices"))
+      if (auto* v = member(*idx, "bufferView"); v && is_int(*v)) f(*v);
+    if (auto* val = member(*sparse, "values"))
+      if (auto* v = member(*val, "bufferView"); v && is_int(*v)) f(*v);
   }
 }
 
@@ -207,81 +199,10 @@ void rebase_image_uris(Json& root, const std::string& from_dir, const fs::path& 
 }
 
 
-// A file being written: a temporary beside the target until commit() renames it into place.
-struct TempFile {
-  std::string path, tmp;
-  int fd = -1;
-  bool to_stdout = false;
-
-  explicit TempFile(const std::string& target) : path(target) {
-    if (target == "-") {
-      to_stdout = true;
-      fd = 1;
-      return;
-    }
-    fs::path p(target);
-    fs::path dir = p.parent_path();
-    std::string name = p.filename().string();
-    if (name.empty()) fail(target, "", "is not a file name");
-    tmp = ((dir.empty() ? fs::path(".") : dir) / ("." + name + ".tmp-XXXXXX")).string();
-    fd = ::mkstemp(tmp.data());
-    if (fd < 0) {
-      tmp.clear();
-      fail(target, "", std::string("cannot create a temporary file beside it: ") + std::strerror(errno));
-    }
-    mode_t mask = ::umask(0);
-    ::umask(mask);
-    ::fchmod(fd, 0666 & ~mask);
-  }
-  ~TempFile() {
-    if (!to_stdout && fd >= 0) ::close(fd);
-    if (!tmp.empty()) ::unlink(tmp.c_str());
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-
-  void write(const void* data, size_t size) {
-    const char* p = static_cast<const char*>(data);
-    while (size > 0) {
-      ssize_t n = ::write(fd, p, size);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        fail(path, "", std::string("write failed: ") + std::strerror(errno));
-      }
-      p += n;
-      size -= size_t(n);
-    }
-  }
-  void zeros(size_t n, char c = 0) {
-    char pad[8];
-    std::memset(pad, c, sizeof pad);
-    while (n > 0) {
-      size_t k = std::min(n, sizeof pad);
-      write(pad, k);
-      n -= k;
-    }
-  }
-  // Data reaches the disk before the name does, so a crash leaves the old file or the new one.
-  void sync() {
-    if (to_stdout) return;
-    if (::fsync(fd) != 0) fail(path, "", std::string("fsync failed: ") + std::strerror(errno));
-  }
-  void commit() {
-    if (to_stdout) return;
-    if (::close(fd) != 0) {
-      fd = -1;
-      fail(path, "", std::string("close failed: ") + std::strerror(errno));
-    }
-    fd = -1;
-    if (::rename(tmp.c_str(), path.c_str()) != 0) fail(path, "", std::string("cannot replace: ") + std::strerror(errno));
-    tmp.clear();
-  }
-};
-
-void write_pieces(TempFile& f, const Layout& layout) {
+void write_pieces(OutputFile& f, const Layout& layout) {
   size_t at = 0;
   for (const Piece& p : layout.pieces) {
-    f.zeros(p.offset - at);
+    f.fill(p.offset - at);
     f.write(p.data, p.size);
     at = p.offset + p.size;
   }
@@ -331,13 +252,6 @@ std::string depfile_rule(const std::string& target, std::span<const std::string>
   return line;
 }
 
-void write_file_atomic(const std::string& path, std::span<const uint8_t> bytes) {
-  TempFile f(path);
-  f.write(bytes.data(), bytes.size());
-  f.sync();
-  f.commit();
-}
-
 std::string validate(const Document& doc, std::span<const AnimationOut> animations, const WriteOptions&) {
   const Json* source = animations_of(doc);
   size_t source_count = source ? source->size() : 0;
@@ -360,9 +274,7 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
         if (size_t(smp.keep) >= src_samplers) return sp + ": kept sampler out of range";
         continue;
       }
-      std::string interp = smp.interpolation ? smp.interpolation : "";
-      bool cubic = interp == "CUBICSPLINE";
-      if (interp != "LINEAR" && interp != "STEP" && !cubic) return sp + ": unknown interpolation " + interp;
+      const bool cubic = smp.interpolation == Interpolation::CubicSpline;
       if (smp.times.empty()) return sp + ": no keys";
       if (cubic && smp.times.size() < 2) return sp + ": CUBICSPLINE needs at least 2 keys";
       if (smp.width < 1 || smp.width > 4) return sp + ": components per element must be 1 to 4";
@@ -391,23 +303,19 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
   return "";
 }
 
-WriteResult write(const Document& doc, std::span<const AnimationOut> animations, const std::string& path,
-                  const WriteOptions& options) {
-  std::string problem = validate(doc, animations, options);
-  if (!problem.empty()) fail(path, "", "internal: " + problem);
+namespace {
 
-  WriteResult result;
-  Json out = doc.json;
-  out.erase("animations");
-  const Json* source_anims = animations_of(doc);
+// Step 1, liveness: which old accessors and bufferViews stay. Everything stays except what only
+// old animation samplers used. Under an extension the writer does not know (it might index
+// accessors or views) nothing is removed or renumbered: old animation data stays, unreferenced.
+struct Liveness {
+  std::vector<char> accessors, views;
+};
 
-  Json empty_array = Json::array();
-  Json& accessors = out.contains("accessors") && out["accessors"].is_array() ? out["accessors"] : empty_array;
-  Json& views = out.contains("bufferViews") && out["bufferViews"].is_array() ? out["bufferViews"] : empty_array;
-  size_t n_acc = accessors.size(), n_view = views.size();
-
-  // Cautious mode: an extension we do not know might index accessors or views; then nothing is
-  // renumbered and old animation data stays in the file, unreferenced.
+Liveness find_live(const Document& doc, Json& out, std::span<const AnimationOut> animations, const Json& accessors,
+                   const Json& views, std::vector<std::string>* notes) {
+  const size_t n_acc = accessors.size(), n_view = views.size();
+  Liveness live{std::vector<char>(n_acc, 1), std::vector<char>(n_view, 1)};
   bool cautious = false;
   if (const Json* used = child(out, "extensionsUsed"); used && used->is_array())
     for (const Json& e : *used) {
@@ -416,74 +324,108 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
         for (const char* k : kKnownExtensions) known = known || e.get<std::string>() == k;
       if (!known) {
         cautious = true;
-        result.notes.push_back("extension " + e.dump() + " is not known to the writer: old animation data is kept, unreferenced");
+        notes->push_back("extension " + e.dump() + " is not known to the writer: old animation data is kept, unreferenced");
       }
     }
+  if (cautious) return live;
 
-  // Which accessors stay: everything except accessors that only old animation samplers used.
-  std::vector<char> keep_acc(n_acc, 1);
-  if (!cautious && source_anims) {
+  const Json* source_anims = animations_of(doc);
+  auto mark = [&](const Json& sampler, char value) {
+    for (const char* key : {"input", "output"})
+      if (sampler.contains(key) && is_int(sampler[key]) && sampler[key].get<int64_t>() >= 0 &&
+          size_t(sampler[key].get<int64_t>()) < n_acc)
+        live.accessors[size_t(sampler[key].get<int64_t>())] = value;
+  };
+  if (source_anims) {
     for (const Json& anim : *source_anims)
       if (anim.contains("samplers") && anim["samplers"].is_array())
-        for (const Json& s : anim["samplers"])
-          for (const char* key : {"input", "output"})
-            if (s.contains(key) && is_int(s[key]) && s[key].get<int64_t>() >= 0 && size_t(s[key].get<int64_t>()) < n_acc)
-              keep_acc[size_t(s[key].get<int64_t>())] = 0;
+        for (const Json& s : anim["samplers"]) mark(s, 0);
     for_each_accessor_ref(out, [&](Json& v) {
       int64_t i = v.get<int64_t>();
-      if (i >= 0 && size_t(i) < n_acc) keep_acc[size_t(i)] = 1;
+      if (i >= 0 && size_t(i) < n_acc) live.accessors[size_t(i)] = 1;
     });
     for (const AnimationOut& anim : animations)
       for (const SamplerOut& s : anim.samplers)
-        if (s.keep >= 0) {
-          const Json& src = (*source_anims)[size_t(anim.source)]["samplers"][size_t(s.keep)];
-          for (const char* key : {"input", "output"})
-            if (src.contains(key) && is_int(src[key]) && src[key].get<int64_t>() >= 0 && size_t(src[key].get<int64_t>()) < n_acc)
-              keep_acc[size_t(src[key].get<int64_t>())] = 1;
-        }
+        if (s.keep >= 0) mark((*source_anims)[size_t(anim.source)]["samplers"][size_t(s.keep)], 1);
   }
 
-  // Which views stay: all but those that only removed accessors used.
-  std::vector<char> keep_view(n_view, 1);
-  if (!cautious) {
-    std::vector<char> used_by_removed(n_view, 0), used_by_kept(n_view, 0);
-    for (size_t i = 0; i < n_acc; ++i)
-      for_each_view_ref_of_accessor(accessors[i], [&](Json& v) {
-        int64_t b = v.get<int64_t>();
-        if (b >= 0 && size_t(b) < n_view) (keep_acc[i] ? used_by_kept : used_by_removed)[size_t(b)] = 1;
-      });
-    for_each_view_ref_outside_accessors(out, [&](Json& v) {
+  // A view stays unless only removed accessors used it.
+  std::vector<char> used_by_removed(n_view, 0), used_by_kept(n_view, 0);
+  for (size_t i = 0; i < n_acc; ++i)
+    for_each_view_ref_of_accessor(accessors[i], [&](const Json& v) {
       int64_t b = v.get<int64_t>();
-      if (b >= 0 && size_t(b) < n_view) used_by_kept[size_t(b)] = 1;
+      if (b >= 0 && size_t(b) < n_view) (live.accessors[i] ? used_by_kept : used_by_removed)[size_t(b)] = 1;
     });
-    for (size_t b = 0; b < n_view; ++b) keep_view[b] = !(used_by_removed[b] && !used_by_kept[b]);
+  for_each_view_ref_outside_accessors(out, [&](Json& v) {
+    int64_t b = v.get<int64_t>();
+    if (b >= 0 && size_t(b) < n_view) used_by_kept[size_t(b)] = 1;
+  });
+  for (size_t b = 0; b < n_view; ++b) live.views[b] = !(used_by_removed[b] && !used_by_kept[b]);
+  return live;
+}
+
+// Views used only by skins' inverse bind matrices must not have byteStride (validator error
+// SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE); a stride of exactly 64 bytes means the same data without it.
+std::vector<char> views_only_for_inverse_binds(Json& out, const Json& accessors, const Liveness& live) {
+  const size_t n_acc = accessors.size(), n_view = live.views.size();
+  std::vector<char> ibm_acc(n_acc, 0);
+  std::vector<int> only(n_view, 0);  // 0 unused, 1 only by inverse binds, -1 by anything else
+  if (Json* skins = child(out, "skins"); skins && skins->is_array())
+    for (Json& skin : *skins)
+      if (Json* ibm = child(skin, "inverseBindMatrices");
+          ibm && is_int(*ibm) && ibm->get<int64_t>() >= 0 && size_t(ibm->get<int64_t>()) < n_acc)
+        ibm_acc[size_t(ibm->get<int64_t>())] = 1;
+  for (size_t i = 0; i < n_acc; ++i)
+    if (live.accessors[i])
+      for_each_view_ref_of_accessor(accessors[i], [&](const Json& v) {
+        int64_t b = v.get<int64_t>();
+        if (b >= 0 && size_t(b) < n_view) only[size_t(b)] = ibm_acc[i] && only[size_t(b)] >= 0 ? 1 : -1;
+      });
+  std::vector<char> out_flags(n_view);
+  for (size_t b = 0; b < n_view; ++b) out_flags[b] = only[b] == 1;
+  return out_flags;
+}
+
+// The new accessor and bufferView arrays under construction, and the old -> new index maps.
+struct Renumbered {
+  Json accessors = Json::array(), views = Json::array();
+  std::vector<int64_t> accessor_map, view_map;
+
+  // A new tightly packed view and accessor over bytes laid out in the buffer (animation
+  // accessors may not have a stride); returns the accessor's index.
+  int64_t add_accessor(Layout& layout, const uint8_t* data, size_t bytes, size_t count, int components, Storage storage,
+                       const Json* min, const Json* max) {
+    Json view = Json::object();
+    view["buffer"] = 0;
+    view["byteOffset"] = layout.add(data, bytes);
+    view["byteLength"] = bytes;
+    const int64_t view_index = int64_t(views.size());
+    views.push_back(std::move(view));
+    Json acc = Json::object();
+    acc["bufferView"] = view_index;
+    acc["componentType"] = component_type(storage);
+    if (storage != Storage::Float) acc["normalized"] = true;
+    acc["count"] = count;
+    acc["type"] = type_name(components);
+    if (min) acc["min"] = *min;
+    if (max) acc["max"] = *max;
+    accessors.push_back(std::move(acc));
+    return int64_t(accessors.size() - 1);
   }
+};
 
-  std::vector<int64_t> acc_map(n_acc, -1), view_map(n_view, -1);
-  Json new_accessors = Json::array(), new_views = Json::array();
-  Layout layout;
-
-  // Views used only by skins' inverse bind matrices must not have byteStride (validator error
-  // SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE); a stride of exactly 64 bytes means the same data without it.
-  std::vector<int> ibm_only(n_view, 0);
-  {
-    std::vector<char> ibm_acc(n_acc, 0);
-    if (Json* skins = child(out, "skins"); skins && skins->is_array())
-      for (Json& skin : *skins)
-        if (Json* ibm = child(skin, "inverseBindMatrices"); ibm && is_int(*ibm) && ibm->get<int64_t>() >= 0 &&
-                                                          size_t(ibm->get<int64_t>()) < n_acc)
-          ibm_acc[size_t(ibm->get<int64_t>())] = 1;
-    for (size_t i = 0; i < n_acc; ++i)
-      if (keep_acc[i])
-        for_each_view_ref_of_accessor(accessors[i], [&](Json& v) {
-          int64_t b = v.get<int64_t>();
-          if (b >= 0 && size_t(b) < n_view) ibm_only[size_t(b)] = ibm_acc[i] && ibm_only[size_t(b)] >= 0 ? 1 : -1;
-        });
-  }
-
+// Step 2, renumbering: kept views (their bytes laid out in the one buffer) and kept accessors get
+// new indices, and every reference outside animations follows.
+Renumbered renumber(const Document& doc, Json& out, const Json& accessors, const Json& views, const Liveness& live,
+                    Layout* layout, WriteResult* result) {
+  const size_t n_acc = accessors.size(), n_view = views.size();
+  Renumbered r;
+  r.accessor_map.assign(n_acc, -1);
+  r.view_map.assign(n_view, -1);
+  const std::vector<char> ibm_only = views_only_for_inverse_binds(out, accessors, live);
   for (size_t b = 0; b < n_view; ++b) {
-    if (!keep_view[b]) {
-      result.removed_buffer_views++;
+    if (!live.views[b]) {
+      result->removed_buffer_views++;
       continue;
     }
     Json view = views[b];
@@ -494,68 +436,66 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
     size_t length = view.value("byteLength", size_t(0));
     if (buffer >= doc.buffers.size() || offset + length > doc.buffers[buffer].size())
       fail(display_name(doc), "bufferViews[" + std::to_string(b) + "]", "lies outside its buffer");
-    size_t at = layout.add(doc.buffers[buffer].data() + offset, length);
+    size_t at = layout->add(doc.buffers[buffer].data() + offset, length);
     view["buffer"] = 0;
-    if (at == 0 && !view.contains("byteOffset")) {
-    } else {
-      view["byteOffset"] = at;
-    }
-    if (ibm_only[b] == 1 && view.contains("byteStride") && view["byteStride"] == 64) {
+    if (at != 0 || view.contains("byteOffset")) view["byteOffset"] = at;
+    if (ibm_only[b] && view.contains("byteStride") && view["byteStride"] == 64) {
       view.erase("byteStride");
-      result.notes.push_back("bufferViews[" + std::to_string(b) +
-                             "]: byteStride 64 dropped (inverse bind matrices must be tightly packed; same data)");
+      result->notes.push_back("bufferViews[" + std::to_string(b) +
+                              "]: byteStride 64 dropped (inverse bind matrices must be tightly packed; same data)");
     }
-    view_map[b] = int64_t(new_views.size());
-    new_views.push_back(std::move(view));
+    r.view_map[b] = int64_t(r.views.size());
+    r.views.push_back(std::move(view));
   }
-
+  auto remap_view = [&](Json& v) {
+    int64_t b = v.get<int64_t>();
+    if (b >= 0 && size_t(b) < n_view) v = r.view_map[size_t(b)];
+  };
   for (size_t i = 0; i < n_acc; ++i) {
-    if (!keep_acc[i]) {
-      result.removed_accessors++;
+    if (!live.accessors[i]) {
+      result->removed_accessors++;
       continue;
     }
     Json acc = accessors[i];
-    for_each_view_ref_of_accessor(acc, [&](Json& v) {
-      int64_t b = v.get<int64_t>();
-      if (b >= 0 && size_t(b) < n_view) v = view_map[size_t(b)];
-    });
-    acc_map[i] = int64_t(new_accessors.size());
-    new_accessors.push_back(std::move(acc));
+    for_each_view_ref_of_accessor(acc, remap_view);
+    r.accessor_map[i] = int64_t(r.accessors.size());
+    r.accessors.push_back(std::move(acc));
   }
+  for_each_accessor_ref(out, [&](Json& v) {
+    int64_t i = v.get<int64_t>();
+    if (i >= 0 && size_t(i) < n_acc) v = r.accessor_map[size_t(i)];
+  });
+  for_each_view_ref_outside_accessors(out, remap_view);
+  return r;
+}
 
+// Step 3, the new animations: kept samplers renumbered, new key data laid out, identical input
+// arrays shared (found by address, equal copies by content), so one timeline per animation is
+// written once. Sets *quantized when any output is stored as normalized integers.
+Json add_animations(const Document& doc, std::span<const AnimationOut> animations, Renumbered* r, Layout* layout,
+                    bool* quantized) {
+  const Json* source_anims = animations_of(doc);
+  const size_t n_acc = r->accessor_map.size();
   auto remap_acc = [&](Json& v) {
     int64_t i = v.get<int64_t>();
-    if (i >= 0 && size_t(i) < n_acc) v = acc_map[i];
+    if (i >= 0 && size_t(i) < n_acc) v = r->accessor_map[size_t(i)];
   };
-  for_each_accessor_ref(out, remap_acc);
-  for_each_view_ref_outside_accessors(out, [&](Json& v) {
-    int64_t b = v.get<int64_t>();
-    if (b >= 0 && size_t(b) < n_view) v = view_map[size_t(b)];
-  });
-
-  // New key data: one tightly packed view per accessor (animation accessors may not have a stride),
-  // identical input arrays shared, so one timeline per animation is written once.
-  bool quantized = false;
   std::map<uint64_t, std::vector<std::pair<std::span<const float>, int64_t>>> inputs_seen;
   std::map<std::pair<const float*, size_t>, int64_t> inputs_by_address;
-  auto add_accessor = [&](const uint8_t* data, size_t bytes, size_t count, int components, Storage storage,
-                          const Json* min, const Json* max) {
-    Json view = Json::object();
-    view["buffer"] = 0;
-    view["byteOffset"] = layout.add(data, bytes);
-    view["byteLength"] = bytes;
-    int64_t view_index = int64_t(new_views.size());
-    new_views.push_back(std::move(view));
-    Json acc = Json::object();
-    acc["bufferView"] = view_index;
-    acc["componentType"] = component_type(storage);
-    if (storage != Storage::Float) acc["normalized"] = true;
-    acc["count"] = count;
-    acc["type"] = type_name(components);
-    if (min) acc["min"] = *min;
-    if (max) acc["max"] = *max;
-    new_accessors.push_back(std::move(acc));
-    return int64_t(new_accessors.size() - 1);
+  auto input_accessor = [&](std::span<const float> times) {
+    if (auto it = inputs_by_address.find({times.data(), times.size()}); it != inputs_by_address.end()) return it->second;
+    const uint64_t h = fnv1a(times);
+    int64_t input = -1;
+    for (auto& [span, index] : inputs_seen[h])
+      if (span.size() == times.size() && std::memcmp(span.data(), times.data(), times.size_bytes()) == 0) input = index;
+    if (input < 0) {
+      Json min = Json::array({times.front()}), max = Json::array({times.back()});
+      input = r->add_accessor(*layout, reinterpret_cast<const uint8_t*>(times.data()), times.size_bytes(), times.size(), 1,
+                              Storage::Float, &min, &max);
+      inputs_seen[h].push_back({times, input});
+    }
+    inputs_by_address[{times.data(), times.size()}] = input;
+    return input;
   };
 
   Json new_anims = Json::array();
@@ -571,35 +511,20 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
         samplers.push_back(std::move(smp));
         continue;
       }
-      int64_t input = -1;
-      // The same array (one timeline per animation) is found by address; equal copies by content.
-      if (auto it = inputs_by_address.find({s.times.data(), s.times.size()}); it != inputs_by_address.end())
-        input = it->second;
-      uint64_t h = input < 0 ? fnv1a(s.times) : 0;
-      if (input < 0)
-        for (auto& [span, index] : inputs_seen[h])
-          if (span.size() == s.times.size() && std::memcmp(span.data(), s.times.data(), s.times.size_bytes()) == 0)
-            input = index;
-      if (input >= 0) inputs_by_address[{s.times.data(), s.times.size()}] = input;
-      if (input < 0) {
-        Json min = Json::array({s.times.front()}), max = Json::array({s.times.back()});
-        input = add_accessor(reinterpret_cast<const uint8_t*>(s.times.data()), s.times.size_bytes(), s.times.size(), 1,
-                             Storage::Float, &min, &max);
-        inputs_seen[h].push_back({s.times, input});
-        inputs_by_address[{s.times.data(), s.times.size()}] = input;
-      }
+      const int64_t input = input_accessor(s.times);
       const uint8_t* data = reinterpret_cast<const uint8_t*>(s.values.data());
       size_t bytes = s.values.size_bytes();
       if (s.storage != Storage::Float) {
-        layout.owned.push_back(quantize(s.values, s.storage));
-        data = layout.owned.back().data();
-        bytes = layout.owned.back().size();
-        quantized = true;
+        layout->owned.push_back(quantize(s.values, s.storage));
+        data = layout->owned.back().data();
+        bytes = layout->owned.back().size();
+        *quantized = true;
       }
-      int64_t output = add_accessor(data, bytes, s.values.size() / size_t(s.width), s.width, s.storage, nullptr, nullptr);
+      const int64_t output =
+          r->add_accessor(*layout, data, bytes, s.values.size() / size_t(s.width), s.width, s.storage, nullptr, nullptr);
       Json smp = Json::object();
       smp["input"] = input;
-      smp["interpolation"] = s.interpolation;
+      smp["interpolation"] = interpolation_name(s.interpolation);
       smp["output"] = output;
       samplers.push_back(std::move(smp));
     }
@@ -612,16 +537,20 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
     a["samplers"] = std::move(samplers);
     new_anims.push_back(std::move(a));
   }
+  return new_anims;
+}
 
-  if (quantized) {
+// Step 4, the document: new arrays in (empty ones left out: glTF forbids them), extensions,
+// image URIs that keep resolving from the output's folder, the one buffer, the generator.
+// Returns the .bin file name for a .gltf with its buffer beside it.
+std::string finish_document(const Document& doc, Json& out, Renumbered&& r, Json&& animations, bool quantized,
+                            const Layout& layout, const std::string& path, const WriteOptions& options) {
+  if (quantized)
     for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
       Json& list = out[key];
       if (!list.is_array()) list = Json::array();
       if (std::find(list.begin(), list.end(), Json("KHR_mesh_quantization")) == list.end()) list.push_back("KHR_mesh_quantization");
     }
-  }
-
-  // Assemble the document; empty arrays are left out (glTF forbids them).
   auto set_or_erase = [&](const char* key, Json&& value) {
     if (value.empty()) {
       out.erase(key);
@@ -629,21 +558,19 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
       out[key] = std::move(value);
     }
   };
-  set_or_erase("accessors", std::move(new_accessors));
-  set_or_erase("bufferViews", std::move(new_views));
-  set_or_erase("animations", std::move(new_anims));
+  set_or_erase("accessors", std::move(r.accessors));
+  set_or_erase("bufferViews", std::move(r.views));
+  set_or_erase("animations", std::move(animations));
 
-  fs::path out_abs = path == "-" ? fs::current_path() : fs::absolute(path);
-  fs::path out_dir = path == "-" ? absolute_dir(".") : absolute_dir(out_abs.parent_path().string());
+  const fs::path out_abs = path == "-" ? fs::current_path() : fs::absolute(path);
+  const fs::path out_dir = path == "-" ? absolute_dir(".") : absolute_dir(out_abs.parent_path().string());
   rebase_image_uris(out, doc.base_dir, out_dir);
 
   std::string bin_name;
   Json buffer = Json::object();
-  if (Json* old = child(out, "buffers"); old && old->is_array() && !old->empty()) {
+  if (Json* old = child(out, "buffers"); old && old->is_array() && !old->empty())
     if ((*old)[0].contains("name")) buffer["name"] = (*old)[0]["name"];
-  }
   buffer["byteLength"] = layout.size;
-  std::string embedded;
   if (options.container == Container::Gltf) {
     bin_name = out_abs.stem().string() + ".bin";
     buffer["uri"] = percent_encode_path(bin_name);
@@ -658,9 +585,80 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
   } else {
     out.erase("buffers");
   }
-
   if (!out.contains("asset") || !out["asset"].is_object()) out["asset"] = Json::object({{"version", "2.0"}});
   out["asset"]["generator"] = options.generator;
+  return bin_name;
+}
+
+// Step 5, the container: a GLB (header, JSON chunk, BIN chunk), or a .gltf with its .bin beside
+// it (the .bin renamed into place first, so the .gltf never names a missing buffer).
+void write_container(const std::string& text, const Layout& layout, const std::string& path, const std::string& bin_name,
+                     const WriteOptions& options, WriteResult* result) {
+  if (options.container == Container::Glb) {
+    const size_t json_len = align4(text.size()), bin_len = align4(layout.size);
+    const size_t total = 12 + 8 + json_len + (layout.size > 0 ? 8 + bin_len : 0);
+    if (total > 0xFFFFFFFFu) fail(path, "", "the GLB would exceed 4 GiB");
+    OutputFile f(path);
+    uint8_t header[20];
+    put_u32(header, 0x46546C67);  // "glTF"
+    put_u32(header + 4, 2);
+    put_u32(header + 8, uint32_t(total));
+    put_u32(header + 12, uint32_t(json_len));
+    put_u32(header + 16, 0x4E4F534A);  // "JSON"
+    f.write(header, 20);
+    f.write(text.data(), text.size());
+    f.fill(json_len - text.size(), ' ');
+    if (layout.size > 0) {
+      put_u32(header, uint32_t(bin_len));
+      put_u32(header + 4, 0x004E4942);  // "BIN\0"
+      f.write(header, 8);
+      write_pieces(f, layout);
+      f.fill(bin_len - layout.size);
+    }
+    f.sync();
+    f.commit();
+    result->files.push_back(path);
+    result->bytes = total;
+    return;
+  }
+  std::unique_ptr<OutputFile> bin;
+  if (options.container == Container::Gltf && layout.size > 0) {
+    bin = std::make_unique<OutputFile>((fs::absolute(path).parent_path() / bin_name).string());
+    write_pieces(*bin, layout);
+    bin->sync();
+  }
+  OutputFile f(path);
+  f.write(text.data(), text.size());
+  f.sync();
+  if (bin) {
+    bin->commit();
+    result->files.push_back(bin->path);
+  }
+  f.commit();
+  result->files.insert(result->files.begin(), path);
+  result->bytes = text.size();
+}
+
+}  // namespace
+
+WriteResult write(const Document& doc, std::span<const AnimationOut> animations, const std::string& path,
+                  const WriteOptions& options) {
+  if (std::string problem = validate(doc, animations, options); !problem.empty()) fail(path, "", "internal: " + problem);
+  WriteResult result;
+  Json out = doc.json;
+  out.erase("animations");
+  static const Json kNone = Json::array();
+  const Json* acc = child(out, "accessors");
+  const Json* views = child(out, "bufferViews");
+  const Json& accessors = acc && acc->is_array() ? *acc : kNone;
+  const Json& view_list = views && views->is_array() ? *views : kNone;
+
+  const Liveness live = find_live(doc, out, animations, accessors, view_list, &result.notes);
+  Layout layout;
+  Renumbered r = renumber(doc, out, accessors, view_list, live, &layout, &result);
+  bool quantized = false;
+  Json new_animations = add_animations(doc, animations, &r, &layout, &quantized);
+  const std::string bin_name = finish_document(doc, out, std::move(r), std::move(new_animations), quantized, layout, path, options);
 
   std::string text;
   try {
@@ -668,51 +666,7 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
   } catch (const std::exception& e) {
     fail(path, "", std::string("cannot serialize the JSON: ") + e.what());
   }
-
-  if (options.container == Container::Glb) {
-    size_t json_len = align4(text.size()), bin_len = align4(layout.size);
-    size_t total = 12 + 8 + json_len + (layout.size > 0 ? 8 + bin_len : 0);
-    if (total > 0xFFFFFFFFu) fail(path, "", "the GLB would exceed 4 GiB");
-    TempFile f(path);
-    uint8_t header[20];
-    put_u32(header, 0x46546C67);
-    put_u32(header + 4, 2);
-    put_u32(header + 8, uint32_t(total));
-    put_u32(header + 12, uint32_t(json_len));
-    put_u32(header + 16, 0x4E4F534A);
-    f.write(header, 20);
-    f.write(text.data(), text.size());
-    f.zeros(json_len - text.size(), ' ');
-    if (layout.size > 0) {
-      put_u32(header, uint32_t(bin_len));
-      put_u32(header + 4, 0x004E4942);
-      f.write(header, 8);
-      write_pieces(f, layout);
-      f.zeros(bin_len - layout.size);
-    }
-    f.sync();
-    f.commit();
-    result.files.push_back(path);
-    result.bytes = total;
-  } else {
-    std::unique_ptr<TempFile> bin;
-    if (options.container == Container::Gltf && layout.size > 0) {
-      std::string bin_path = (out_abs.parent_path() / bin_name).string();
-      bin = std::make_unique<TempFile>(bin_path);
-      write_pieces(*bin, layout);
-      bin->sync();
-    }
-    TempFile f(path);
-    f.write(text.data(), text.size());
-    f.sync();
-    if (bin) {
-      bin->commit();
-      result.files.push_back(bin->path);
-    }
-    f.commit();
-    result.files.insert(result.files.begin(), path);
-    result.bytes = text.size();
-  }
+  write_container(text, layout, path, bin_name, options, &result);
   return result;
 }
 

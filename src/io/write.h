@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "io/document.h"
+#include "io/gltf.h"
+#include "io/output.h"
 
 namespace io {
 
@@ -20,7 +22,7 @@ enum class Storage { Float, Short, UnsignedShort, Byte, UnsignedByte };
 // One sampler of a rewritten animation.
 struct SamplerOut {
   int keep = -1;                  // >= 0: the source animation's sampler `keep`, kept as it was
-  const char* interpolation = "LINEAR";  // "STEP", "LINEAR" or "CUBICSPLINE"
+  Interpolation interpolation = Interpolation::Linear;
   std::span<const float> times;   // strictly increasing key times
   std::span<const float> values;  // keys * width floats; CUBICSPLINE: per key in-tangent, value, out-tangent
   int width = 0;                  // floats per element: 3, 4, or the morph target count
@@ -66,7 +68,5 @@ Container container_for(const std::string& path, bool embed);
 // Make-style rule "target: dep dep ..." with spaces and '$' escaped as make wants them.
 std::string depfile_rule(const std::string& target, std::span<const std::string> deps);
 
-// Writes bytes to path through a temporary in the same folder (fsync, rename). Throws io::Error.
-void write_file_atomic(const std::string& path, std::span<const uint8_t> bytes);
 
 }  // namespace io

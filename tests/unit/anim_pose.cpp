@@ -181,30 +181,6 @@ TEST(Pose, WeightTracksSetMorphWeights) {
   EXPECT_NEAR(poses[0].weights[0][1], 0.5f, 1e-6f);
 }
 
-TEST(Pose, PointerTracksOnNodesAreUnderstood) {
-  anim::Track t;
-  t.path = anim::Path::Pointer;
-  t.width = 3;
-  int node = -1;
-  anim::Path path;
-  t.pointer = "/nodes/12/translation";
-  ASSERT_TRUE(anim::node_target(t, &node, &path));
-  EXPECT_EQ(node, 12);
-  EXPECT_EQ(path, anim::Path::Translation);
-  t.pointer = "/nodes/3/scale";
-  ASSERT_TRUE(anim::node_target(t, &node, &path));
-  EXPECT_EQ(path, anim::Path::Scale);
-  t.width = 4;
-  t.pointer = "/nodes/3/rotation";
-  ASSERT_TRUE(anim::node_target(t, &node, &path));
-  EXPECT_EQ(path, anim::Path::Rotation);
-  for (const char* bad : {"/materials/0/pbrMetallicRoughness/baseColorFactor", "/nodes/x/translation", "/nodes/1",
-                          "/nodes/-1/rotation", "/nodes/1/extensions/KHR_x/y"}) {
-    t.pointer = bad;
-    EXPECT_FALSE(anim::node_target(t, &node, &path)) << bad;
-  }
-}
-
 TEST(Pose, ValidateCatchesSizeMismatch) {
   io::Document d = doc_from(kChain);
   anim::Rig rig = anim::read_rig(d);
@@ -245,7 +221,8 @@ TEST(Pose, RotationClosingOnMinusQClosesTheLoop) {
 // A LINEAR KHR_animation_pointer track on a node's rotation is slerped like a rotation channel.
 TEST(Pose, RotationPointersSlerp) {
   anim::Clip clip;
-  anim::Track t = make_track(-1, anim::Path::Pointer, {0, 1}, {0, 0, 0, 1, 0, 0, 1, 0}, 4);  // 0 to 180 deg about z
+  // As read_track resolves it: the pointer drives node 0's rotation.
+  anim::Track t = make_track(0, anim::Path::Rotation, {0, 1}, {0, 0, 0, 1, 0, 0, 1, 0}, 4);  // 0 to 180 deg about z
   t.pointer = "/nodes/0/rotation";
   clip.tracks.push_back(t);
   const double times[] = {0.5};

@@ -44,7 +44,7 @@ TEST(Resample, LinearVectorMatchesLerpAndHitsKeysExactly) {
   interp::Curve c = curve_of(t, v, 3, interp::Mode::Linear);
   bake::Grid g = bake::make_grid(0, 2, 4);  // frames every 0.25 s: 0.5 is a frame
   std::vector<float> out(g.samples.size() * 3);
-  bake::ResampleJob job{&c, g.samples, bake::Output::Linear, false, false, out};
+  bake::ResampleJob job{&c, g.samples, bake::Interpolation::Linear, false, false, out};
   ASSERT_TRUE(job.run());
   ASSERT_EQ(g.samples.size(), 9u);
   EXPECT_EQ(std::memcmp(&out[2 * 3], &v[3], 12), 0) << "frame at t = 0.5 must be the key bit for bit";
@@ -60,7 +60,7 @@ TEST(Resample, SlerpFramesAreUnitAndEvenlySpacedInAngle) {
   interp::Curve c = curve_of(t, quat_z({0, 90}), 4, interp::Mode::Linear, true);
   bake::Grid g = bake::make_grid(0, 1, 10);
   std::vector<float> out(g.samples.size() * 4);
-  bake::ResampleJob job{&c, g.samples, bake::Output::Linear, false, false, out};
+  bake::ResampleJob job{&c, g.samples, bake::Interpolation::Linear, false, false, out};
   ASSERT_TRUE(job.run());
   for (size_t k = 0; k < g.samples.size(); ++k) {
     const float* q = &out[k * 4];
@@ -77,9 +77,9 @@ TEST(Resample, LinearBakeOfLinearCurveHasNoDeviation) {
   interp::Curve c = curve_of(t, v, 1, interp::Mode::Linear);
   bake::Grid g = bake::make_grid(0, 2, 30);
   std::vector<float> out(g.samples.size());
-  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Output::Linear, false, false, out}.run()));
+  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::Linear, false, false, out}.run()));
   double dev = -1;
-  bake::DeviationJob d{&c, g.samples, out, bake::Output::Linear, false, 4, &dev};
+  bake::DeviationJob d{&c, g.samples, out, bake::Interpolation::Linear, false, 4, &dev};
   ASSERT_TRUE(d.run());
   EXPECT_LT(dev, 1e-5);
 }
@@ -97,8 +97,8 @@ TEST(Resample, DeviationOfLinearBakeOfSmoothCurveShrinksQuadratically) {
   for (int i = 0; i < 2; ++i) {
     bake::Grid g = bake::make_grid(0, 2, i == 0 ? 20 : 40);
     std::vector<float> out(g.samples.size());
-    ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Output::Linear, false, false, out}.run()));
-    ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Output::Linear, false, 7, &dev[i]}.run()));
+    ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::Linear, false, false, out}.run()));
+    ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Interpolation::Linear, false, 7, &dev[i]}.run()));
   }
   // h = 1/20 and |f''| about 4 (sin(2t)); the spline's pieces bend a little more than the sine
   // they sample, so allow |f''| <= 5: bound h^2 / 8 * 5 = 1.56e-3.
@@ -113,12 +113,12 @@ TEST(Resample, CubicSplineOutputOfHermiteCurveIsExactAtItsKeys) {
   std::vector<float> v{0, 0, 1, 2, 1, 0, -1, 3, 0.5f, 2, 2, 2, 0, 1, 0};
   for (interp::Mode mode : {interp::Mode::CatmullRom, interp::Mode::FiniteDifference, interp::Mode::KochanekBartels}) {
     interp::Curve c = curve_of(t, v, 3, mode);
-    ASSERT_TRUE(bake::exact_at_keys(c, bake::Output::CubicSpline));
+    ASSERT_TRUE(bake::exact_at_keys(c, bake::Interpolation::CubicSpline));
     bake::Grid g = bake::key_grid(t, 0, 2);
     std::vector<float> out(g.samples.size() * 3 * 3);
-    ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Output::CubicSpline, true, false, out}.run()));
+    ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::CubicSpline, true, false, out}.run()));
     double dev = -1;
-    ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Output::CubicSpline, false, 9, &dev}.run()));
+    ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Interpolation::CubicSpline, false, 9, &dev}.run()));
     EXPECT_LT(dev, 1e-5) << interp::mode_name(mode);
     // glTF: the first in-tangent and the last out-tangent are zero.
     for (int k = 0; k < 3; ++k) {
@@ -135,9 +135,9 @@ TEST(Resample, RotationHermiteKeepsKeysExactlyWithRawTangents) {
   interp::Curve c = curve_of(t, quat_z({0, 60, 100, 170}), 4, interp::Mode::CatmullRom, true);
   bake::Grid g = bake::key_grid(t, 0, 2);
   std::vector<float> out(g.samples.size() * 3 * 4);
-  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Output::CubicSpline, true, false, out}.run()));
+  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::CubicSpline, true, false, out}.run()));
   double dev = -1;
-  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Output::CubicSpline, false, 9, &dev}.run()));
+  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Interpolation::CubicSpline, false, 9, &dev}.run()));
   EXPECT_LT(dev, 1e-3) << "degrees";
 }
 
@@ -147,11 +147,11 @@ TEST(Resample, CubicSplineOnGridFollowsTheCurveClosely) {
   interp::Curve c = curve_of(t, v, 1, interp::Mode::CatmullRom);
   bake::Grid g = bake::make_grid(0, 3, 7);  // frames off the keys
   std::vector<float> lin(g.samples.size()), cub(g.samples.size() * 3);
-  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Output::Linear, false, false, lin}.run()));
-  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Output::CubicSpline, false, false, cub}.run()));
+  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::Linear, false, false, lin}.run()));
+  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::CubicSpline, false, false, cub}.run()));
   double dl = -1, dc = -1;
-  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, lin, bake::Output::Linear, false, 5, &dl}.run()));
-  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, cub, bake::Output::CubicSpline, false, 5, &dc}.run()));
+  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, lin, bake::Interpolation::Linear, false, 5, &dl}.run()));
+  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, cub, bake::Interpolation::CubicSpline, false, 5, &dc}.run()));
   EXPECT_LT(dc, dl / 5) << "Hermite frames with the curve's derivative beat chords";
 }
 
@@ -161,10 +161,10 @@ TEST(Resample, StepOutputHoldsEachFrame) {
   interp::Curve c = curve_of(t, v, 1, interp::Mode::Linear);
   bake::Grid g = bake::make_grid(0, 1, 2);
   std::vector<float> out(3);
-  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Output::Step, false, false, out}.run()));
+  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::Step, false, false, out}.run()));
   EXPECT_EQ(out[1], 5.f);
   double dev = -1;
-  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Output::Step, false, 1, &dev}.run()));
+  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Interpolation::Step, false, 1, &dev}.run()));
   EXPECT_NEAR(dev, 2.5, 1e-6) << "held 5 against the line's 7.5 at t = 0.75";
 }
 
@@ -174,7 +174,7 @@ TEST(Resample, ClosedLoopCopiesTheFirstFrameBitForBit) {
   interp::Curve c = curve_of(t, v, 1, interp::Mode::CatmullRom, false, true);
   bake::Grid g = bake::make_grid(0, 2, 30);
   std::vector<float> out(g.samples.size() * 3);
-  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Output::CubicSpline, false, true, out}.run()));
+  ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::CubicSpline, false, true, out}.run()));
   EXPECT_EQ(std::memcmp(&out[1], &out[out.size() - 2], sizeof(float)), 0);
 }
 
@@ -191,15 +191,15 @@ TEST(Resample, KeysJobEvaluatesLikeTheSamplersOwnCurve) {
   times.push_back(0.35f);
   std::sort(times.begin(), times.end());
   struct Case {
-    bake::Output interpolation;
+    bake::Interpolation interpolation;
     interp::Mode mode;
     bool rotation;
-  } cases[] = {{bake::Output::Linear, interp::Mode::Linear, false}, {bake::Output::Linear, interp::Mode::Linear, true},
-               {bake::Output::Step, interp::Mode::Step, false}, {bake::Output::CubicSpline, interp::Mode::CubicSpline, false}};
+  } cases[] = {{bake::Interpolation::Linear, interp::Mode::Linear, false}, {bake::Interpolation::Linear, interp::Mode::Linear, true},
+               {bake::Interpolation::Step, interp::Mode::Step, false}, {bake::Interpolation::CubicSpline, interp::Mode::CubicSpline, false}};
   for (const Case& c : cases) {
     const int w = c.rotation ? 4 : 3;
     const std::vector<float>& v = c.rotation ? q : vec;
-    bool cubic = c.interpolation == bake::Output::CubicSpline;
+    bool cubic = c.interpolation == bake::Interpolation::CubicSpline;
     interp::Keys keys{t, v, cubic ? std::span<const float>(in_t) : std::span<const float>(),
                       cubic ? std::span<const float>(out_t) : std::span<const float>(), w,
                       c.rotation ? interp::Kind::Rotation : interp::Kind::Vector};
@@ -232,12 +232,12 @@ TEST(Resample, ValidateRejectsWrongSizes) {
   interp::Curve c = curve_of(t, v, 1, interp::Mode::Linear);
   std::vector<double> times{0, 0.5, 1};
   std::vector<float> small(2), one(1);
-  EXPECT_FALSE((bake::ResampleJob{&c, times, bake::Output::Linear, false, false, small}.validate()));
+  EXPECT_FALSE((bake::ResampleJob{&c, times, bake::Interpolation::Linear, false, false, small}.validate()));
   std::vector<double> single{0};
-  EXPECT_FALSE((bake::ResampleJob{&c, single, bake::Output::CubicSpline, false, false, one}.validate()));
+  EXPECT_FALSE((bake::ResampleJob{&c, single, bake::Interpolation::CubicSpline, false, false, one}.validate()));
   std::vector<double> backwards{1, 0.5, 0};
   std::vector<float> three(3);
-  EXPECT_FALSE((bake::ResampleJob{&c, backwards, bake::Output::Linear, false, false, three}.validate()));
+  EXPECT_FALSE((bake::ResampleJob{&c, backwards, bake::Interpolation::Linear, false, false, three}.validate()));
 }
 
 TEST(Resample, QuantizeRoundsToWhatTheDecoderGivesBack) {

@@ -55,7 +55,7 @@ TEST(Manifest, EveryValidChannelDecodesToTheGeneratorsFloats) {
           if (tr.channel == jc["channel"].get<int>()) t = &tr;
         ASSERT_NE(t, nullptr) << what;
         EXPECT_EQ(anim::path_name(t->path), jc["path"].get<std::string>()) << what;
-        EXPECT_EQ(anim::interpolation_name(t->interpolation), jc["interpolation"].get<std::string>()) << what;
+        EXPECT_EQ(io::interpolation_name(t->interpolation), jc["interpolation"].get<std::string>()) << what;
         EXPECT_EQ(t->width, jc["width"].get<int>()) << what;
         EXPECT_EQ(t->times, floats(jc["times"])) << what;
         bool cubic = t->interpolation == anim::Interpolation::CubicSpline;

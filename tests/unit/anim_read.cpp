@@ -1,0 +1,173 @@
+// Animation model checks against hand-built files: each test writes the bytes it expects the
+// loader to read, so the expected floats come from the spec's formulas, not from the loader.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "anim/read.h"
+#include "io/document.h"
+#include "io/error.h"
+#include "files.h"
+
+namespace fs = std::filesystem;
+using io::Json;
+using namespace testfiles;
+
+
+TEST(Animation, ChecksNameFileAnimationAndChannel) {
+  std::vector<uint8_t> bin;
+  for (float t : {0.0f, 0.5f, 0.5f}) put(bin, t);     // times: not increasing
+  for (int i = 0; i < 9; ++i) put(bin, float(i));    // 3 vec3 values
+  Json j;
+  j["nodes"] = Json::array({{{"name", "Mover"}}, {{"name", "Fixed"}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}}});
+  j["bufferViews"] = Json::array({{{"buffer", 0}, {"byteLength", 12}}, {{"buffer", 0}, {"byteOffset", 12}, {"byteLength", 36}}});
+  j["accessors"] = Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "SCALAR"}},
+                                {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}}});
+  j["animations"] = Json::array({{{"name", "Walk"},
+                                  {"samplers", Json::array({{{"input", 0}, {"output", 1}}})},
+                                  {"channels", Json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}},
+                                                            {{"sampler", 0}, {"target", {{"node", 1}, {"path", "scale"}}}}})}}});
+  std::string path = write_gltf("checks", j, bin);
+  anim::Animations a = anim::read_animations(io::load(path));
+  ASSERT_EQ(a.problems.size(), 2u);
+  EXPECT_EQ(a.problems[0].message, path + ": animations[0] \"Walk\" channels[0]: key times must strictly increase: times[2] = 0.5 is not after times[1] = 0.5");
+  EXPECT_NE(a.problems[1].message.find("channels[1]: targets node 1 \"Fixed\", which has a matrix"), std::string::npos)
+      << a.problems[1].message;
+  EXPECT_TRUE(a.clips[0].tracks.empty());
+}
+
+TEST(Animation, CubicSplineSplitsTangentsAndWeightsUseTargetCount) {
+  std::vector<uint8_t> bin;
+  for (float t : {0.0f, 1.0f}) put(bin, t);
+  // Two keys x 2 morph targets, CUBICSPLINE: per key [in0 in1][v0 v1][out0 out1].
+  for (float v : {10.f, 11.f, 0.f, 0.5f, 20.f, 21.f, 30.f, 31.f, 1.f, 0.25f, 40.f, 41.f}) put(bin, v);
+  Json j;
+  j["meshes"] = Json::array({{{"primitives", Json::array({{{"attributes", {{"POSITION", 2}}},
+                                                           {"targets", Json::array({{{"POSITION", 2}}, {{"POSITION", 2}}})}}})}}});
+  j["nodes"] = Json::array({{{"mesh", 0}}});
+  j["bufferViews"] = Json::array({{{"buffer", 0}, {"byteLength", 8}}, {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 48}}});
+  j["accessors"] = Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}},
+                                {{"bufferView", 1}, {"componentType", 5126}, {"count", 12}, {"type", "SCALAR"}},
+                                {{"componentType", 5126}, {"count", 3}, {"type", "VEC3"}}});
+  j["animations"] = Json::array({{{"samplers", Json::array({{{"input", 0}, {"output", 1}, {"interpolation", "CUBICSPLINE"}}})},
+                                  {"channels", Json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}});
+  anim::Animations a = anim::read_animations(io::load(write_gltf("cubic_weights", j, bin)));
+  ASSERT_TRUE(a.problems.empty()) << a.problems[0].message;
+  const anim::Track& t = a.clips[0].tracks.at(0);
+  EXPECT_EQ(t.width, 2);
+  EXPECT_EQ(t.in_tangents, (std::vector<float>{10, 11, 30, 31}));
+  EXPECT_EQ(t.values, (std::vector<float>{0, 0.5f, 1, 0.25f}));
+  EXPECT_EQ(t.out_tangents, (std::vector<float>{20, 21, 40, 41}));
+}
+
+TEST(Animation, NodePointersAreParsedOnce) {
+  int node = -1;
+  anim::Path path = anim::Path::Pointer;
+  ASSERT_TRUE(anim::parse_node_pointer("/nodes/12/translation", &node, &path));
+  EXPECT_EQ(node, 12);
+  EXPECT_EQ(path, anim::Path::Translation);
+  ASSERT_TRUE(anim::parse_node_pointer("/nodes/3/scale", &node, &path));
+  EXPECT_EQ(path, anim::Path::Scale);
+  ASSERT_TRUE(anim::parse_node_pointer("/nodes/3/rotation", &node, &path));
+  EXPECT_EQ(path, anim::Path::Rotation);
+  ASSERT_TRUE(anim::parse_node_pointer("/nodes/0/weights", &node, &path));
+  EXPECT_EQ(path, anim::Path::Weights);
+  for (const char* bad : {"/materials/0/pbrMetallicRoughness/baseColorFactor", "/nodes/x/translation", "/nodes/1",
+                          "/nodes/-1/rotation", "/nodes/1/extensions/KHR_x/y", "/nodes/1/rotationx"})
+    EXPECT_FALSE(anim::parse_node_pointer(bad, &node, &path)) << bad;
+}
+
+// A pointer channel on a node's rotation reads as that node's rotation track (keys normalized and
+// checked as a rotation), with its pointer kept; a material pointer drives no node.
+TEST(Animation, PointerTracksCarryWhatTheyDrive) {
+  std::vector<uint8_t> bin;
+  for (float t : {0.0f, 1.0f}) put(bin, t);
+  for (float v : {0.f, 0.f, 0.f, 2.f, 0.f, 0.f, 0.f, 1.f}) put(bin, v);  // (0,0,0,2) is not unit
+  for (float v : {1.f, 0.f, 0.f, 1.f, 0.f, 1.f, 0.f, 1.f}) put(bin, v);
+  Json ptr_rot = {{"sampler", 0}, {"target", {{"path", "pointer"},
+                                               {"extensions", {{"KHR_animation_pointer", {{"pointer", "/nodes/1/rotation"}}}}}}}};
+  Json ptr_mat = {{"sampler", 1}, {"target", {{"path", "pointer"},
+                                               {"extensions", {{"KHR_animation_pointer",
+                                                                {{"pointer", "/materials/0/pbrMetallicRoughness/baseColorFactor"}}}}}}}};
+  Json j;
+  j["extensionsUsed"] = {"KHR_animation_pointer"};
+  j["nodes"] = Json::array({Json::object(), Json::object()});
+  j["materials"] = Json::array({Json::object()});
+  j["bufferViews"] = Json::array({{{"buffer", 0}, {"byteLength", 8}}, {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}},
+                                  {{"buffer", 0}, {"byteOffset", 40}, {"byteLength", 32}}});
+  j["accessors"] = Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}, {"min", {0}}, {"max", {1}}},
+                                {{"bufferView", 1}, {"componentType", 5126}, {"count", 2}, {"type", "VEC4"}},
+                                {{"bufferView", 2}, {"componentType", 5126}, {"count", 2}, {"type", "VEC4"}}});
+  j["animations"] = Json::array({{{"samplers", Json::array({{{"input", 0}, {"output", 1}}, {{"input", 0}, {"output", 2}}})},
+                                  {"channels", Json::array({ptr_rot, ptr_mat})}}});
+  anim::Animations a = anim::read_animations(io::load(write_gltf("pointers", j, bin)));
+  for (const anim::Problem& p : a.problems) EXPECT_FALSE(p.error) << p.message;
+  ASSERT_EQ(a.clips[0].tracks.size(), 2u);
+  const anim::Track& rot = a.clips[0].tracks[0];
+  EXPECT_EQ(rot.node, 1);
+  EXPECT_EQ(rot.path, anim::Path::Rotation);
+  EXPECT_EQ(rot.pointer, "/nodes/1/rotation");
+  EXPECT_TRUE(rot.is_pointer());
+  EXPECT_EQ(rot.values[3], 1.0f);  // (0, 0, 0, 2) normalized
+  const anim::Track& mat = a.clips[0].tracks[1];
+  EXPECT_EQ(mat.node, -1);
+  EXPECT_EQ(mat.path, anim::Path::Pointer);
+  EXPECT_EQ(mat.width, 4);
+}
+
+TEST(Animation, OneSelectorForEveryCommand) {
+  const std::vector<std::string> names = {"Walk", "Run", "Walk", "7"};
+  using V = std::vector<int>;
+  EXPECT_EQ(anim::select_animations(names, {}, "f.glb"), (V{0, 1, 2, 3}));
+  EXPECT_EQ(anim::select_animations(names, {"Walk"}, "f.glb"), (V{0, 2}));  // every animation of that name
+  EXPECT_EQ(anim::select_animations(names, {"1"}, "f.glb"), (V{1}));        // else by index
+  EXPECT_EQ(anim::select_animations(names, {"7"}, "f.glb"), (V{3}));        // a name wins over an index
+  EXPECT_EQ(anim::select_animations(names, {"Run", "0"}, "f.glb"), (V{0, 1}));
+  try {
+    anim::select_animations(names, {"Jump"}, "f.glb");
+    FAIL() << "no throw";
+  } catch (const io::UsageError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "f.glb: --animation Jump: no animation has that name or index (the file has 0 \"Walk\", 1 \"Run\", 2 \"Walk\", 3 \"7\")");
+  }
+  EXPECT_THROW(anim::select_animations(names, {"4"}, "f.glb"), io::UsageError);
+  EXPECT_THROW(anim::select_animations({}, {"0"}, "f.glb"), io::UsageError);
+}
+
+TEST(Animation, OutlineReadsTimesOnlyOncePerAccessor) {
+  std::vector<uint8_t> bin;
+  for (float t : {0.5f, 2.0f}) put(bin, t);
+  for (float t : {0.25f, 1.0f}) put(bin, t);
+  for (int i = 0; i < 6; ++i) put(bin, float(i));
+  Json j;
+  j["nodes"] = Json::array({Json::object()});
+  j["bufferViews"] = Json::array({{{"buffer", 0}, {"byteLength", 8}}, {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 8}},
+                                  {{"buffer", 0}, {"byteOffset", 16}, {"byteLength", 24}}});
+  j["accessors"] = Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}},
+                                {{"bufferView", 1}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}},
+                                {{"bufferView", 2}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}}});
+  // Channel 1 has no target node and no pointer: its times (from 0.25) do not count.
+  j["animations"] = Json::array(
+      {{{"name", "A"},
+        {"samplers", Json::array({{{"input", 0}, {"output", 2}, {"interpolation", "STEP"}}, {{"input", 1}, {"output", 2}}})},
+        {"channels", Json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}},
+                                  {{"sampler", 1}, {"target", {{"path", "scale"}}}},
+                                  {{"sampler", 9}, {"target", {{"node", 0}, {"path", "rotation"}}}}})}},
+       {{"name", "empty"}}});
+  std::vector<anim::ClipOutline> o = anim::outline_animations(io::load(write_gltf("outline", j, bin)));
+  ASSERT_EQ(o.size(), 2u);
+  EXPECT_EQ(o[0].name, "A");
+  ASSERT_EQ(o[0].channels.size(), 3u);
+  EXPECT_EQ(o[0].channels[0].interpolation, "STEP");
+  EXPECT_EQ(o[0].channels[1].interpolation, "LINEAR");
+  EXPECT_EQ(o[0].channels[1].node, -1);
+  EXPECT_EQ(o[0].channels[2].sampler, -1);  // out of range
+  EXPECT_TRUE(o[0].has_times);
+  EXPECT_EQ(o[0].start, 0.5);
+  EXPECT_EQ(o[0].end, 2.0);
+  EXPECT_TRUE(o[1].channels.empty());
+  EXPECT_FALSE(o[1].has_times);
+}
