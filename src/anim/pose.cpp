@@ -35,24 +35,23 @@ int index_member(const io::Json& obj, const char* key, size_t limit, const std::
 // M = T * R * S (glTF 2.0, 3.5.3: node transforms), rotation normalized first.
 glm::mat4 trs_matrix(const Trs& t) { return math::trs_to_matrix(t.translation, t.rotation, t.scale); }
 
-}  // namespace
-
-Rig read_rig(const io::Document& doc) {
-  const std::string file = io::display_name(doc);
-  Rig rig;
-  static const io::Json kEmpty = io::Json::array();
-  auto array = [&](const char* key) -> const io::Json& {
+// The arrays a rig is read from; an absent one is empty, a present one must be an array.
+struct RigSource {
+  const io::Document& doc;
+  std::string file;
+  const io::Json& array(const char* key) const {
+    static const io::Json kEmpty = io::Json::array();
     const io::Json* a = io::member(doc.json, key);
     if (!a) return kEmpty;
     io::array_size(*a, file, key);
     return *a;
-  };
-  const io::Json& nodes = array("nodes");
-  const io::Json& meshes = array("meshes");
-  const io::Json& skins = array("skins");
-  const io::Json& cameras = array("cameras");
-  const io::Json& scenes = array("scenes");
+  }
+};
 
+// Rest TRS, matrix, mesh, skin, camera and rest morph weights of every node.
+void read_nodes(const RigSource& src, Rig* rig) {
+  const io::Json& nodes = src.array("nodes");
+  const io::Json& meshes = src.array("meshes");
   // Morph target count per mesh: the largest over its primitives.
   std::vector<size_t> targets(meshes.size(), 0);
   std::vector<std::vector<float>> mesh_weights(meshes.size());
@@ -63,12 +62,11 @@ Rig read_rig(const io::Document& doc) {
     if (const io::Json* w = io::member(meshes[m], "weights"); w && w->is_array())
       for (const auto& x : *w) mesh_weights[m].push_back(x.is_number() ? x.get<float>() : 0.0f);
   }
-
-  rig.nodes.resize(nodes.size());
+  rig->nodes.resize(nodes.size());
   for (size_t i = 0; i < nodes.size(); ++i) {
     const io::Json& n = nodes[i];
     const std::string place = "nodes[" + std::to_string(i) + "]";
-    Rig::Node& node = rig.nodes[i];
+    Rig::Node& node = rig->nodes[i];
     node.name = io::get_string(n, "name");
     read_numbers(n, "translation", &node.rest.translation.x, 3);
     float q[4];
@@ -79,9 +77,9 @@ Rig read_rig(const io::Document& doc) {
       node.has_matrix = true;
       node.matrix = glm::make_mat4(m);  // column-major, as glTF stores it
     }
-    node.mesh = index_member(n, "mesh", meshes.size(), file, place);
-    node.skin = index_member(n, "skin", skins.size(), file, place);
-    node.camera = index_member(n, "camera", cameras.size(), file, place);
+    node.mesh = index_member(n, "mesh", meshes.size(), src.file, place);
+    node.skin = index_member(n, "skin", src.array("skins").size(), src.file, place);
+    node.camera = index_member(n, "camera", src.array("cameras").size(), src.file, place);
     if (node.mesh >= 0) {
       node.weights.assign(targets[node.mesh], 0.0f);
       const std::vector<float>& mw = mesh_weights[node.mesh];
@@ -91,77 +89,102 @@ Rig read_rig(const io::Document& doc) {
           node.weights[k] = (*w)[k].is_number() ? (*w)[k].get<float>() : 0.0f;
     }
   }
+}
+
+// Parents from children lists, then every node ordered after its parent; a node never reached
+// from a parentless one is on a cycle.
+void read_hierarchy(const RigSource& src, Rig* rig) {
+  const io::Json& nodes = src.array("nodes");
   for (size_t i = 0; i < nodes.size(); ++i) {
     const io::Json* children = io::member(nodes[i], "children");
     if (!children) continue;
     const std::string place = "nodes[" + std::to_string(i) + "].children";
-    io::array_size(*children, file, place);
+    io::array_size(*children, src.file, place);
     for (const auto& c : *children) {
-      if (!c.is_number_unsigned() || c.get<uint64_t>() >= nodes.size()) io::fail(file, place, "child index out of range");
+      if (!c.is_number_unsigned() || c.get<uint64_t>() >= nodes.size()) io::fail(src.file, place, "child index out of range");
       const size_t ci = c.get<uint64_t>();
-      if (rig.nodes[ci].parent >= 0 || ci == i)
-        io::fail(file, place, "node " + std::to_string(ci) + " has more than one parent");
-      rig.nodes[ci].parent = int(i);
+      if (rig->nodes[ci].parent >= 0 || ci == i)
+        io::fail(src.file, place, "node " + std::to_string(ci) + " has more than one parent");
+      rig->nodes[ci].parent = int(i);
     }
   }
-  // Parents first: walk down from every parentless node; a node never reached is on a cycle.
   std::vector<std::vector<int>> kids(nodes.size());
   for (size_t i = 0; i < nodes.size(); ++i)
-    if (rig.nodes[i].parent >= 0) kids[rig.nodes[i].parent].push_back(int(i));
+    if (rig->nodes[i].parent >= 0) kids[rig->nodes[i].parent].push_back(int(i));
   for (size_t i = 0; i < nodes.size(); ++i) {
-    if (rig.nodes[i].parent >= 0) continue;
-    size_t head = rig.order.size();
-    rig.order.push_back(int(i));
-    while (head < rig.order.size()) {
-      for (int k : kids[rig.order[head]]) rig.order.push_back(k);
+    if (rig->nodes[i].parent >= 0) continue;
+    size_t head = rig->order.size();
+    rig->order.push_back(int(i));
+    while (head < rig->order.size()) {
+      for (int k : kids[rig->order[head]]) rig->order.push_back(k);
       ++head;
     }
   }
-  if (rig.order.size() != nodes.size()) {
+  if (rig->order.size() != nodes.size()) {
     std::vector<char> seen(nodes.size(), 0);
-    for (int n : rig.order) seen[n] = 1;
+    for (int n : rig->order) seen[n] = 1;
     const size_t bad = std::find(seen.begin(), seen.end(), 0) - seen.begin();
-    io::fail(file, "nodes[" + std::to_string(bad) + "]", "is part of a cycle in the node hierarchy");
+    io::fail(src.file, "nodes[" + std::to_string(bad) + "]", "is part of a cycle in the node hierarchy");
   }
+}
 
-  // Roots of the scene drawn.
+// Roots of the scene drawn: "scene", else scenes[0], else every parentless node.
+void read_roots(const RigSource& src, Rig* rig) {
+  const io::Json& scenes = src.array("scenes");
+  const size_t node_count = rig->nodes.size();
   int scene = -1;
-  if (io::member(doc.json, "scene")) scene = index_member(doc.json, "scene", scenes.size(), file, "");
+  if (io::member(src.doc.json, "scene")) scene = index_member(src.doc.json, "scene", scenes.size(), src.file, "");
   else if (!scenes.empty()) scene = 0;
-  if (scene >= 0) {
-    const std::string place = "scenes[" + std::to_string(scene) + "]";
-    if (const io::Json* sn = io::member(scenes[scene], "nodes")) {
-      io::array_size(*sn, file, place + ".nodes");
-      for (const auto& r : *sn) {
-        if (!r.is_number_unsigned() || r.get<uint64_t>() >= nodes.size()) io::fail(file, place + ".nodes", "index out of range");
-        rig.roots.push_back(int(r.get<uint64_t>()));
-      }
-    }
-  } else {
-    for (size_t i = 0; i < nodes.size(); ++i)
-      if (rig.nodes[i].parent < 0) rig.roots.push_back(int(i));
+  if (scene < 0) {
+    for (size_t i = 0; i < node_count; ++i)
+      if (rig->nodes[i].parent < 0) rig->roots.push_back(int(i));
+    return;
   }
+  const std::string place = "scenes[" + std::to_string(scene) + "]";
+  if (const io::Json* sn = io::member(scenes[scene], "nodes")) {
+    io::array_size(*sn, src.file, place + ".nodes");
+    for (const auto& r : *sn) {
+      if (!r.is_number_unsigned() || r.get<uint64_t>() >= node_count) io::fail(src.file, place + ".nodes", "index out of range");
+      rig->roots.push_back(int(r.get<uint64_t>()));
+    }
+  }
+}
 
-  rig.skins.resize(skins.size());
+// Joints and inverse bind matrices (identity when the accessor is absent).
+void read_skins(const RigSource& src, Rig* rig) {
+  const io::Json& skins = src.array("skins");
+  const size_t node_count = rig->nodes.size();
+  rig->skins.resize(skins.size());
   for (size_t s = 0; s < skins.size(); ++s) {
     const std::string place = "skins[" + std::to_string(s) + "]";
     const io::Json* joints = io::member(skins[s], "joints");
-    if (!joints) io::fail(file, place + ".joints", "missing");
-    io::array_size(*joints, file, place + ".joints");
-    Rig::Skin& skin = rig.skins[s];
+    if (!joints) io::fail(src.file, place + ".joints", "missing");
+    io::array_size(*joints, src.file, place + ".joints");
+    Rig::Skin& skin = rig->skins[s];
     for (const auto& j : *joints) {
-      if (!j.is_number_unsigned() || j.get<uint64_t>() >= nodes.size()) io::fail(file, place + ".joints", "index out of range");
+      if (!j.is_number_unsigned() || j.get<uint64_t>() >= node_count) io::fail(src.file, place + ".joints", "index out of range");
       skin.joints.push_back(int(j.get<uint64_t>()));
     }
     skin.inverse_bind.assign(skin.joints.size(), glm::mat4(1.0f));
-    const int ibm = index_member(skins[s], "inverseBindMatrices", array("accessors").size(), file, place);
+    const int ibm = index_member(skins[s], "inverseBindMatrices", src.array("accessors").size(), src.file, place);
     if (ibm >= 0) {
-      const std::vector<float> m = io::read_accessor_floats(doc, ibm);
+      const std::vector<float> m = io::read_accessor_floats(src.doc, ibm);
       if (m.size() < skin.joints.size() * 16)
-        io::fail(file, place + ".inverseBindMatrices", "has fewer matrices than the skin has joints");
+        io::fail(src.file, place + ".inverseBindMatrices", "has fewer matrices than the skin has joints");
       for (size_t j = 0; j < skin.joints.size(); ++j) skin.inverse_bind[j] = glm::make_mat4(m.data() + j * 16);
     }
   }
+}
+
+}  // namespace
+
+Rig read_rig(const io::Document& doc) {
+  const RigSource src{doc, io::display_name(doc)};
+  Rig rig;
+  read_nodes(src, &rig);
+  read_hierarchy(src, &rig);
+  read_roots(src, &rig);
+  read_skins(src, &rig);
   return rig;
 }
 

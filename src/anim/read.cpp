@@ -66,162 +66,201 @@ struct Reader {
     return true;
   }
 
+  // What the steps of one channel hand on: the raw target path, what a node pointer drives, and
+  // the sampler's accessors.
+  struct Channel {
+    std::string path;             // target.path as written
+    Path drives = Path::Pointer;  // for a pointer track: the node path it drives, if any
+    int drives_node = -1;
+    int in_acc = -1, out_acc = -1;
+  };
+
+  // The target: a node's TRS or weights, or a KHR_animation_pointer (node pointers obey the rules
+  // of the node channel they stand for). False when the channel cannot be read.
+  bool read_target(const Json& channel, Targets& targets, Track& tr, Channel& ch) {
+    const Json* target = member(channel, "target");
+    if (!target || !target->is_object()) return problem(true, "has no target"), false;
+    ch.path = io::get_string(*target, "path");
+    const Json* node_json = member(*target, "node");
+    if (ch.path == "pointer") {
+      const Json* ext = member(*target, "extensions");
+      const Json* ptr = ext ? member(*ext, "KHR_animation_pointer") : nullptr;
+      const Json* p = ptr ? member(*ptr, "pointer") : nullptr;
+      if (!p || !p->is_string() || p->get<std::string>().empty() || p->get<std::string>()[0] != '/')
+        return problem(true, "path \"pointer\" without a KHR_animation_pointer JSON pointer"), false;
+      tr.path = Path::Pointer;
+      tr.pointer = p->get<std::string>();
+      int pn;
+      if (!parse_node_pointer(tr.pointer, &pn, &ch.drives)) return true;
+      if (!node(pn)) return false;
+      if (member(*node(pn), "matrix")) return problem(true, "pointer " + tr.pointer + " targets a node that has a matrix"), false;
+      if (!targets.insert({pn, int(ch.drives)}).second)
+        return problem(true, "a second channel on node " + std::to_string(pn) + " " + path_name(ch.drives) + " in the same animation"),
+               false;
+      ch.drives_node = pn;
+      return true;
+    }
+    if (ch.path != "translation" && ch.path != "rotation" && ch.path != "scale" && ch.path != "weights")
+      return problem(true, "unknown target path \"" + ch.path + "\""), false;
+    tr.path = ch.path == "translation" ? Path::Translation : ch.path == "rotation" ? Path::Rotation
+            : ch.path == "scale"       ? Path::Scale       : Path::Weights;
+    if (!node_json) return problem(false, "has no target node; viewers ignore it, and so does gltf-bake"), false;
+    if (!node_json->is_number_unsigned()) return problem(true, "target node is not a non-negative integer"), false;
+    if (node_json->get<uint64_t>() > uint64_t(INT32_MAX))
+      return problem(true, "target node " + std::to_string(node_json->get<uint64_t>()) + " is out of range"), false;
+    tr.node = node_json->get<int>();
+    const Json* n = node(tr.node);
+    if (!n) return false;
+    if (member(*n, "matrix"))
+      return problem(true, "targets node " + std::to_string(tr.node) + " \"" + io::get_string(*n, "name") +
+                               "\", which has a matrix (animated nodes must use translation/rotation/scale)"),
+             false;
+    if (!targets.insert({tr.node, int(tr.path)}).second)
+      return problem(true, "a second channel on node " + std::to_string(tr.node) + " " + ch.path + " in the same animation"), false;
+    return true;
+  }
+
+  // The sampler: interpolation, input and output accessors, and the component types the spec
+  // allows (float times; float translation and scale; float or normalized (u)byte/(u)short
+  // rotations (signed) and weights, KHR_mesh_quantization).
+  bool read_sampler(const Json& anim, const Json& channel, Track& tr, Channel& ch) {
+    const Json* samplers = member(anim, "samplers");
+    const Json* s = member(channel, "sampler");
+    if (!s || !s->is_number_unsigned() || !samplers || !samplers->is_array() || s->get<uint64_t>() >= samplers->size())
+      return problem(true, "sampler index is missing or out of range"), false;
+    tr.sampler = s->get<int>();
+    const std::string sp = "samplers[" + std::to_string(tr.sampler) + "]";
+    const Json& sampler = (*samplers)[tr.sampler];
+    if (const Json* i = member(sampler, "interpolation"); i && !i->is_string())
+      return problem(true, sp + ".interpolation is not a string"), false;
+    std::string interp = io::get_string(sampler, "interpolation", "LINEAR");
+    if (!io::parse_interpolation(interp, &tr.interpolation))
+      return problem(true, sp + " has unknown interpolation \"" + interp + "\""), false;
+
+    const Json* in = member(sampler, "input");
+    const Json* outp = member(sampler, "output");
+    if (!in || !in->is_number_unsigned() || !outp || !outp->is_number_unsigned())
+      return problem(true, sp + " needs input and output accessors"), false;
+    const Json* accessors = member(doc.json, "accessors");
+    const uint64_t accessor_total = accessors && accessors->is_array() ? accessors->size() : 0;
+    if (in->get<uint64_t>() >= accessor_total || outp->get<uint64_t>() >= accessor_total)
+      return problem(true, sp + " names accessor " + std::to_string(std::max(in->get<uint64_t>(), outp->get<uint64_t>())) +
+                               " of " + std::to_string(accessor_total)),
+             false;
+    ch.in_acc = in->get<int>();
+    ch.out_acc = outp->get<int>();
+
+    bool in_norm = false, out_norm = false;
+    if (io::accessor_component_type(doc, ch.in_acc, &in_norm) != io::kFloat)
+      return problem(true, "sampler input accessor " + std::to_string(ch.in_acc) + " is not FLOAT"), false;
+    const int out_type = io::accessor_component_type(doc, ch.out_acc, &out_norm);
+    const Path checked = tr.path == Path::Pointer ? ch.drives : tr.path;
+    const bool out_ok = out_type == io::kFloat ||
+                        (checked == Path::Rotation && out_norm && (out_type == io::kByte || out_type == io::kShort)) ||
+                        (checked == Path::Weights && out_norm && out_type != io::kUnsignedInt) || checked == Path::Pointer;
+    if (!out_ok)
+      return problem(true, "output accessor " + std::to_string(ch.out_acc) + " has componentType " + std::to_string(out_type) +
+                               (out_norm ? " (normalized)" : "") + ", which " + path_name(checked) + " does not allow"),
+             false;
+    return true;
+  }
+
+  // Floats per key: 3 or 4 for TRS, the morph target count for weights, for a pointer what its
+  // output holds per key (a pointer to an array such as /meshes/0/weights stores several scalars).
+  int key_width(const Track& tr, const Channel& ch, size_t n, int out_components, uint64_t out_count) {
+    switch (tr.path) {
+      case Path::Translation: case Path::Scale: return 3;
+      case Path::Rotation: return 4;
+      case Path::Weights: {
+        const int width = morph_target_count(doc, tr.node);
+        if (width == 0) problem(true, "weights channel on node " + std::to_string(tr.node) + ", whose mesh has no morph targets");
+        return width;
+      }
+      case Path::Pointer: {
+        const uint64_t per = uint64_t(tr.interpolation == Interpolation::CubicSpline ? 3 : 1) * n;
+        if (out_count == 0 || out_count % per != 0) {
+          problem(true, "output accessor " + std::to_string(ch.out_acc) + " has " + std::to_string(out_count) +
+                            " elements, not a multiple of the " + std::to_string(per) + " the keys need");
+          return 0;
+        }
+        return out_components * int(out_count / per);
+      }
+    }
+    return 0;
+  }
+
+  // The keys: times checked, output counted against them, values decoded, CUBICSPLINE split into
+  // in-tangents, values and out-tangents. Decoding throws io::Error for malformed accessors: that
+  // makes the whole file unreadable.
+  bool read_keys(Track& tr, const Channel& ch) {
+    if (io::accessor_components(doc, ch.in_acc) != 1)
+      return problem(true, "sampler input accessor " + std::to_string(ch.in_acc) + " is not SCALAR"), false;
+    tr.times = io::read_accessor_floats(doc, ch.in_acc);
+    if (!check_times(tr.times)) return false;
+    const size_t n = tr.times.size();
+    const bool cubic = tr.interpolation == Interpolation::CubicSpline;
+    if (cubic && n < 2) return problem(true, "CUBICSPLINE needs at least 2 keys"), false;
+
+    const int out_components = io::accessor_components(doc, ch.out_acc);
+    const uint64_t out_count = uint64_t(io::accessor_count(doc, ch.out_acc));
+    const int width = key_width(tr, ch, n, out_components, out_count);
+    if (width == 0) return false;
+    const int expected_components = tr.path == Path::Weights ? 1 : tr.path == Path::Pointer ? out_components : width;
+    if (ch.drives_node >= 0) {
+      // A node pointer must carry what the node's own channel would.
+      const int want = ch.drives == Path::Rotation ? 4 : ch.drives == Path::Weights ? morph_target_count(doc, ch.drives_node) : 3;
+      if (width != want)
+        return problem(true, "pointer " + tr.pointer + " has " + std::to_string(width) + " values per key, " +
+                                 path_name(ch.drives) + " needs " + std::to_string(want)),
+               false;
+    }
+    if (out_components != expected_components)
+      return problem(true, "output accessor " + std::to_string(ch.out_acc) + " has " + std::to_string(out_components) +
+                               " components per element, " + ch.path + " needs " + std::to_string(expected_components)),
+             false;
+    const uint64_t per_key = uint64_t(cubic ? 3 : 1) *
+                             (tr.path == Path::Weights ? width : tr.path == Path::Pointer ? width / out_components : 1);
+    if (out_count != per_key * n)
+      return problem(true, "output accessor " + std::to_string(ch.out_acc) + " has " + std::to_string(out_count) +
+                               " elements; " + std::to_string(n) + " keys need " + std::to_string(per_key * n) +
+                               (cubic ? " (3 per key for CUBICSPLINE)" : "") +
+                               (tr.path == Path::Weights ? " (" + std::to_string(width) + " morph targets per key)" : "")),
+             false;
+    std::vector<float> raw = io::read_accessor_floats(doc, ch.out_acc);
+    for (size_t i = 0; i < raw.size(); ++i)
+      if (!std::isfinite(raw[i]))
+        return problem(true, "output value " + std::to_string(i) + " of accessor " + std::to_string(ch.out_acc) + " is not finite"),
+               false;
+    tr.width = width;
+    if (!cubic) {
+      tr.values = std::move(raw);
+      return true;
+    }
+    // glTF stores per key: in-tangent, value, out-tangent, each `width` floats.
+    const size_t w = size_t(width);
+    tr.in_tangents.resize(n * w);
+    tr.values.resize(n * w);
+    tr.out_tangents.resize(n * w);
+    for (size_t k = 0; k < n; ++k)
+      for (size_t c = 0; c < w; ++c) {
+        tr.in_tangents[k * w + c] = raw[(3 * k + 0) * w + c];
+        tr.values[k * w + c] = raw[(3 * k + 1) * w + c];
+        tr.out_tangents[k * w + c] = raw[(3 * k + 2) * w + c];
+      }
+    return true;
+  }
+
   // Fills *out and sets `read` when the channel reads without error.
   bool read = false;
   void read_channel(const Json& anim, const Json& channel, int animation, Targets& targets, Track* out) {
     Track tr;
     tr.animation = animation;
-    Path drives = Path::Pointer;  // for a pointer track: the node path it drives, if any
-    int drives_node = -1;
-    const Json* target = member(channel, "target");
-    if (!target || !target->is_object()) return problem(true, "has no target");
-    std::string path = io::get_string(*target, "path");
-    const Json* node_json = member(*target, "node");
-    if (path == "pointer") {
-      const Json* ext = member(*target, "extensions");
-      const Json* ptr = ext ? member(*ext, "KHR_animation_pointer") : nullptr;
-      const Json* p = ptr ? member(*ptr, "pointer") : nullptr;
-      if (!p || !p->is_string() || p->get<std::string>().empty() || p->get<std::string>()[0] != '/')
-        return problem(true, "path \"pointer\" without a KHR_animation_pointer JSON pointer");
-      tr.path = Path::Pointer;
-      tr.pointer = p->get<std::string>();
-      // A pointer at /nodes/N/{translation,rotation,scale,weights} obeys the rules of that channel.
-      if (int pn; parse_node_pointer(tr.pointer, &pn, &drives)) {
-        if (!node(pn)) return;
-        if (member(*node(pn), "matrix"))
-          return problem(true, "pointer " + tr.pointer + " targets a node that has a matrix");
-        if (!targets.insert({pn, int(drives)}).second)
-          return problem(true, "a second channel on node " + std::to_string(pn) + " " + path_name(drives) + " in the same animation");
-        drives_node = pn;
-      }
-    } else if (path == "translation" || path == "rotation" || path == "scale" || path == "weights") {
-      tr.path = path == "translation" ? Path::Translation : path == "rotation" ? Path::Rotation
-              : path == "scale"       ? Path::Scale       : Path::Weights;
-      if (!node_json) return problem(false, "has no target node; viewers ignore it, and so does gltf-bake");
-      if (!node_json->is_number_unsigned()) return problem(true, "target node is not a non-negative integer");
-      if (node_json->get<uint64_t>() > uint64_t(INT32_MAX))
-        return problem(true, "target node " + std::to_string(node_json->get<uint64_t>()) + " is out of range");
-      tr.node = node_json->get<int>();
-      const Json* n = node(tr.node);
-      if (!n) return;
-      if (member(*n, "matrix"))
-        return problem(true, "targets node " + std::to_string(tr.node) + " \"" + io::get_string(*n, "name") +
-                                 "\", which has a matrix (animated nodes must use translation/rotation/scale)");
-      if (!targets.insert({tr.node, int(tr.path)}).second)
-        return problem(true, "a second channel on node " + std::to_string(tr.node) + " " + path + " in the same animation");
-    } else {
-      return problem(true, "unknown target path \"" + path + "\"");
-    }
-
-    const Json* samplers = member(anim, "samplers");
-    const Json* s = member(channel, "sampler");
-    if (!s || !s->is_number_unsigned() || !samplers || !samplers->is_array() || s->get<uint64_t>() >= samplers->size())
-      return problem(true, "sampler index is missing or out of range");
-    tr.sampler = s->get<int>();
-    const Json& sampler = (*samplers)[tr.sampler];
-    if (const Json* i = member(sampler, "interpolation"); i && !i->is_string())
-      return problem(true, "samplers[" + std::to_string(tr.sampler) + "].interpolation is not a string");
-    std::string interp = io::get_string(sampler, "interpolation", "LINEAR");
-    if (!io::parse_interpolation(interp, &tr.interpolation))
-      return problem(true, "samplers[" + std::to_string(tr.sampler) + "] has unknown interpolation \"" + interp + "\"");
-
-    const Json* in = member(sampler, "input");
-    const Json* outp = member(sampler, "output");
-    if (!in || !in->is_number_unsigned() || !outp || !outp->is_number_unsigned())
-      return problem(true, "samplers[" + std::to_string(tr.sampler) + "] needs input and output accessors");
-    const Json* accessors = member(doc.json, "accessors");
-    const uint64_t accessor_total = accessors && accessors->is_array() ? accessors->size() : 0;
-    if (in->get<uint64_t>() >= accessor_total || outp->get<uint64_t>() >= accessor_total)
-      return problem(true, "samplers[" + std::to_string(tr.sampler) + "] names accessor " +
-                               std::to_string(std::max(in->get<uint64_t>(), outp->get<uint64_t>())) + " of " +
-                               std::to_string(accessor_total));
-    int in_acc = in->get<int>(), out_acc = outp->get<int>();
-
-    // Component types the spec allows: float times; float translation and scale; float or
-    // normalized (u)byte/(u)short rotations (signed) and weights (KHR_mesh_quantization).
-    bool in_norm = false, out_norm = false;
-    if (io::accessor_component_type(doc, in_acc, &in_norm) != io::kFloat)
-      return problem(true, "sampler input accessor " + std::to_string(in_acc) + " is not FLOAT");
-    const int out_type = io::accessor_component_type(doc, out_acc, &out_norm);
-    const Path checked = tr.path == Path::Pointer ? drives : tr.path;
-    const bool out_ok = out_type == io::kFloat ||
-                        (checked == Path::Rotation && out_norm && (out_type == io::kByte || out_type == io::kShort)) ||
-                        (checked == Path::Weights && out_norm && out_type != io::kUnsignedInt) || checked == Path::Pointer;
-    if (!out_ok)
-      return problem(true, "output accessor " + std::to_string(out_acc) + " has componentType " + std::to_string(out_type) +
-                               (out_norm ? " (normalized)" : "") + ", which " + path_name(checked) + " does not allow");
-
-    // Decoding throws io::Error for malformed accessors: that makes the whole file unreadable.
-    int in_components = io::accessor_components(doc, in_acc);
-    if (in_components != 1) return problem(true, "sampler input accessor " + std::to_string(in_acc) + " is not SCALAR");
-    tr.times = io::read_accessor_floats(doc, in_acc);
-    if (!check_times(tr.times)) return;
-    const size_t n = tr.times.size();
-    if (tr.interpolation == Interpolation::CubicSpline && n < 2) return problem(true, "CUBICSPLINE needs at least 2 keys");
-
-    int out_components = io::accessor_components(doc, out_acc);
-    uint64_t out_count = uint64_t(io::accessor_count(doc, out_acc));
-    int width = 0;
-    switch (tr.path) {
-      case Path::Translation: case Path::Scale: width = 3; break;
-      case Path::Rotation: width = 4; break;
-      case Path::Weights: {
-        width = morph_target_count(doc, tr.node);
-        if (width == 0) return problem(true, "weights channel on node " + std::to_string(tr.node) + ", whose mesh has no morph targets");
-        break;
-      }
-      case Path::Pointer: {
-        // A pointer to an array (e.g. /meshes/0/weights) stores several scalars per key.
-        uint64_t per = uint64_t(tr.interpolation == Interpolation::CubicSpline ? 3 : 1) * n;
-        if (out_count % per != 0)
-          return problem(true, "output accessor " + std::to_string(out_acc) + " has " + std::to_string(out_count) +
-                                   " elements, not a multiple of the " + std::to_string(per) + " the keys need");
-        width = out_components * int(out_count / per);
-        break;
-      }
-    }
-    int expected_components = tr.path == Path::Weights ? 1 : tr.path == Path::Pointer ? out_components : width;
-    if (drives_node >= 0) {
-      // A node pointer must carry what the node's own channel would.
-      int want = drives == Path::Rotation ? 4 : drives == Path::Weights ? morph_target_count(doc, drives_node) : 3;
-      if (width != want)
-        return problem(true, "pointer " + tr.pointer + " has " + std::to_string(width) + " values per key, " +
-                                 path_name(drives) + " needs " + std::to_string(want));
-    }
-    if (out_components != expected_components)
-      return problem(true, "output accessor " + std::to_string(out_acc) + " has " + std::to_string(out_components) +
-                               " components per element, " + path + " needs " + std::to_string(expected_components));
-    const uint64_t per_key = uint64_t(tr.interpolation == Interpolation::CubicSpline ? 3 : 1) *
-                             (tr.path == Path::Weights ? width : tr.path == Path::Pointer ? width / out_components : 1);
-    if (out_count != per_key * n)
-      return problem(true, "output accessor " + std::to_string(out_acc) + " has " + std::to_string(out_count) +
-                               " elements; " + std::to_string(n) + " keys need " + std::to_string(per_key * n) +
-                               (tr.interpolation == Interpolation::CubicSpline ? " (3 per key for CUBICSPLINE)" : "") +
-                               (tr.path == Path::Weights ? " (" + std::to_string(width) + " morph targets per key)" : ""));
-    std::vector<float> raw = io::read_accessor_floats(doc, out_acc);
-    for (size_t i = 0; i < raw.size(); ++i)
-      if (!std::isfinite(raw[i]))
-        return problem(true, "output value " + std::to_string(i) + " of accessor " + std::to_string(out_acc) + " is not finite");
-    tr.width = width;
-    if (tr.interpolation == Interpolation::CubicSpline) {
-      // glTF stores per key: in-tangent, value, out-tangent, each `width` floats.
-      const size_t w = size_t(width);
-      tr.in_tangents.resize(n * w);
-      tr.values.resize(n * w);
-      tr.out_tangents.resize(n * w);
-      for (size_t k = 0; k < n; ++k)
-        for (size_t c = 0; c < w; ++c) {
-          tr.in_tangents[k * w + c] = raw[(3 * k + 0) * w + c];
-          tr.values[k * w + c] = raw[(3 * k + 1) * w + c];
-          tr.out_tangents[k * w + c] = raw[(3 * k + 2) * w + c];
-        }
-    } else {
-      tr.values = std::move(raw);
-    }
+    Channel ch;
+    if (!read_target(channel, targets, tr, ch) || !read_sampler(anim, channel, tr, ch) || !read_keys(tr, ch)) return;
     // From here on a node pointer is the node channel it stands for (the pointer string stays).
-    if (drives_node >= 0) {
-      tr.node = drives_node;
-      tr.path = drives;
+    if (ch.drives_node >= 0) {
+      tr.node = ch.drives_node;
+      tr.path = ch.drives;
     }
     if (tr.path == Path::Rotation) normalize_rotations(tr);
     if (failed) return;
@@ -294,6 +333,20 @@ bool parse_node_pointer(const std::string& p, int* node, Path* path) {
   else return false;
   *node = n;
   return true;
+}
+
+std::string error_list(const std::vector<std::string>& errors) {
+  std::string msg = errors.empty() ? "" : errors.front();
+  for (size_t i = 1; i < errors.size() && i < 10; ++i) msg += "\n  " + errors[i];
+  if (errors.size() > 10) msg += "\n  ... and " + std::to_string(errors.size() - 10) + " more";
+  return msg;
+}
+
+std::vector<std::string> check_problems(const std::vector<Problem>& problems) {
+  std::vector<std::string> errors, warnings;
+  for (const Problem& p : problems) (p.error ? errors : warnings).push_back(p.message);
+  if (!errors.empty()) throw io::Error(error_list(errors));
+  return warnings;
 }
 
 std::vector<int> select_animations(const std::vector<std::string>& names, const std::vector<std::string>& selectors,

@@ -55,6 +55,12 @@ struct ClipOutline {
 // once). Throws io::Error when "animations" is not an array or an input accessor is malformed.
 std::vector<ClipOutline> outline_animations(const io::Document& doc);
 
+// Every command's rule for a file's animation problems: errors stop it (one io::Error naming the
+// first ten), warnings come back for the caller to print. inspect alone lists them all instead.
+std::vector<std::string> check_problems(const std::vector<Problem>& problems);
+// One message for several errors: the first, then up to nine more on indented lines.
+std::string error_list(const std::vector<std::string>& errors);
+
 // The one animation selector of every command: each selector picks the animations of exactly that
 // name, else the one of that index. No selectors: every animation. Throws io::UsageError naming
 // the selector that matches nothing and listing what the file has.

@@ -297,14 +297,6 @@ void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   bake_track(track, plan, s, file, cplace, ab, r);
 }
 
-// "first error\n  second ..." (at most 10), for one io::Error that names every bad channel.
-std::string join_errors(const std::vector<std::string>& errors) {
-  std::string msg = errors.front();
-  for (size_t i = 1; i < errors.size() && i < 10; ++i) msg += "\n  " + errors[i];
-  if (errors.size() > 10) msg += "\n  ... and " + std::to_string(errors.size() - 10) + " more";
-  return msg;
-}
-
 }  // namespace
 
 std::string BakeJob::validate() const {
@@ -376,7 +368,7 @@ void BakeJob::run() const {
     r.report.animations.push_back(std::move(ab.report));
     if (!ab.out.channels.empty()) r.animations.push_back(std::move(ab.out));
   }
-  if (!errors.empty()) throw io::Error(join_errors(errors));
+  if (!errors.empty()) throw io::Error(anim::error_list(errors));
 }
 
 }  // namespace bake

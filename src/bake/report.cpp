@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/text.h"
+
 namespace bake {
 
 namespace {
@@ -13,18 +15,7 @@ using Json = nlohmann::ordered_json;
 
 // Deviations are measured in double but only meaningful to a few digits; rounding keeps the
 // report stable across compilers' last-bit differences.
-double round_sig(double v) {
-  if (v <= 0) return v;
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return std::strtod(buf, nullptr);
-}
-
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
+double round_sig(double v) { return v <= 0 ? v : io::rounded(v, 6); }
 
 }  // namespace
 
@@ -91,19 +82,19 @@ std::string report_summary(const Report& r, bool verbose) {
       }
     }
   s += r.output + ": " + std::to_string(baked) + " channel" + (baked == 1 ? "" : "s") + " baked";
-  if (r.fps > 0 && r.output_interpolation != "keys") s += " at " + fmt("%g", r.fps) + " fps";
+  if (r.fps > 0 && r.output_interpolation != "keys") s += " at " + io::number(r.fps, 6) + " fps";
   s += " (" + r.output_interpolation + ")";
   if (kept) s += ", " + std::to_string(kept) + " kept as they were";
   s += "; " + std::to_string(in_keys) + " keys in, " + std::to_string(out_keys) + " out";
-  if (worst_units >= 0) s += "; max deviation " + fmt("%.3g", worst_units) + " units";
-  if (worst_degrees >= 0) s += (worst_units >= 0 ? ", " : "; max deviation ") + fmt("%.3g", worst_degrees) + " deg";
+  if (worst_units >= 0) s += "; max deviation " + io::number(worst_units, 3) + " units";
+  if (worst_degrees >= 0) s += (worst_units >= 0 ? ", " : "; max deviation ") + io::number(worst_degrees, 3) + " deg";
   s += "\n";
   for (const std::string& n : r.notes) s += "  note: " + n + "\n";
   if (!verbose) return s;
   for (const AnimationReport& a : r.animations) {
     s += "  animations[" + std::to_string(a.index) + "]" + (a.name.empty() ? "" : " \"" + a.name + "\"");
     if (a.baked) {
-      s += ": " + fmt("%.6g", a.start) + " .. " + fmt("%.6g", a.end) + " s, " + std::to_string(a.frames) + " frames";
+      s += ": " + io::number(a.start, 6) + " .. " + io::number(a.end, 6) + " s, " + std::to_string(a.frames) + " frames";
     } else {
       s += ": not selected, kept";
     }
@@ -118,7 +109,7 @@ std::string report_summary(const Report& r, bool verbose) {
       s += ": " + c.mode + ", " + c.source_interpolation + " " + std::to_string(c.source_keys) + " keys -> " +
            c.output_interpolation + " " + std::to_string(c.output_keys);
       if (c.looped) s += c.loop_closed ? ", loop closed" : ", looped";
-      if (c.max_deviation >= 0) s += ", max deviation " + fmt("%.3g", c.max_deviation) + " " + c.deviation_unit;
+      if (c.max_deviation >= 0) s += ", max deviation " + io::number(c.max_deviation, 3) + " " + c.deviation_unit;
       if (!c.note.empty()) s += " (" + c.note + ")";
       s += "\n";
     }

@@ -28,6 +28,8 @@ int run(int argc, const char* const* argv) {
   std::stable_sort(list.begin(), list.end(), [](auto& a, auto& b) { return a.first < b.first; });
   for (auto& [order, add] : list) add(app, &exit_code);
 
+  // diff's trouble exit is 2, as with diff(1) and cmp(1), where 1 means "they differ".
+  auto trouble = [&app] { return app.got_subcommand("diff") ? kUsageError : kInputError; };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -39,13 +41,13 @@ int run(int argc, const char* const* argv) {
     return kUsageError;
   } catch (const io::Error& e) {
     std::fprintf(stderr, "gltf-bake: %s\n", e.what());
-    return kInputError;
+    return trouble();
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "gltf-bake: out of memory\n");
-    return kInputError;
+    return trouble();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gltf-bake: internal error: %s\n", e.what());
-    return kInputError;
+    return trouble();
   }
   return exit_code;
 }

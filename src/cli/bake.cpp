@@ -67,8 +67,8 @@ struct Progress {
   }
 };
 
-void run(const Flags& f, int* exit_code) {
-  // Usage first: nothing is read before the flags make sense.
+// The bake settings the flags ask for; every usage error is found here, before anything is read.
+bake::Settings settings_from(const Flags& f) {
   bake::Settings s;
   s.curves = curve_settings(f.interp);
   s.fps = f.fps;
@@ -95,6 +95,11 @@ void run(const Flags& f, int* exit_code) {
   if (f.out == "-" && f.report == "-") throw UsageError("-o - and --report - both want standard output");
   if (f.out == "-" && !f.depfile.empty()) throw UsageError("--depfile needs -o FILE (a make target)");
   if (f.quiet && f.verbose) throw UsageError("-q and -v contradict each other");
+  return s;
+}
+
+void run(const Flags& f, int* exit_code) {
+  bake::Settings s = settings_from(f);
 
   // Channels come and go one at a time with buffers of similar sizes: keep freed memory for the
   // next one instead of returning it to the kernel and faulting fresh zeroed pages back in.

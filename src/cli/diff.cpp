@@ -13,6 +13,7 @@
 #include "cli/command.h"
 #include "io/error.h"
 #include "io/json_util.h"
+#include "io/text.h"
 #include "math/quat.h"
 
 namespace cli {
@@ -33,8 +34,7 @@ void load_side(const std::string& path, bool allow_external, Side* s) {
   options.allow_external_uris = allow_external;
   s->doc = io::load(path, options);
   s->anims = anim::read_animations(s->doc);
-  for (const anim::Problem& p : s->anims.problems)
-    if (p.error) throw io::Error(p.message);
+  for (const std::string& w : anim::check_problems(s->anims.problems)) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
   s->rig = anim::read_rig(s->doc);
   for (const auto& n : s->rig.nodes) {
     s->node_names.push_back(n.name);
@@ -60,13 +60,11 @@ std::string track_label(const Side& s, const anim::Track& t) {
   return "node " + std::to_string(t.node) + " \"" + s.node_names[t.node] + "\" " + anim::path_name(t.path);
 }
 
-const anim::Clip* find_clip(const Side& s, const std::string& want) {
-  for (const anim::Clip& c : s.anims.clips)
-    if (c.name == want) return &c;
-  char* end = nullptr;
-  long index = std::strtol(want.c_str(), &end, 10);
-  if (!want.empty() && *end == '\0' && index >= 0 && size_t(index) < s.anims.clips.size()) return &s.anims.clips[index];
-  return nullptr;
+// The first animation --animation names in this side's file (anim's one selector).
+const anim::Clip& find_clip(const Side& s, const std::string& want, const std::string& file) {
+  std::vector<std::string> names;
+  for (const anim::Clip& c : s.anims.clips) names.push_back(c.name);
+  return s.anims.clips[size_t(anim::select_animations(names, {want}, file).front())];
 }
 
 struct Tolerances {
@@ -104,11 +102,7 @@ const char* unit_of(anim::Path p) {
   }
 }
 
-double tidy(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return std::strtod(buf, nullptr);
-}
+double tidy(double v) { return io::rounded(v); }
 
 struct Flags {
   std::string a, b, animation;
@@ -119,23 +113,84 @@ struct Flags {
   bool allow_external = false;
 };
 
-// Compares one pair of clips; appends its report to out and returns whether all is within tolerance.
-bool compare_clips(const Flags& f, const Side& A, const anim::Clip& ca, const Side& B, const anim::Clip& cb, Json* out) {
-  // One timeline: both ranges at fps, plus every source key of both, so no key's error hides between frames.
-  double start = std::min(ca.start, cb.start), end = std::max(ca.end, cb.end);
-  if (std::string why = bake::check_frame_count(start, end, f.fps); !why.empty())
+// One timeline: both ranges at fps, plus every source key of both, so no key's error hides between frames.
+std::vector<double> common_times(const Flags& f, const anim::Clip& ca, const anim::Clip& cb, double* start, double* end) {
+  *start = std::min(ca.start, cb.start);
+  *end = std::max(ca.end, cb.end);
+  if (std::string why = bake::check_frame_count(*start, *end, f.fps); !why.empty())
     throw io::Error(f.a + " and " + f.b + ": animation " + std::to_string(ca.index) + ": " + why);
-  std::vector<double> times = bake::make_grid(start, end, f.fps).samples;
+  std::vector<double> times = bake::make_grid(*start, *end, f.fps).samples;
   for (const anim::Clip* c : {&ca, &cb})
     for (const anim::Track& t : c->tracks) times.insert(times.end(), t.times.begin(), t.times.end());
   std::sort(times.begin(), times.end());
   times.erase(std::unique(times.begin(), times.end()), times.end());
+  return times;
+}
 
+// One channel of A against its match in B: the largest difference and where it is.
+Json compare_channel(const Flags& f, const Side& A, const anim::Sampled& s, const anim::Sampled& o,
+                     std::span<const double> times, bool* within) {
+  const anim::Track& t = *s.track;
+  const anim::Path path = t.path;  // a pointer at a node's TRS is judged in that path's unit
+  Json ch = {{"channel", track_label(A, t)}, {"path", anim::path_name(path)}, {"unit", unit_of(path)}};
+  const double tol = f.tol.of(path);
+  if (o.track->width != t.width) {
+    ch["problem"] = "widths differ (" + std::to_string(t.width) + " and " + std::to_string(o.track->width) + ")";
+    ch["within"] = false;
+    *within = false;
+    return ch;
+  }
+  double worst = 0, at = times.empty() ? 0 : times[0];
+  for (size_t i = 0; i < times.size(); ++i) {
+    double d = difference(path, &s.values[i * t.width], &o.values[i * t.width], t.width);
+    if (d > worst) worst = d, at = times[i];
+  }
+  ch["max"] = tidy(worst);
+  ch["at"] = tidy(at);
+  ch["tolerance"] = tol;
+  ch["within"] = worst <= tol;
+  *within = *within && worst <= tol;
+  return ch;
+}
+
+// World positions of every node both files have, composed down each file's own hierarchy.
+Json compare_world(const Flags& f, const Side& A, std::span<const anim::Sampled> sa, const Side& B,
+                   std::span<const anim::Sampled> sb, std::span<const double> times, bool* within) {
+  std::vector<anim::Pose> pa(times.size()), pb(times.size());
+  anim::PoseJob ja{&A.rig, sa, pa}, jb{&B.rig, sb, pb};
+  if (std::string why = ja.validate(); !why.empty()) throw io::Error(f.a + ": " + why);
+  if (std::string why = jb.validate(); !why.empty()) throw io::Error(f.b + ": " + why);
+  ja.run();
+  jb.run();
+  std::map<std::string, int> b_nodes;
+  for (size_t n = 0; n < B.rig.nodes.size(); ++n) b_nodes[node_key(B, int(n))] = int(n);
+  Json world = Json::array();
+  for (size_t n = 0; n < A.rig.nodes.size(); ++n) {
+    auto it = b_nodes.find(node_key(A, int(n)));
+    if (it == b_nodes.end()) continue;
+    double worst = 0, at = times.empty() ? 0 : times[0];
+    for (size_t i = 0; i < times.size(); ++i) {
+      glm::vec3 p = pa[i].world[n][3], q = pb[i].world[it->second][3];
+      double d = glm::length(glm::dvec3(p) - glm::dvec3(q));
+      if (d > worst) worst = d, at = times[i];
+    }
+    const bool ok = worst <= f.tol.translation;
+    *within = *within && ok;
+    world.push_back({{"node", int(n)}, {"name", A.node_names[n]}, {"max", tidy(worst)}, {"at", tidy(at)},
+                     {"tolerance", f.tol.translation}, {"within", ok}});
+  }
+  return world;
+}
+
+// Compares one pair of clips; appends its report to out and returns whether all is within tolerance.
+bool compare_clips(const Flags& f, const Side& A, const anim::Clip& ca, const Side& B, const anim::Clip& cb, Json* out) {
+  double start = 0, end = 0;
+  const std::vector<double> times = common_times(f, ca, cb, &start, &end);
   // Each sampler as a glTF player plays it: its own interpolation, clamped outside its keys.
+  // Every track, pointers at materials, cameras or lights too (the pose ignores those).
   anim::CurveSettings settings;
   settings.loop = anim::CurveSettings::Loop::Off;
   std::vector<anim::Sampled> sa, sb;
-  // Every track, pointers at materials, cameras or lights too (the pose ignores those).
   if (std::string why = anim::sample_clip(ca, settings, times, &sa, true); !why.empty()) throw io::Error(f.a + ": " + why);
   if (std::string why = anim::sample_clip(cb, settings, times, &sb, true); !why.empty()) throw io::Error(f.b + ": " + why);
 
@@ -153,71 +208,22 @@ bool compare_clips(const Flags& f, const Side& A, const anim::Clip& ca, const Si
   bool within = true;
   std::map<std::string, bool> matched;
   for (const anim::Sampled& s : sa) {
-    const anim::Track& t = *s.track;
-    std::string key = track_key(A, t);
+    const std::string key = track_key(A, *s.track);
     auto it = in_b.find(key);
     if (it == in_b.end()) {
-      r["only_in_a"].push_back(track_label(A, t));
+      r["only_in_a"].push_back(track_label(A, *s.track));
       within = false;
       continue;
     }
     matched[key] = true;
-    const anim::Sampled& o = *it->second;
-    // A pointer at a node's TRS is judged in that path's unit.
-    const anim::Path path = t.path;
-    Json ch = {{"channel", track_label(A, t)}, {"path", anim::path_name(path)}, {"unit", unit_of(path)}};
-    double tol = f.tol.of(path);
-    if (o.track->width != t.width) {
-      ch["problem"] = "widths differ (" + std::to_string(t.width) + " and " + std::to_string(o.track->width) + ")";
-      ch["within"] = false;
-      within = false;
-      r["channels"].push_back(ch);
-      continue;
-    }
-    double worst = 0, at = times.empty() ? 0 : times[0];
-    for (size_t i = 0; i < times.size(); ++i) {
-      double d = difference(path, &s.values[i * t.width], &o.values[i * t.width], t.width);
-      if (d > worst) { worst = d; at = times[i]; }
-    }
-    ch["max"] = tidy(worst);
-    ch["at"] = tidy(at);
-    ch["tolerance"] = tol;
-    ch["within"] = worst <= tol;
-    within = within && worst <= tol;
-    r["channels"].push_back(ch);
+    r["channels"].push_back(compare_channel(f, A, s, *it->second, times, &within));
   }
   for (const anim::Sampled& s : sb)
     if (!matched.count(track_key(B, *s.track))) {
       r["only_in_b"].push_back(track_label(B, *s.track));
       within = false;
     }
-
-  if (f.space == "world") {
-    // World positions of every node both files have, composed down each file's own hierarchy.
-    std::vector<anim::Pose> pa(times.size()), pb(times.size());
-    anim::PoseJob ja{&A.rig, sa, pa}, jb{&B.rig, sb, pb};
-    if (std::string why = ja.validate(); !why.empty()) throw io::Error(f.a + ": " + why);
-    if (std::string why = jb.validate(); !why.empty()) throw io::Error(f.b + ": " + why);
-    ja.run();
-    jb.run();
-    std::map<std::string, int> b_nodes;
-    for (size_t n = 0; n < B.rig.nodes.size(); ++n) b_nodes[node_key(B, int(n))] = int(n);
-    r["world"] = Json::array();
-    for (size_t n = 0; n < A.rig.nodes.size(); ++n) {
-      auto it = b_nodes.find(node_key(A, int(n)));
-      if (it == b_nodes.end()) continue;
-      double worst = 0, at = times.empty() ? 0 : times[0];
-      for (size_t i = 0; i < times.size(); ++i) {
-        glm::vec3 p = pa[i].world[n][3], q = pb[i].world[it->second][3];
-        double d = glm::length(glm::dvec3(p) - glm::dvec3(q));
-        if (d > worst) { worst = d; at = times[i]; }
-      }
-      bool ok = worst <= f.tol.translation;
-      within = within && ok;
-      r["world"].push_back({{"node", int(n)}, {"name", A.node_names[n]}, {"max", tidy(worst)}, {"at", tidy(at)},
-                            {"tolerance", f.tol.translation}, {"within", ok}});
-    }
-  }
+  if (f.space == "world") r["world"] = compare_world(f, A, sa, B, sb, times, &within);
   r["within"] = within;
   return within;
 }
@@ -262,12 +268,10 @@ int run_diff(const Flags& f) {
   report["animations"] = Json::array();
   bool within = true;
   if (!f.animation.empty()) {
-    const anim::Clip* ca = find_clip(A, f.animation);
-    const anim::Clip* cb = find_clip(B, f.animation);
-    if (!ca) throw io::Error(f.a + ": no animation named or numbered \"" + f.animation + "\"");
-    if (!cb) throw io::Error(f.b + ": no animation named or numbered \"" + f.animation + "\"");
+    const anim::Clip& ca = find_clip(A, f.animation, f.a);
+    const anim::Clip& cb = find_clip(B, f.animation, f.b);
     Json r;
-    within = compare_clips(f, A, *ca, B, *cb, &r);
+    within = compare_clips(f, A, ca, B, cb, &r);
     report["animations"].push_back(r);
   } else {
     // Animations pair by name when it is non-empty, else by index.
@@ -320,21 +324,7 @@ void add_diff(CLI::App& app, int* exit_code) {
       ->default_val(1e-4)->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", f->json, "Print the report as JSON");
   cmd->add_flag("--allow-external-uris", f->allow_external, "Read URIs that are absolute or leave the asset's folder");
-  cmd->callback([f, exit_code] {
-    try {
-      *exit_code = run_diff(*f);
-    } catch (const io::Error& e) {
-      // diff's trouble exit is 2, as with diff(1) and cmp(1): 1 means "they differ".
-      std::fprintf(stderr, "gltf-bake: %s\n", e.what());
-      *exit_code = kUsageError;
-    } catch (const std::bad_alloc&) {
-      std::fprintf(stderr, "gltf-bake: out of memory\n");
-      *exit_code = kUsageError;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "gltf-bake: internal error: %s\n", e.what());
-      *exit_code = kUsageError;
-    }
-  });
+  cmd->callback([f, exit_code] { *exit_code = run_diff(*f); });
 }
 
 Command diff_command(50, add_diff);

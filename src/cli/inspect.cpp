@@ -11,6 +11,7 @@
 #include "cli/command.h"
 #include "io/document.h"
 #include "io/json_util.h"
+#include "io/text.h"
 
 namespace cli {
 namespace {
@@ -18,17 +19,8 @@ namespace {
 using io::Json;
 
 // Shortest decimal that reads back as the same float, so JSON output is stable and readable.
-double tidy(float v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return std::strtod(buf, nullptr);
-}
-
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+double tidy(float v) { return io::rounded(v); }
+std::string num(double v) { return io::number(v, 6); }
 
 // The smallest common frame rate whose grid holds every key time (within 1/100 of a frame, which
 // absorbs float storage and exporters that round times to 4 decimals).

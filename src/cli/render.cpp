@@ -14,6 +14,7 @@
 #include "io/document.h"
 #include "io/error.h"
 #include "io/json_util.h"
+#include "io/text.h"
 #include "render/job.h"
 #include "render/mesh.h"
 #include "render/sheet.h"
@@ -36,11 +37,7 @@ std::string base_name(const std::string& path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3f", v);
-  return b;
-}
+std::string fmt(double v) { return io::fixed(v, 3); }
 
 // A node by index or by name (the first with that name).
 int find_node(const anim::Rig& rig, const std::string& text, const char* flag) {
@@ -54,26 +51,14 @@ int find_node(const anim::Rig& rig, const std::string& text, const char* flag) {
   throw UsageError(std::string(flag) + ": no node named \"" + text + "\"");
 }
 
-// The clip chosen by --animation (index or name); for --compare, the clip of the same name, else
-// the same index. Null when the file has no animations.
+// The clip chosen by --animation (name or index, through anim's one selector; default the first).
+// Null when the file has no animations and none was asked for, or for "all" (the caller merges).
 const anim::Clip* pick_clip(const anim::Animations& a, const std::string& want, const std::string& file) {
-  if (a.clips.empty()) {
-    if (!want.empty()) throw io::Error(file + ": has no animations, --animation " + want + " cannot be found");
-    return nullptr;
-  }
-  if (want.empty()) return &a.clips[0];
-  if (want == "all") return nullptr;  // the caller merges every clip
-  if (std::all_of(want.begin(), want.end(), ::isdigit)) {
-    const size_t i = std::stoul(want);
-    if (i >= a.clips.size())
-      throw io::Error(file + ": --animation " + want + ": there are " + std::to_string(a.clips.size()) + " animations");
-    return &a.clips[i];
-  }
-  for (const anim::Clip& c : a.clips)
-    if (c.name == want) return &c;
-  std::string names;
-  for (const anim::Clip& c : a.clips) names += (names.empty() ? "" : ", ") + ("\"" + c.name + "\"");
-  throw io::Error(file + ": no animation named \"" + want + "\" (there are " + names + ")");
+  if (want == "all") return nullptr;
+  if (want.empty()) return a.clips.empty() ? nullptr : &a.clips[0];
+  std::vector<std::string> names;
+  for (const anim::Clip& c : a.clips) names.push_back(c.name);
+  return &a.clips[size_t(anim::select_animations(names, {want}, file).front())];
 }
 
 // Every animation played at once, as viewers do with "play all": a later animation's track on the
@@ -112,8 +97,8 @@ void load(const std::string& path, Loaded* out) {
   out->doc = io::load(path, opt);
   for (const std::string& w : out->doc.warnings) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
   out->animations = anim::read_animations(out->doc);
-  for (const anim::Problem& p : out->animations.problems)
-    std::fprintf(stderr, "gltf-bake: %s: %s\n", p.error ? "error" : "warning", p.message.c_str());
+  for (const std::string& w : anim::check_problems(out->animations.problems))
+    std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
   out->rig = anim::read_rig(out->doc);
   out->meshes = render::read_meshes(*out->doc.model, path);
   for (const std::string& w : out->meshes.warnings) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
@@ -146,21 +131,25 @@ std::string describe(const InterpFlags& f) {
   return s.empty() ? "interpolation: as authored" : s;
 }
 
-void run(const Args& a) {
-  // Usage checks first: nothing is loaded for a command line that cannot work.
+// What the flags ask for, checked before anything is loaded.
+struct Usage {
+  int tile_width = 0, tile_height = 0;
+  render::Rgba background;
+  double range_lo = NAN, range_hi = NAN;  // NaN: the clip's own end
+  render::CameraSpec camera;
+  std::string camera_node;
+  anim::CurveSettings curves;
+};
+
+Usage check_usage(const Args& a) {
+  Usage u;
   if (a.frames && a.fps) throw UsageError("--frames and --fps exclude each other");
-  int tw = 0, th = 0;
-  {
-    char x = 0;
-    char rest = 0;
-    if (std::sscanf(a.tile.c_str(), "%d%c%d%c", &tw, &x, &th, &rest) != 3 || (x != 'x' && x != 'X'))
-      throw UsageError("--tile wants WxH, e.g. 256x256, not \"" + a.tile + "\"");
-  }
-  render::Rgba bg;
-  if (!render::parse_color(a.background, &bg))
+  char x = 0, rest = 0;
+  if (std::sscanf(a.tile.c_str(), "%d%c%d%c", &u.tile_width, &x, &u.tile_height, &rest) != 3 || (x != 'x' && x != 'X'))
+    throw UsageError("--tile wants WxH, e.g. 256x256, not \"" + a.tile + "\"");
+  if (!render::parse_color(a.background, &u.background))
     throw UsageError("--background wants #rrggbb, #rrggbbaa, r,g,b or white/black/gray/transparent, not \"" +
                      a.background + "\"");
-  double range_lo = NAN, range_hi = NAN;
   if (!a.range.empty()) {
     const size_t colon = a.range.find(':');
     if (colon == std::string::npos) throw UsageError("--range wants START:END in seconds (either may be empty)");
@@ -171,91 +160,101 @@ void run(const Args& a) {
       if (*end || !std::isfinite(v)) throw UsageError("--range: \"" + s + "\" is not a number of seconds");
       return v;
     };
-    range_lo = parse(a.range.substr(0, colon));
-    range_hi = parse(a.range.substr(colon + 1));
-    if (range_lo > range_hi) throw UsageError("--range: START is after END");
+    u.range_lo = parse(a.range.substr(0, colon));
+    u.range_hi = parse(a.range.substr(colon + 1));
+    if (u.range_lo > u.range_hi) throw UsageError("--range: START is after END");
   }
-  render::CameraSpec cam;
-  std::string camera_node;
   if (a.camera == "auto") {
-    cam.kind = render::CameraSpec::Kind::Auto;
+    u.camera.kind = render::CameraSpec::Kind::Auto;
   } else if (double az, el; std::sscanf(a.camera.c_str(), "%lf,%lf", &az, &el) == 2 &&
                             a.camera.find_first_not_of("0123456789+-.,eE") == std::string::npos) {
     if (el < -90 || el > 90) throw UsageError("--camera: elevation must be within -90..90 degrees");
-    cam.kind = render::CameraSpec::Kind::Orbit;
-    cam.azimuth = az;
-    cam.elevation = el;
+    u.camera.kind = render::CameraSpec::Kind::Orbit;
+    u.camera.azimuth = az;
+    u.camera.elevation = el;
   } else {
-    cam.kind = render::CameraSpec::Kind::Node;
-    camera_node = a.camera;
+    u.camera.kind = render::CameraSpec::Kind::Node;
+    u.camera_node = a.camera;
   }
-  anim::CurveSettings settings = curve_settings(a.interp);  // throws UsageError on bad flags
+  u.curves = curve_settings(a.interp);  // throws UsageError on bad flags
+  return u;
+}
 
-  Loaded in, other;
-  load(a.in, &in);
-  const anim::Clip* clip = pick_clip(in.animations, a.animation, a.in);
+// The clips drawn: --animation's (or every clip merged for "all") and, for --compare, the other
+// file's clip of the same name, else the same index (a bake keeps both).
+struct Clips {
   anim::Clip merged, other_merged;
-  if (a.animation == "all" && !in.animations.clips.empty()) {
-    clip = &(merged = merge_clips(in.animations));
-  }
-  const anim::Clip* other_clip = nullptr;
-  if (!a.compare.empty()) {
-    load(a.compare, &other);
-    if (clip && clip->index < 0 && !other.animations.clips.empty()) {
-      other_clip = &(other_merged = merge_clips(other.animations));
-    } else if (clip && !other.animations.clips.empty()) {
-      // The animation of the same name, else the same index (a bake keeps both).
-      other_clip = &other.animations.clips[std::min<size_t>(clip->index, other.animations.clips.size() - 1)];
-      for (const anim::Clip& c : other.animations.clips)
-        if (c.name == clip->name) {
-          other_clip = &c;
-          break;
-        }
-    }
-  }
+  const anim::Clip* clip = nullptr;
+  const anim::Clip* other = nullptr;
+};
 
-  // Tile times over the clip (or --range): --frames evenly with both ends, or --fps on the grid.
-  double start = clip ? clip->start : 0, end = clip ? clip->end : 0;
-  if (other_clip) start = std::min(start, double(other_clip->start)), end = std::max(end, double(other_clip->end));
-  if (!std::isnan(range_lo)) start = range_lo;
-  if (!std::isnan(range_hi)) end = range_hi;
+void pick_clips(const Args& a, const Loaded& in, const Loaded* other, Clips* c) {
+  c->clip = pick_clip(in.animations, a.animation, a.in);
+  if (a.animation == "all" && !in.animations.clips.empty()) c->clip = &(c->merged = merge_clips(in.animations));
+  if (!other || !c->clip || other->animations.clips.empty()) return;
+  if (c->clip->index < 0) {
+    c->other = &(c->other_merged = merge_clips(other->animations));
+    return;
+  }
+  c->other = &other->animations.clips[std::min<size_t>(c->clip->index, other->animations.clips.size() - 1)];
+  for (const anim::Clip& o : other->animations.clips)
+    if (o.name == c->clip->name) {
+      c->other = &o;
+      break;
+    }
+}
+
+// Tile times over the clips (or --range): --frames evenly with both ends, or --fps on the grid.
+std::vector<double> tile_times(const Args& a, const Usage& u, const Clips& c) {
+  double start = c.clip ? c.clip->start : 0, end = c.clip ? c.clip->end : 0;
+  if (c.other) start = std::min(start, double(c.other->start)), end = std::max(end, double(c.other->end));
+  if (!std::isnan(u.range_lo)) start = u.range_lo;
+  if (!std::isnan(u.range_hi)) end = u.range_hi;
   if (end < start) throw UsageError("--range ends before the clip starts (" + fmt(start) + " s)");
-  std::vector<double> times;
-  if (a.fps) times = render::fps_times(start, end, a.fps);
-  else times = render::even_times(start, end, end > start ? (a.frames ? a.frames : 16) : 1);
+  std::vector<double> times = a.fps ? render::fps_times(start, end, a.fps)
+                                    : render::even_times(start, end, end > start ? (a.frames ? a.frames : 16) : 1);
   if (times.empty() || times.size() > size_t(render::kMaxTiles))
     throw UsageError("more than " + std::to_string(render::kMaxTiles) + " tiles: lower --fps or --frames");
+  return times;
+}
+
+void run(const Args& a) {
+  const Usage u = check_usage(a);  // nothing is loaded for a command line that cannot work
+  Loaded in, other;
+  load(a.in, &in);
+  if (!a.compare.empty()) load(a.compare, &other);
+  Clips clips;
+  pick_clips(a, in, a.compare.empty() ? nullptr : &other, &clips);
+  const std::vector<double> times = tile_times(a, u, clips);
   std::vector<int> frames(times.size());
   for (size_t i = 0; i < frames.size(); ++i) frames[i] = int(i);
 
   render::SheetJob job;
-  job.subjects.push_back({&in.doc, &in.rig, &in.meshes, clip, clip_label(a.in, clip)});
-  if (!a.compare.empty()) job.subjects.push_back({&other.doc, &other.rig, &other.meshes, other_clip, clip_label(a.compare, other_clip)});
-  job.curves = settings;
+  job.subjects.push_back({&in.doc, &in.rig, &in.meshes, clips.clip, clip_label(a.in, clips.clip)});
+  if (!a.compare.empty())
+    job.subjects.push_back({&other.doc, &other.rig, &other.meshes, clips.other, clip_label(a.compare, clips.other)});
+  job.curves = u.curves;
   job.times = times;
   job.frames = frames;
   job.columns = a.columns ? a.columns : std::min<int>(4, int(times.size()));
-  job.tile_width = tw;
-  job.tile_height = th;
-  job.camera = cam;
-  if (!camera_node.empty()) {
-    job.camera.node = find_node(in.rig, camera_node, "--camera");
+  job.tile_width = u.tile_width;
+  job.tile_height = u.tile_height;
+  job.camera = u.camera;
+  if (!u.camera_node.empty()) {
+    job.camera.node = find_node(in.rig, u.camera_node, "--camera");
     if (in.rig.nodes[job.camera.node].camera < 0)
-      throw UsageError("--camera: node \"" + camera_node + "\" has no camera (use auto or AZIMUTH,ELEVATION)");
+      throw UsageError("--camera: node \"" + u.camera_node + "\" has no camera (use auto or AZIMUTH,ELEVATION)");
   }
-  job.background = bg;
+  job.background = u.background;
   job.labels = a.labels == "on";
   job.grid = a.grid == "on";
   for (const std::string& t : a.trails) job.trails.push_back(find_node(in.rig, t, "--trail"));
   const std::string span = fmt(times.front()) + " .. " + fmt(times.back()) + " s, " + std::to_string(times.size()) +
                            (a.fps ? " frames at " + fmt(a.fps) + " fps" : " frames");
   const std::string modes = describe(a.interp);
-  if (job.subjects.size() == 1) {
-    job.title = {job.subjects[0].label, span + (modes.empty() ? "" : "  |  " + modes)};
-  } else {
-    job.title = {"A: " + job.subjects[0].label, "B: " + job.subjects[1].label,
-                 span + (modes.empty() ? "" : "  |  " + modes)};
-  }
+  const std::string last = span + (modes.empty() ? "" : "  |  " + modes);
+  if (job.subjects.size() == 1) job.title = {job.subjects[0].label, last};
+  else job.title = {"A: " + job.subjects[0].label, "B: " + job.subjects[1].label, last};
   if (std::string e = job.validate(); !e.empty()) throw UsageError(e);
 
   render::Image sheet;

@@ -12,6 +12,7 @@
 #include "cli/command.h"
 #include "cli/interp_flags.h"
 #include "io/error.h"
+#include "io/text.h"
 #include "math/euler.h"
 #include "math/quat.h"
 #include "math/trs.h"
@@ -19,14 +20,8 @@
 namespace cli {
 namespace {
 
-// %.9g round-trips every float; snprintf formats in the "C" locale, which gltf-bake never changes.
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-double tidy(double v) { return std::strtod(num(v).c_str(), nullptr); }
+std::string num(double v) { return io::number(v); }
+double tidy(double v) { return io::rounded(v); }
 
 // RFC 4180: quote a field that holds a comma, a quote or a line break.
 std::string csv_field(const std::string& s) {
@@ -146,77 +141,117 @@ int resolve_node(const anim::Rig& rig, const std::string& want, const std::strin
   throw UsageError("--nodes: " + file + " has no node named or numbered \"" + want + "\"");
 }
 
+std::string csv_header(const Output& out) {
+  std::string csv = "animation,time,node,name,";
+  if (out.rotation == RotationFormat::Matrix) {
+    for (int i = 0; i < 16; ++i) csv += "m" + std::to_string(i) + ",";
+  } else {
+    csv += "tx,ty,tz,";
+    csv += out.rotation == RotationFormat::Quat ? "qx,qy,qz,qw," : "e1_deg,e2_deg,e3_deg,";
+    csv += "sx,sy,sz,";
+  }
+  return csv + "weights\n";
+}
+
+// The times to sample a clip at: --times (inside --range when both are given), else the frame
+// grid of --fps over the clip or the range.
+std::vector<double> sample_times(const Flags& f, const anim::Clip& clip, bool has_range, double range_a, double range_b,
+                                 const std::string& file) {
+  std::vector<double> times;
+  if (!f.times_text.empty()) {
+    times = parse_times(f.times_text);
+    if (has_range)
+      times.erase(std::remove_if(times.begin(), times.end(), [&](double t) { return t < range_a || t > range_b; }), times.end());
+    return times;
+  }
+  const double a = has_range ? range_a : clip.start, b = has_range ? range_b : clip.end;
+  if (std::string why = bake::check_frame_count(a, b, f.fps); !why.empty())
+    throw io::Error(file + ": animations[" + std::to_string(clip.index) + "]: " + why);
+  return bake::make_grid(a, b, f.fps).samples;
+}
+
+// The nodes asked for, else every node the clip drives, in index order.
+std::vector<int> nodes_to_print(const Flags& f, const anim::Rig& rig, const anim::Clip& clip, const std::string& file) {
+  std::vector<int> nodes;
+  if (!f.nodes.empty()) {
+    for (const std::string& n : f.nodes) nodes.push_back(resolve_node(rig, n, file));
+  } else {
+    for (const anim::Track& t : clip.tracks)
+      if (t.node >= 0 && t.node < int(rig.nodes.size())) nodes.push_back(t.node);
+  }
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  return nodes;
+}
+
+// One CSV row per node and time.
+void add_csv_row(std::string* csv, int clip, double time, int n, const anim::Rig& rig, const NodeValues& v,
+                 const std::vector<float>& w, const Output& out) {
+  *csv += std::to_string(clip) + "," + num(time) + "," + std::to_string(n) + "," + csv_field(rig.nodes[n].name) + ",";
+  auto add = [&](const std::vector<double>& xs) {
+    for (double x : xs) *csv += num(x) + ",";
+  };
+  if (out.rotation == RotationFormat::Matrix) {
+    add(v.matrix);
+  } else {
+    add(v.translation);
+    add(v.rotation);
+    add(v.scale);
+  }
+  for (size_t k = 0; k < w.size(); ++k) {
+    if (k) *csv += ' ';
+    *csv += num(w[k]);
+  }
+  *csv += "\n";
+}
+
+io::Json json_node(int n, const anim::Rig& rig, const NodeValues& v, const std::vector<float>& w, const Output& out) {
+  auto arr = [](const std::vector<double>& xs) {
+    io::Json a = io::Json::array();
+    for (double x : xs) a.push_back(tidy(x));
+    return a;
+  };
+  io::Json jn = {{"index", n}, {"name", rig.nodes[n].name}};
+  if (out.rotation == RotationFormat::Matrix) {
+    jn["matrix"] = arr(v.matrix);
+  } else {
+    jn["translation"] = arr(v.translation);
+    jn["rotation"] = arr(v.rotation);
+    jn["scale"] = arr(v.scale);
+  }
+  jn["weights"] = arr(std::vector<double>(w.begin(), w.end()));
+  return jn;
+}
+
 void run_sample(const Flags& f) {
   Output out = parse_rotation(f.rotation);
   const bool world = f.space == "world";
   anim::CurveSettings settings = curve_settings(f.interp);
+  double range_a = 0, range_b = 0;
+  const bool has_range = !f.range.empty();
+  if (has_range && !parse_range(f.range, &range_a, &range_b))
+    throw UsageError("--range \"" + f.range + "\": use START:END in seconds with START <= END");
 
   io::LoadOptions options;
   options.allow_external_uris = f.allow_external;
   io::Document doc = io::load(f.file, options);
-  const std::string file = f.file == "-" ? "<stdin>" : f.file;
+  const std::string file = io::display_name(doc);
   anim::Animations anims = anim::read_animations(doc);
-  for (const anim::Problem& p : anims.problems)
-    if (p.error) throw io::Error(p.message);
+  for (const std::string& w : anim::check_problems(anims.problems)) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
   anim::Rig rig = anim::read_rig(doc);
-
   std::vector<std::string> names;
   for (const anim::Clip& c : anims.clips) names.push_back(c.name);
   const std::vector<int> clips = anim::select_animations(names, f.animations, file);
-  double range_a = 0, range_b = 0;
-  bool has_range = !f.range.empty();
-  if (has_range && !parse_range(f.range, &range_a, &range_b))
-    throw UsageError("--range \"" + f.range + "\": use START:END in seconds with START <= END");
 
-  io::Json json;
-  json["file"] = f.file;
-  json["space"] = f.space;
-  json["rotation_format"] = f.rotation;
-  json["animations"] = io::Json::array();
-  std::string csv;
-  if (f.format == "csv") {
-    csv = "animation,time,node,name,";
-    if (out.rotation == RotationFormat::Matrix) {
-      for (int i = 0; i < 16; ++i) csv += "m" + std::to_string(i) + ",";
-    } else {
-      csv += "tx,ty,tz,";
-      csv += out.rotation == RotationFormat::Quat ? "qx,qy,qz,qw," : "e1_deg,e2_deg,e3_deg,";
-      csv += "sx,sy,sz,";
-    }
-    csv += "weights\n";
-  }
-
+  io::Json json = {{"file", f.file}, {"space", f.space}, {"rotation_format", f.rotation}, {"animations", io::Json::array()}};
+  std::string csv = f.format == "csv" ? csv_header(out) : "";
   for (int ci : clips) {
     const anim::Clip& clip = anims.clips[ci];
-    std::vector<double> times;
-    if (!f.times_text.empty()) {
-      times = parse_times(f.times_text);
-    } else {
-      double a = clip.start, b = clip.end;
-      if (has_range) { a = range_a; b = range_b; }
-      if (std::string why = bake::check_frame_count(a, b, f.fps); !why.empty())
-        throw io::Error(file + ": animations[" + std::to_string(clip.index) + "]: " + why);
-      times = bake::make_grid(a, b, f.fps).samples;
-    }
-    if (has_range && !f.times_text.empty())
-      times.erase(std::remove_if(times.begin(), times.end(), [&](double t) { return t < range_a || t > range_b; }), times.end());
-
-    // The nodes asked for, else every node the clip drives, in index order.
-    std::vector<int> nodes;
-    if (!f.nodes.empty()) {
-      for (const std::string& n : f.nodes) nodes.push_back(resolve_node(rig, n, file));
-    } else {
-      for (const anim::Track& t : clip.tracks)
-        if (t.node >= 0 && t.node < int(rig.nodes.size())) nodes.push_back(t.node);
-    }
-    std::sort(nodes.begin(), nodes.end());
-    nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-
+    const std::vector<double> times = sample_times(f, clip, has_range, range_a, range_b, file);
+    const std::vector<int> nodes = nodes_to_print(f, rig, clip, file);
     std::vector<anim::Sampled> sampled;
-    if (std::string why = anim::sample_clip(clip, settings, times, &sampled); !why.empty()) {
-      // A mode that cannot apply to a channel is the user's choice, not the file's fault.
-      throw UsageError(file + ": " + why);
-    }
+    // A mode that cannot apply to a channel is the user's choice, not the file's fault.
+    if (std::string why = anim::sample_clip(clip, settings, times, &sampled); !why.empty()) throw UsageError(file + ": " + why);
     std::vector<anim::Pose> poses(times.size());
     anim::PoseJob job{&rig, sampled, poses};
     if (std::string why = job.validate(); !why.empty()) throw io::Error(file + ": " + why);
@@ -226,42 +261,9 @@ void run_sample(const Flags& f) {
     for (size_t i = 0; i < times.size(); ++i) {
       io::Json jsample = {{"time", tidy(times[i])}, {"nodes", io::Json::array()}};
       for (int n : nodes) {
-        NodeValues v = node_values(rig, poses[i], n, world, out);
-        const std::vector<float>& w = poses[i].weights[n];
-        if (f.format == "csv") {
-          csv += std::to_string(clip.index) + "," + num(times[i]) + "," + std::to_string(n) + "," + csv_field(rig.nodes[n].name) + ",";
-          auto add = [&](const std::vector<double>& xs) {
-            for (double x : xs) csv += num(x) + ",";
-          };
-          if (out.rotation == RotationFormat::Matrix) {
-            add(v.matrix);
-          } else {
-            add(v.translation);
-            add(v.rotation);
-            add(v.scale);
-          }
-          for (size_t k = 0; k < w.size(); ++k) {
-            if (k) csv += ' ';
-            csv += num(w[k]);
-          }
-          csv += "\n";
-        } else {
-          auto arr = [](const std::vector<double>& xs) {
-            io::Json a = io::Json::array();
-            for (double x : xs) a.push_back(tidy(x));
-            return a;
-          };
-          io::Json jn = {{"index", n}, {"name", rig.nodes[n].name}};
-          if (out.rotation == RotationFormat::Matrix) {
-            jn["matrix"] = arr(v.matrix);
-          } else {
-            jn["translation"] = arr(v.translation);
-            jn["rotation"] = arr(v.rotation);
-            jn["scale"] = arr(v.scale);
-          }
-          jn["weights"] = arr(std::vector<double>(w.begin(), w.end()));
-          jsample["nodes"].push_back(jn);
-        }
+        const NodeValues v = node_values(rig, poses[i], n, world, out);
+        if (f.format == "csv") add_csv_row(&csv, clip.index, times[i], n, rig, v, poses[i].weights[n], out);
+        else jsample["nodes"].push_back(json_node(n, rig, v, poses[i].weights[n], out));
       }
       if (f.format == "json") janim["samples"].push_back(jsample);
     }

@@ -14,6 +14,13 @@ inline std::string number(double v, int digits = 9) {
   return buf;
 }
 
+// %.{decimals}f: times in titles and labels.
+inline std::string fixed(double v, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
 // v rounded to `digits` significant digits, as a double: JSON output that stays stable across
 // compilers' last-bit differences (9 digits keep every float).
 inline double rounded(double v, int digits = 9) { return std::strtod(number(v, digits).c_str(), nullptr); }

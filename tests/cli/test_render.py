@@ -173,11 +173,12 @@ class Errors(Base):
         self.expect(2, "--camera", "red_box", contains="no camera")
         self.expect(2, "--trail", "nobody")
         self.expect(2, "--translation", "slerp")
+        # An animation that does not exist is a usage error in every command (anim's one selector).
+        self.expect(2, "--animation", "7")
+        self.expect(2, "--animation", "no such clip", contains="move_right")
 
     def test_input(self):
         self.expect(1, path=os.path.join(self.tmp.name, "missing.glb"))
-        self.expect(1, "--animation", "7")
-        self.expect(1, "--animation", "no such clip", contains="move_right")
 
     def test_gallium_driver_that_would_crash_is_refused(self):
         out = self.out("e.png")
