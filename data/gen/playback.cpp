@@ -94,10 +94,10 @@ Asset flips_scene(Json& anims) {
   // Two keys that start late (as BoxAnimated's rotation does), the first with w = -1: a 170-degree
   // turn about x whose keys sit on opposite hemispheres (dot -0.087).
   c = channel(late, "rotation", "LINEAR", 4);
-  c.keys.times = {0.7f, 1.6f};
+  c.keys.times = {0.75f, 1.6f};
   push_quat(c.keys.values, {0, 0, 0, -1});
   push_quat(c.keys.values, axis_angle(1, 0, 0, 170 * kDeg));
-  c.formula = "rotation (0, 0, 0, -1) at t = 0.7, then axis x, angle 170 deg at t = 1.6";
+  c.formula = "rotation (0, 0, 0, -1) at t = 0.75 (off the 10 fps grid), then axis x, angle 170 deg at t = 1.6";
   add_channel(a, anim, c);
 
   c = channel(morpher, "weights", "LINEAR", 2);

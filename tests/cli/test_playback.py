@@ -2,23 +2,30 @@
 
 Every curve mode x output (linear, step, cubicspline) x quantize (none, 16, 8) is baked on the
 generator's playback/ assets: rotation keys that flip hemisphere, spins of 150-200 degrees per
-key, closed loops that turn a whole turn (--loop on), open tracks looped by --loop-period, and
-trims (--range). Each written file is then played two ways, at its frames and between them:
+key, closed loops that turn a whole turn (--loop auto and on), open tracks looped by
+--loop-period, and trims (--range). Each written file (baked without --report, as a user gets it)
+is then played two ways, at its frames and between them:
   - by tests/cli/gltf_eval.py, the glTF 2.0 rules (Appendix C) written here from the spec;
-  - by three.js (tools/threejs/play.mjs: GLTFLoader + AnimationMixer).
-Both are compared with `gltf-bake sample SRC` under the same curve flags (the chosen curve), within
-the report's max_deviation for that channel. Every rotation output must also be
-hemisphere-continuous. The shared Khronos assets (../shared/assets) get the same treatment for
-a few option sets, when they are there.
+  - by three.js (tools/threejs/play.mjs: GLTFLoader + AnimationMixer, npm three pinned).
+Both are compared with `gltf-bake sample SRC` under the same curve flags (the chosen curve):
+at frames to float rounding (plus the quantization step when quantized), between frames within
+the report's max_deviation for that channel, and, independently of the report, within the curve's
+own spread between the two frames. Every rotation output must be hemisphere-continuous (each key's
+dot with the one before >= 0). OUT must be byte-identical with --report, -v and --depfile. The
+shared Khronos assets (../shared/assets) get the same treatment for a few option sets, when they
+are there. ImageReferences: gltf-bake reads its own output and images keep their bytes.
+Evaluator: gltf_eval against the generator's manifest.
 
 Everything is baked and played once per run (Matrix.get), then each test method checks one
-property over all of it, so a known bug fails its own method and leaves the rest to pass.
+property over all of it, so a known bug fails its own method and leaves the rest to pass. Run by
+hand: GLTF_BAKE=build/gltf-bake GB_TESTDATA=build/testdata python3 tests/cli/test_playback.py
 """
 import concurrent.futures
 import json
 import math
 import os
 import shutil
+import struct
 import subprocess
 import sys
 import tempfile
@@ -85,6 +92,10 @@ SHARED_OPTIONS = [
     ("quantize16", ["--fps", "30", "--quantize", "16"]),
     ("quantize8", ["--fps", "30", "--quantize", "8"]),
 ]
+
+
+# Inputs gltf-bake refuses on purpose (exit 1, docs/cli-bake.md), should the shared assets hold one.
+REFUSED_BY_DESIGN = ["EXT_meshopt_compression"]
 
 
 class Case:
@@ -232,6 +243,8 @@ class Matrix:
         base = os.path.join(self.dir, "o%d" % i)
         r.out = base + ".glb"
         r.rc, _, r.err = gbtest.run("bake", r.case.src, "-o", r.out, *r.case.bake_flags())
+        if r.rc == 1 and r.case.shared and any(x in r.err for x in REFUSED_BY_DESIGN):
+            return  # an input gltf-bake refuses on purpose (docs/cli-bake.md): nothing to play
         if r.rc != 0:
             r.problem("bake", "exit %d: %s" % (r.rc, r.err.strip()[:300]))
             return
@@ -478,8 +491,8 @@ def storage(component_type):
 #   QuaternionLinearInterpolant (Quaternion.slerpFlat) slerps the raw decoded keys instead: the
 #   angle it computes from their dot is off, so the blend lands a little along the arc from the
 #   spec's point, and the result is not unit (measured |q| up to 1 +- 0.0057 for 8 bit, which
-#   three's compose() turns into a 1.1 % scale). Measured: 0.30 deg for 8 bit (a 170-degree step
-#   of --interp step, played LINEAR between two frames), 0.0024 deg for 16 bit.
+#   three's compose() turns into a 1.1 % scale; 16 bit: 2.1e-5). Measured: 0.30 deg for 8 bit
+#   (a 170-degree step of --interp step, played LINEAR between two frames), 0.0011 deg for 16 bit.
 # - quantized weights: three decodes c / 255 and c / 65535 as the spec does: float rounding.
 THREE_VS_SPEC = {("rotation", "8"): 0.5, ("rotation", "16"): 0.005}
 
@@ -555,7 +568,7 @@ class Generated(Checks):
     def test_written_file_plays_the_chosen_curve_at_frames(self):
         self.assertNoProblems("frames")
 
-    @unittest.expectedFailure  # issue 10: report deviation missing keys (9 probes per frame interval miss a source key's jump inside it); the lead removes this marker with the fix
+    @unittest.expectedFailure  # issue 10: report deviation missing keys (9 probes per frame interval miss a source key's jump or corner inside it: --interp step --range, 0.378 vs 0.3515; with --loop-period the corner where late_turner starts, 5.0 deg vs 0.0013); the lead removes this marker with the fix
     def test_written_file_plays_within_the_report_between_frames(self):
         self.assertNoProblems("between")
 
@@ -616,7 +629,7 @@ class Shared(Checks):
     def test_written_file_plays_the_chosen_curve_at_frames(self):
         self.assertNoProblems("frames")
 
-    @unittest.expectedFailure  # issue 10: report deviation missing keys (probes miss the corners at source keys between frames: Fox, CesiumMan, InterpolationTest); the lead removes this marker with the fix
+    @unittest.expectedFailure  # issue 10: report deviation missing keys (probes miss the corners at source keys between frames: Fox 12.21 vs 11.39 deg, CesiumMan, InterpolationTest; BoxAnimated --loop-period 4: 1.2 deg vs 6.4e-6); the lead removes this marker with the fix
     def test_written_file_plays_within_the_report_between_frames(self):
         self.assertNoProblems("between")
 
@@ -714,6 +727,112 @@ class ImageReferences(unittest.TestCase):
         folder = os.path.join(self.dir, "copy")
         shutil.copytree(os.path.dirname(src), folder)
         self.assertReadsBack(os.path.join(folder, os.path.basename(src)), os.path.join(folder, "baked.gltf"))
+
+
+class Evaluator(unittest.TestCase):
+    """gltf_eval itself, against what the generator says it wrote (the manifest's exact floats and
+    formulas), so the oracle of the tests above is checked by something other than gltf-bake."""
+
+    def entries(self):
+        return [e for e in gbtest.manifest() if e.get("loads") and not e["file"].startswith("bad/") and e.get("animations")]
+
+    def doc(self, entry):
+        return ge.Document(os.path.join(gbtest.TESTDATA, entry["file"]))
+
+    def test_accessors_decode_to_the_manifest_floats(self):
+        # Every form the generator writes: GLB, data URIs, percent-encoded .bin names, byteStride,
+        # byteOffset, sparse with and without a base view, normalized BYTE/SHORT/UBYTE/USHORT.
+        checked = 0
+        for e in self.entries():
+            doc = self.doc(e)
+            for a in e["animations"]:
+                for c in a["channels"]:
+                    with self.subTest(file=e["file"], animation=a["index"], channel=c["channel"]):
+                        times = [x[0] for x in doc.accessor(c["input_accessor"])]
+                        self.assertEqual(times, [f32(t) for t in c["times"]])
+                        got = [v for x in doc.accessor(c["output_accessor"]) for v in x]
+                        want = c["output_floats"]
+                        self.assertEqual(len(got), len(want))
+                        if c["output"]["componentType"] == 5126:
+                            self.assertEqual(got, [f32(v) for v in want])
+                        else:  # the manifest divides in float, gltf_eval in double: one float ulp
+                            for x, y in zip(got, want):
+                                self.assertLessEqual(abs(x - y), 1.2e-7 * max(1.0, abs(y)))
+                        checked += 1
+        self.assertGreater(checked, 40)
+
+    def test_keys_play_back_at_their_own_times(self):
+        for e in self.entries():
+            for anim in self.doc(e).animations():
+                for ch in anim.channels:
+                    for k, t in enumerate(ch.times):
+                        want = ge.normalize(ch.values[k]) if ch.rotation else ch.values[k]
+                        got = ch.sample(t)
+                        self.assertLess(max(abs(x - y) for x, y in zip(got, want)), 1e-12, (e["file"], ch.index, k))
+
+    def test_linear_rotation_midpoints_are_equidistant_on_the_short_arc(self):
+        # Shortest-path slerp: halfway between two keys the rotation is half the (short) angle from
+        # each, whatever hemisphere the keys were stored on (flips.gltf's flipper and spinner).
+        gbtest.manifest()
+        doc = ge.Document(os.path.join(gbtest.TESTDATA, "playback", "flips.gltf"))
+        seen_far = False
+        for ch in doc.animation(0).channels:
+            if not ch.rotation or ch.interpolation != "LINEAR":
+                continue
+            for k in range(len(ch.times) - 1):
+                a, b = ch.values[k], ch.values[k + 1]
+                mid = ch.sample((ch.times[k] + ch.times[k + 1]) / 2)
+                step = ge.rotation_degrees(a, b)
+                seen_far |= ge.dot(a, b) < 0 and step > 1
+                self.assertAlmostEqual(ge.rotation_degrees(a, mid), step / 2, delta=1e-6)
+                self.assertAlmostEqual(ge.rotation_degrees(mid, b), step / 2, delta=1e-6)
+        self.assertTrue(seen_far, "no keys on opposite hemispheres: the test proves nothing")
+
+    def test_step_holds_and_ends_clamp(self):
+        gbtest.manifest()
+        doc = ge.Document(os.path.join(gbtest.TESTDATA, "step_edges.gltf"))
+        for ch in doc.animation(0).channels:
+            for k in range(len(ch.times) - 1):
+                inside = ch.times[k] + 0.999 * (ch.times[k + 1] - ch.times[k])
+                self.assertEqual(ch.sample(inside), ge.normalize(ch.values[k]) if ch.rotation else ch.values[k])
+            self.assertEqual(ch.sample(ch.times[0] - 1), ch.sample(ch.times[0]))
+            self.assertEqual(ch.sample(ch.times[-1] + 1), ch.sample(ch.times[-1]))
+
+    def test_cubicspline_follows_the_analytic_curve_its_tangents_came_from(self):
+        # flips_cubic.gltf: keys and tangents of known functions. A Hermite with exact derivatives
+        # is within h^4 / 384 * max|4th derivative| of the function: 0.5^4 / 384 * 16 = 0.0026
+        # for sin 2t; the spin (h = 1/3 s, 270 deg/s) well within 0.05 deg. Tangents not scaled by
+        # the segment duration miss by tenths.
+        gbtest.manifest()
+        doc = ge.Document(os.path.join(gbtest.TESTDATA, "playback", "flips_cubic.gltf"))
+        chans = {(c.node, c.path): c for c in doc.animation(0).channels}
+        mover, spin = chans[(0, "translation")], chans[(1, "rotation")]
+        worst_t = worst_r = 0.0
+        for i in range(1, 200):
+            t = 2.0 * i / 200
+            if 0.5 < t < 1.5:  # away from the zeroed end tangents
+                p = mover.sample(t)
+                worst_t = max(worst_t, math.dist(p, (math.sin(2 * t), 0.5 * t * t, math.cos(t))))
+            if 1 / 3 < t < 5 / 3:
+                h = math.radians(135) * t
+                worst_r = max(worst_r, ge.rotation_degrees(spin.sample(t), (0, math.sin(h), 0, math.cos(h))))
+        self.assertLess(worst_t, 0.003)
+        self.assertLess(worst_r, 0.05)
+
+    def test_world_points_of_the_skinned_arm(self):
+        # skinned_arm.glb: the hand centre is 1 along the elbow's local x; the manifest lists it at
+        # t = 0 and t = 1 (the elbow bends 90 degrees about z).
+        e = next(x for x in gbtest.manifest() if x["file"] == "skinned_arm.glb")
+        doc = self.doc(e)
+        elbow = next(j["node"] for j in e["joints"] if j["name"] == "elbow")
+        for t, key in ((0.0, "t0"), (1.0, "t1")):
+            origin, plus_x, _, _ = doc.world_points(0, t, distance=1.0)[elbow]
+            self.assertLess(math.dist(plus_x, e["hand_centre"][key]), 1e-6, (t, plus_x))
+            self.assertLess(abs(math.dist(origin, plus_x) - 1.0), 1e-6)
+
+
+def f32(x):
+    return struct.unpack("<f", struct.pack("<f", x))[0]
 
 
 if __name__ == "__main__":
