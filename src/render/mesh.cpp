@@ -209,6 +209,126 @@ void unweld(Primitive& p) {
   for (size_t i = 0; i < p.indices.size(); ++i) p.indices[i] = uint32_t(i);
 }
 
+// The base colour texture's UV set, through KHR_texture_transform when present.
+void read_uv(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, Primitive& p) {
+  const tinygltf::TextureInfo& info = m.materials[p.material].pbrMetallicRoughness.baseColorTexture;
+  int set = info.texCoord;
+  auto ext = info.extensions.find("KHR_texture_transform");
+  const tinygltf::Value* tt = ext == info.extensions.end() ? nullptr : &ext->second;
+  if (tt) set = int(value_number(*tt, "texCoord", set));
+  const std::string name = "TEXCOORD_" + std::to_string(set);
+  const int a = find_attr(src.attributes, name.c_str());
+  if (a < 0 || info.index < 0) return;
+  p.uv = read_attr(m, file, a, 2, p.vertex_count, name);
+  if (!tt) return;
+  float ox = 0, oy = 0, sx = 1, sy = 1;
+  const float rot = float(value_number(*tt, "rotation", 0));
+  if (tt->Has("offset") && tt->Get("offset").ArrayLen() == 2) {
+    ox = float(tt->Get("offset").Get(0).GetNumberAsDouble());
+    oy = float(tt->Get("offset").Get(1).GetNumberAsDouble());
+  }
+  if (tt->Has("scale") && tt->Get("scale").ArrayLen() == 2) {
+    sx = float(tt->Get("scale").Get(0).GetNumberAsDouble());
+    sy = float(tt->Get("scale").Get(1).GetNumberAsDouble());
+  }
+  // KHR_texture_transform: uv' = T * R * S * uv, R = [cos sin; -sin cos].
+  const float c = std::cos(rot), s = std::sin(rot);
+  for (size_t i = 0; i < p.uv.size(); i += 2) {
+    const float u = p.uv[i] * sx, v = p.uv[i + 1] * sy;
+    p.uv[i] = c * u + s * v + ox;
+    p.uv[i + 1] = -s * u + c * v + oy;
+  }
+}
+
+// Skin influences: JOINTS_0/WEIGHTS_0, and JOINTS_1/WEIGHTS_1 for 8 per vertex.
+void read_skin(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, Primitive& p) {
+  const int j0 = find_attr(src.attributes, "JOINTS_0"), w0 = find_attr(src.attributes, "WEIGHTS_0");
+  const int j1 = find_attr(src.attributes, "JOINTS_1"), w1 = find_attr(src.attributes, "WEIGHTS_1");
+  if (j0 < 0 || w0 < 0) return;
+  p.influences = (j1 >= 0 && w1 >= 0) ? 8 : 4;
+  std::vector<float> js[2], ws[2];
+  js[0] = read_attr(m, file, j0, 4, p.vertex_count, "JOINTS_0");
+  ws[0] = read_attr(m, file, w0, 4, p.vertex_count, "WEIGHTS_0");
+  if (p.influences == 8) {
+    js[1] = read_attr(m, file, j1, 4, p.vertex_count, "JOINTS_1");
+    ws[1] = read_attr(m, file, w1, 4, p.vertex_count, "WEIGHTS_1");
+  }
+  p.joints.resize(size_t(p.vertex_count) * p.influences);
+  p.weights.resize(size_t(p.vertex_count) * p.influences);
+  for (int v = 0; v < p.vertex_count; ++v)
+    for (int k = 0; k < p.influences; ++k) {
+      p.joints[v * p.influences + k] = uint32_t(std::max(0.0f, js[k / 4][v * 4 + k % 4]));
+      p.weights[v * p.influences + k] = ws[k / 4][v * 4 + k % 4];
+    }
+}
+
+// Morph targets' position (and normal) deltas, zeros where a target has none.
+void read_targets(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, Primitive& p) {
+  p.targets = int(src.targets.size());
+  if (!p.targets) return;
+  const size_t n = size_t(p.vertex_count) * 3;
+  p.target_positions.assign(p.targets * n, 0.0f);
+  bool any_normals = false;
+  for (auto& t : src.targets) any_normals |= t.count("NORMAL") != 0;
+  if (any_normals && !p.normals.empty()) p.target_normals.assign(p.targets * n, 0.0f);
+  for (int t = 0; t < p.targets; ++t) {
+    const auto& target = src.targets[t];
+    if (int a = find_attr(target, "POSITION"); a >= 0) {
+      std::vector<float> d = read_attr(m, file, a, 3, p.vertex_count, "target POSITION");
+      std::copy(d.begin(), d.end(), p.target_positions.begin() + t * n);
+    }
+    if (int a = find_attr(target, "NORMAL"); a >= 0 && !p.target_normals.empty()) {
+      std::vector<float> d = read_attr(m, file, a, 3, p.vertex_count, "target NORMAL");
+      std::copy(d.begin(), d.end(), p.target_normals.begin() + t * n);
+    }
+  }
+}
+
+// Indices (0..n-1 when there are none), as lists of the primitive's topology.
+void read_indices(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, Primitive& p) {
+  std::vector<uint32_t> idx;
+  if (src.indices >= 0) {
+    int comps = 0;
+    std::vector<float> f = read_floats(m, file, src.indices, &comps);
+    idx.resize(f.size());
+    for (size_t i = 0; i < f.size(); ++i) {
+      // Float holds every index below 2^24 exactly; larger meshes are out of scope.
+      if (f[i] < 0 || f[i] >= float(p.vertex_count)) io::fail(file, accessor_place(src.indices), "index out of range");
+      idx[i] = uint32_t(f[i]);
+    }
+  } else {
+    idx.resize(p.vertex_count);
+    for (int i = 0; i < p.vertex_count; ++i) idx[i] = uint32_t(i);
+  }
+  p.indices = to_list(src.mode < 0 ? TINYGLTF_MODE_TRIANGLES : src.mode, idx, &p.topology);
+}
+
+// One primitive with POSITION (pos, its accessor), in the steps above; unwelded for flat normals.
+Primitive read_primitive(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, int pos,
+                         int material_count) {
+  Primitive p;
+  int comps = 0;
+  p.positions = read_floats(m, file, pos, &comps);
+  if (comps != 3) io::fail(file, accessor_place(pos), "POSITION must be VEC3");
+  p.vertex_count = int(p.positions.size() / 3);
+  if (int a = find_attr(src.attributes, "NORMAL"); a >= 0) p.normals = read_attr(m, file, a, 3, p.vertex_count, "NORMAL");
+  if (int a = find_attr(src.attributes, "COLOR_0"); a >= 0) p.colors = read_attr(m, file, a, 4, p.vertex_count, "COLOR_0");
+  p.material = src.material >= 0 && src.material < material_count ? src.material : -1;
+  if (p.material >= 0) read_uv(m, file, src, p);
+  read_skin(m, file, src, p);
+  read_targets(m, file, src, p);
+  read_indices(m, file, src, p);
+  if (p.normals.empty() && p.topology == Topology::Triangles) unweld(p);
+  p.min = glm::vec3(INFINITY);
+  p.max = glm::vec3(-INFINITY);
+  for (int v = 0; v < p.vertex_count; ++v) {
+    const glm::vec3 q(p.positions[v * 3], p.positions[v * 3 + 1], p.positions[v * 3 + 2]);
+    p.min = glm::min(p.min, q);
+    p.max = glm::max(p.max, q);
+  }
+  return p;
+}
+
 }  // namespace
 
 Meshes read_meshes(const tinygltf::Model& m, const std::string& file) {
@@ -217,124 +337,19 @@ Meshes read_meshes(const tinygltf::Model& m, const std::string& file) {
   for (size_t i = 0; i < m.materials.size(); ++i) read_material(m.materials[i], &out.materials[i]);
   out.textures.resize(m.textures.size());
   for (size_t i = 0; i < m.textures.size(); ++i) out.textures[i] = read_texture(m, m.textures[i]);
-
   out.by_mesh.resize(m.meshes.size());
   for (size_t mi = 0; mi < m.meshes.size(); ++mi) {
     for (size_t pi = 0; pi < m.meshes[mi].primitives.size(); ++pi) {
       const tinygltf::Primitive& src = m.meshes[mi].primitives[pi];
-      const std::string place = "meshes[" + std::to_string(mi) + "].primitives[" + std::to_string(pi) + "]";
-      Primitive p;
-      p.mesh = int(mi);
-      p.index = int(pi);
       const int pos = find_attr(src.attributes, "POSITION");
       if (pos < 0) {
+        const std::string place = "meshes[" + std::to_string(mi) + "].primitives[" + std::to_string(pi) + "]";
         out.warnings.push_back(io::where(file, place, "no POSITION, not drawn"));
         continue;
       }
-      int comps = 0;
-      p.positions = read_floats(m, file, pos, &comps);
-      if (comps != 3) io::fail(file, accessor_place(pos), "POSITION must be VEC3");
-      p.vertex_count = int(p.positions.size() / 3);
-      if (int a = find_attr(src.attributes, "NORMAL"); a >= 0) p.normals = read_attr(m, file, a, 3, p.vertex_count, "NORMAL");
-      if (int a = find_attr(src.attributes, "COLOR_0"); a >= 0) p.colors = read_attr(m, file, a, 4, p.vertex_count, "COLOR_0");
-      p.material = src.material >= 0 && size_t(src.material) < out.materials.size() ? src.material : -1;
-
-      // The base colour texture's UV set, through KHR_texture_transform when present.
-      if (p.material >= 0) {
-        const tinygltf::TextureInfo& info = m.materials[p.material].pbrMetallicRoughness.baseColorTexture;
-        int set = info.texCoord;
-        auto ext = info.extensions.find("KHR_texture_transform");
-        const tinygltf::Value* tt = ext == info.extensions.end() ? nullptr : &ext->second;
-        if (tt) set = int(value_number(*tt, "texCoord", set));
-        const std::string name = "TEXCOORD_" + std::to_string(set);
-        if (int a = find_attr(src.attributes, name.c_str()); a >= 0 && info.index >= 0) {
-          p.uv = read_attr(m, file, a, 2, p.vertex_count, name);
-          if (tt) {
-            float ox = 0, oy = 0, sx = 1, sy = 1;
-            const float rot = float(value_number(*tt, "rotation", 0));
-            if (tt->Has("offset") && tt->Get("offset").ArrayLen() == 2) {
-              ox = float(tt->Get("offset").Get(0).GetNumberAsDouble());
-              oy = float(tt->Get("offset").Get(1).GetNumberAsDouble());
-            }
-            if (tt->Has("scale") && tt->Get("scale").ArrayLen() == 2) {
-              sx = float(tt->Get("scale").Get(0).GetNumberAsDouble());
-              sy = float(tt->Get("scale").Get(1).GetNumberAsDouble());
-            }
-            // KHR_texture_transform: uv' = T * R * S * uv, R = [cos sin; -sin cos].
-            const float c = std::cos(rot), s = std::sin(rot);
-            for (size_t i = 0; i < p.uv.size(); i += 2) {
-              const float u = p.uv[i] * sx, v = p.uv[i + 1] * sy;
-              p.uv[i] = c * u + s * v + ox;
-              p.uv[i + 1] = -s * u + c * v + oy;
-            }
-          }
-        }
-      }
-
-      // Skin influences: JOINTS_0/WEIGHTS_0, and JOINTS_1/WEIGHTS_1 for 8 per vertex.
-      const int j0 = find_attr(src.attributes, "JOINTS_0"), w0 = find_attr(src.attributes, "WEIGHTS_0");
-      const int j1 = find_attr(src.attributes, "JOINTS_1"), w1 = find_attr(src.attributes, "WEIGHTS_1");
-      if (j0 >= 0 && w0 >= 0) {
-        p.influences = (j1 >= 0 && w1 >= 0) ? 8 : 4;
-        std::vector<float> js[2], ws[2];
-        js[0] = read_attr(m, file, j0, 4, p.vertex_count, "JOINTS_0");
-        ws[0] = read_attr(m, file, w0, 4, p.vertex_count, "WEIGHTS_0");
-        if (p.influences == 8) {
-          js[1] = read_attr(m, file, j1, 4, p.vertex_count, "JOINTS_1");
-          ws[1] = read_attr(m, file, w1, 4, p.vertex_count, "WEIGHTS_1");
-        }
-        p.joints.resize(size_t(p.vertex_count) * p.influences);
-        p.weights.resize(size_t(p.vertex_count) * p.influences);
-        for (int v = 0; v < p.vertex_count; ++v)
-          for (int k = 0; k < p.influences; ++k) {
-            p.joints[v * p.influences + k] = uint32_t(std::max(0.0f, js[k / 4][v * 4 + k % 4]));
-            p.weights[v * p.influences + k] = ws[k / 4][v * 4 + k % 4];
-          }
-      }
-
-      p.targets = int(src.targets.size());
-      if (p.targets) {
-        const size_t n = size_t(p.vertex_count) * 3;
-        p.target_positions.assign(p.targets * n, 0.0f);
-        bool any_normals = false;
-        for (auto& t : src.targets) any_normals |= t.count("NORMAL") != 0;
-        if (any_normals && !p.normals.empty()) p.target_normals.assign(p.targets * n, 0.0f);
-        for (int t = 0; t < p.targets; ++t) {
-          const auto& target = src.targets[t];
-          if (int a = find_attr(target, "POSITION"); a >= 0) {
-            std::vector<float> d = read_attr(m, file, a, 3, p.vertex_count, "target POSITION");
-            std::copy(d.begin(), d.end(), p.target_positions.begin() + t * n);
-          }
-          if (int a = find_attr(target, "NORMAL"); a >= 0 && !p.target_normals.empty()) {
-            std::vector<float> d = read_attr(m, file, a, 3, p.vertex_count, "target NORMAL");
-            std::copy(d.begin(), d.end(), p.target_normals.begin() + t * n);
-          }
-        }
-      }
-
-      std::vector<uint32_t> idx;
-      if (src.indices >= 0) {
-        std::vector<float> f = read_floats(m, file, src.indices, &comps);
-        idx.resize(f.size());
-        for (size_t i = 0; i < f.size(); ++i) {
-          // Float holds every index below 2^24 exactly; larger meshes are out of scope.
-          if (f[i] < 0 || f[i] >= float(p.vertex_count)) io::fail(file, accessor_place(src.indices), "index out of range");
-          idx[i] = uint32_t(f[i]);
-        }
-      } else {
-        idx.resize(p.vertex_count);
-        for (int i = 0; i < p.vertex_count; ++i) idx[i] = uint32_t(i);
-      }
-      p.indices = to_list(src.mode < 0 ? TINYGLTF_MODE_TRIANGLES : src.mode, idx, &p.topology);
-      if (p.normals.empty() && p.topology == Topology::Triangles) unweld(p);
-
-      p.min = glm::vec3(INFINITY);
-      p.max = glm::vec3(-INFINITY);
-      for (int v = 0; v < p.vertex_count; ++v) {
-        const glm::vec3 q(p.positions[v * 3], p.positions[v * 3 + 1], p.positions[v * 3 + 2]);
-        p.min = glm::min(p.min, q);
-        p.max = glm::max(p.max, q);
-      }
+      Primitive p = read_primitive(m, file, src, pos, int(out.materials.size()));
+      p.mesh = int(mi);
+      p.index = int(pi);
       out.by_mesh[mi].push_back(int(out.primitives.size()));
       out.primitives.push_back(std::move(p));
     }
@@ -350,89 +365,104 @@ std::string DeformJob::validate() const {
   return "";
 }
 
+namespace {
+
+// glTF 3.7.2.2: p = p0 + sum_k w_k * dP_k (normals likewise).
+void apply_morph(const Primitive& p, std::span<const float> weights, float* pos, float* nrm) {
+  const size_t n = size_t(p.vertex_count) * 3;
+  for (int t = 0; t < p.targets && size_t(t) < weights.size(); ++t) {
+    const float w = weights[t];
+    if (w == 0.0f) continue;
+    const float* dp = p.target_positions.data() + t * n;
+    for (size_t i = 0; i < n; ++i) pos[i] += w * dp[i];
+    if (!p.target_normals.empty() && !p.normals.empty()) {
+      const float* dn = p.target_normals.data() + t * n;
+      for (size_t i = 0; i < n; ++i) nrm[i] += w * dn[i];
+    }
+  }
+}
+
+// Normals go through the cofactor matrix (det * inverse-transpose), signed so mirrors keep them
+// outward: n' = sign(det M) * cof(M) n.
+glm::mat3 signed_cofactor(const glm::mat3& a) {
+  glm::mat3 c(glm::cross(a[1], a[2]), glm::cross(a[2], a[0]), glm::cross(a[0], a[1]));
+  return glm::determinant(a) < 0 ? -c : c;
+}
+
+// Moves vertex v by m (w unused) and its normal by nm.
+void place(const glm::mat4& m, const glm::mat3& nm, bool normals, size_t v, float* pos, float* nrm) {
+  const glm::vec4 q = m * glm::vec4(pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2], 1.0f);
+  pos[v * 3] = q.x;
+  pos[v * 3 + 1] = q.y;
+  pos[v * 3 + 2] = q.z;
+  if (!normals) return;
+  glm::vec3 r = nm * glm::vec3(nrm[v * 3], nrm[v * 3 + 1], nrm[v * 3 + 2]);
+  const float len = glm::length(r);
+  r = len > 0 ? r / len : glm::vec3(0, 1, 0);
+  nrm[v * 3] = r.x;
+  nrm[v * 3 + 1] = r.y;
+  nrm[v * 3 + 2] = r.z;
+}
+
+// glTF 3.7.3.3: skin matrix = sum_i w_i * jointMatrix[j_i].
+void apply_skin(const Primitive& p, std::span<const glm::mat4> joints, float* pos, float* nrm) {
+  const uint32_t joint_count = uint32_t(joints.size());
+  const bool normals = !p.normals.empty();
+  for (size_t v = 0; v < size_t(p.vertex_count); ++v) {
+    glm::mat4 m(0.0f);
+    float total = 0;
+    for (int k = 0; k < p.influences; ++k) {
+      const float w = p.weights[v * p.influences + k];
+      const uint32_t j = p.joints[v * p.influences + k];
+      if (w == 0.0f || j >= joint_count) continue;
+      m += w * joints[j];
+      total += w;
+    }
+    if (total == 0.0f) m = glm::mat4(1.0f);  // unweighted vertex: leave it where it was bound
+    place(m, signed_cofactor(glm::mat3(m)), normals, v, pos, nrm);
+  }
+}
+
+// Flat normals (glTF: clients compute them when NORMAL is absent) from the deformed corners.
+void flat_normals(const Primitive& p, const float* pos, float* nrm) {
+  const size_t n = size_t(p.vertex_count);
+  std::fill(nrm, nrm + n * 3, 0.0f);
+  if (p.topology != Topology::Triangles) {
+    for (size_t v = 0; v < n; ++v) nrm[v * 3 + 1] = 1.0f;
+    return;
+  }
+  for (size_t i = 0; i + 2 < p.indices.size(); i += 3) {
+    const uint32_t a = p.indices[i], b = p.indices[i + 1], c = p.indices[i + 2];
+    const glm::vec3 pa(pos[a * 3], pos[a * 3 + 1], pos[a * 3 + 2]);
+    const glm::vec3 pb(pos[b * 3], pos[b * 3 + 1], pos[b * 3 + 2]);
+    const glm::vec3 pc(pos[c * 3], pos[c * 3 + 1], pos[c * 3 + 2]);
+    glm::vec3 f = glm::cross(pb - pa, pc - pa);
+    const float len = glm::length(f);
+    f = len > 0 ? f / len : glm::vec3(0, 1, 0);
+    for (uint32_t k : {a, b, c}) {
+      nrm[k * 3] = f.x;
+      nrm[k * 3 + 1] = f.y;
+      nrm[k * 3 + 2] = f.z;
+    }
+  }
+}
+
+}  // namespace
+
 void DeformJob::run() const {
   const Primitive& p = *primitive;
-  const size_t n = size_t(p.vertex_count);
   float* pos = positions.data();
   float* nrm = normals.data();
   std::copy(p.positions.begin(), p.positions.end(), pos);
   if (!p.normals.empty()) std::copy(p.normals.begin(), p.normals.end(), nrm);
-
-  // glTF 3.7.2.2: p = p0 + sum_k w_k * dP_k (normals likewise).
-  for (int t = 0; t < p.targets && size_t(t) < weights.size(); ++t) {
-    const float w = weights[t];
-    if (w == 0.0f) continue;
-    const float* dp = p.target_positions.data() + t * n * 3;
-    for (size_t i = 0; i < n * 3; ++i) pos[i] += w * dp[i];
-    if (!p.target_normals.empty() && !p.normals.empty()) {
-      const float* dn = p.target_normals.data() + t * n * 3;
-      for (size_t i = 0; i < n * 3; ++i) nrm[i] += w * dn[i];
-    }
+  apply_morph(p, weights, pos, nrm);
+  if (!joints.empty() && p.influences > 0) {
+    apply_skin(p, joints, pos, nrm);
+  } else {
+    const glm::mat3 nm = signed_cofactor(glm::mat3(world));
+    for (size_t v = 0; v < size_t(p.vertex_count); ++v) place(world, nm, !p.normals.empty(), v, pos, nrm);
   }
-
-  // Normals go through the cofactor matrix (det * inverse-transpose), signed so mirrors keep
-  // them outward: n' = sign(det M) * cof(M) n.
-  auto cofactor = [](const glm::mat3& a) {
-    glm::mat3 c(glm::cross(a[1], a[2]), glm::cross(a[2], a[0]), glm::cross(a[0], a[1]));
-    return glm::determinant(a) < 0 ? -c : c;
-  };
-  const bool skinned = !joints.empty() && p.influences > 0;
-  const glm::mat4 world_m = world;
-  const glm::mat3 world_n = cofactor(glm::mat3(world));
-  const uint32_t joint_count = uint32_t(joints.size());
-  for (size_t v = 0; v < n; ++v) {
-    glm::mat4 m = world_m;
-    glm::mat3 nm = world_n;
-    if (skinned) {
-      // glTF 3.7.3.3: skin matrix = sum_i w_i * jointMatrix[j_i].
-      m = glm::mat4(0.0f);
-      float total = 0;
-      for (int k = 0; k < p.influences; ++k) {
-        const float w = p.weights[v * p.influences + k];
-        const uint32_t j = p.joints[v * p.influences + k];
-        if (w == 0.0f || j >= joint_count) continue;
-        m += w * joints[j];
-        total += w;
-      }
-      if (total == 0.0f) m = glm::mat4(1.0f);  // unweighted vertex: leave it where it was bound
-      nm = cofactor(glm::mat3(m));
-    }
-    const glm::vec4 q = m * glm::vec4(pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2], 1.0f);
-    pos[v * 3] = q.x;
-    pos[v * 3 + 1] = q.y;
-    pos[v * 3 + 2] = q.z;
-    if (!p.normals.empty()) {
-      glm::vec3 r = nm * glm::vec3(nrm[v * 3], nrm[v * 3 + 1], nrm[v * 3 + 2]);
-      const float len = glm::length(r);
-      r = len > 0 ? r / len : glm::vec3(0, 1, 0);
-      nrm[v * 3] = r.x;
-      nrm[v * 3 + 1] = r.y;
-      nrm[v * 3 + 2] = r.z;
-    }
-  }
-
-  // Flat normals (glTF: clients compute them when NORMAL is absent) from the deformed corners.
-  if (p.normals.empty()) {
-    std::fill(nrm, nrm + n * 3, 0.0f);
-    if (p.topology != Topology::Triangles) {
-      for (size_t v = 0; v < n; ++v) nrm[v * 3 + 1] = 1.0f;
-      return;
-    }
-    for (size_t i = 0; i + 2 < p.indices.size(); i += 3) {
-      const uint32_t a = p.indices[i], b = p.indices[i + 1], c = p.indices[i + 2];
-      const glm::vec3 pa(pos[a * 3], pos[a * 3 + 1], pos[a * 3 + 2]);
-      const glm::vec3 pb(pos[b * 3], pos[b * 3 + 1], pos[b * 3 + 2]);
-      const glm::vec3 pc(pos[c * 3], pos[c * 3 + 1], pos[c * 3 + 2]);
-      glm::vec3 f = glm::cross(pb - pa, pc - pa);
-      const float len = glm::length(f);
-      f = len > 0 ? f / len : glm::vec3(0, 1, 0);
-      for (uint32_t k : {a, b, c}) {
-        nrm[k * 3] = f.x;
-        nrm[k * 3 + 1] = f.y;
-        nrm[k * 3 + 2] = f.z;
-      }
-    }
-  }
+  if (p.normals.empty()) flat_normals(p, pos, nrm);
 }
 
 }  // namespace render

@@ -108,6 +108,58 @@ TEST(Deform, FlatNormalsFromDeformedCorners) {
   }
 }
 
+// Eight influences per vertex against the skinning formula written out per vertex (glTF 3.7.3.3:
+// S = sum w_i J_i, p' = S p, n' = normalize(inverse-transpose(S) n), flipped for a mirroring S):
+// zero weights, joints past the list, unweighted vertices and mirroring joints included.
+TEST(Deform, SkinMatchesTheFormulaOnRandomData) {
+  uint64_t state = 0x9e3779b97f4a7c15ull;
+  auto uniform = [&](float lo, float hi) {  // splitmix64, top 24 bits
+    uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return lo + (hi - lo) * float((z ^ (z >> 31)) >> 40) / float(1 << 24);
+  };
+  std::vector<glm::mat4> joints;
+  for (int j = 0; j < 6; ++j) {
+    glm::mat4 m = glm::translate(glm::mat4(1.0f), glm::vec3(uniform(-2, 2), uniform(-2, 2), uniform(-2, 2)));
+    m = glm::rotate(m, uniform(-3, 3), glm::normalize(glm::vec3(uniform(-1, 1), uniform(-1, 1), 1)));
+    joints.push_back(glm::scale(m, glm::vec3(uniform(0.5f, 2), j == 4 ? -1.0f : uniform(0.5f, 2), uniform(0.5f, 2))));
+  }
+  render::Primitive p;
+  p.vertex_count = 200;
+  p.influences = 8;
+  for (int v = 0; v < p.vertex_count; ++v) {
+    const glm::vec3 n = glm::normalize(glm::vec3(uniform(-1, 1), uniform(-1, 1), uniform(0.1f, 1)));
+    p.positions.insert(p.positions.end(), {uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)});
+    p.normals.insert(p.normals.end(), {n.x, n.y, n.z});
+    for (int k = 0; k < 8; ++k) {
+      p.joints.push_back(uint32_t(uniform(0, 7.99f)));  // 6 and 7 are past the list: ignored
+      p.weights.push_back(v % 17 == 0 || uniform(0, 1) < 0.4f ? 0.0f : uniform(0, 1));
+    }
+  }
+  Out o(p.vertex_count);
+  render::DeformJob job{&p, glm::mat4(1.0f), joints, {}, o.pos, o.nrm};
+  ASSERT_EQ(job.validate(), "");
+  job.run();
+  for (int v = 0; v < p.vertex_count; ++v) {
+    glm::mat4 s(0.0f);
+    float total = 0;
+    for (int k = 0; k < 8; ++k) {
+      const uint32_t j = p.joints[v * 8 + k];
+      if (j < joints.size()) s += p.weights[v * 8 + k] * joints[j], total += p.weights[v * 8 + k];
+    }
+    if (total == 0) s = glm::mat4(1.0f);  // unweighted: where it was bound
+    const glm::vec4 want = s * glm::vec4(p.positions[v * 3], p.positions[v * 3 + 1], p.positions[v * 3 + 2], 1);
+    const glm::mat3 it = glm::transpose(glm::inverse(glm::mat3(s)));
+    glm::vec3 n = it * glm::vec3(p.normals[v * 3], p.normals[v * 3 + 1], p.normals[v * 3 + 2]);
+    n = glm::normalize(n);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(o.pos[v * 3 + c], want[c], 1e-5f * (1 + std::abs(want[c]))) << "vertex " << v;
+      EXPECT_NEAR(o.nrm[v * 3 + c], n[c], 2e-4f) << "vertex " << v;
+    }
+  }
+}
+
 TEST(Deform, ValidateRefusesShortOutputs) {
   render::Primitive p = triangle();
   std::vector<float> small(3);
