@@ -1,12 +1,23 @@
-// A 16-frame contact sheet of a 100k-triangle skinned mesh: milliseconds per tile (reported as the
-// counter ms_per_tile), and the PNG encoding of the sheet on its own. The mesh is made here: a
-// cylinder along x, 250 rings of 200 vertices, skinned to a chain of 4 joints that bends over 1 s.
+// A 16-frame contact sheet of a 100k-triangle skinned mesh at 256x256, against the bare llvmpipe
+// cost of drawing that mesh once in the same GL state (posed and uploaded beforehand, nothing read
+// back, glFinish to wait for the rasterizer threads), alternated in one benchmark so that both see
+// the same machine load; and the PNG encoding of a sheet on its own. Counters, per tile:
+// tile_ms / bare_ms (wall, medians over the iterations), tile_cpu_ms / bare_cpu_ms (CPU time of
+// every thread of the process, less sensitive to other load), and their ratios. The mesh is made
+// here: a cylinder along x, 250 rings of 200 vertices, skinned to a chain of 4 joints that bends
+// over 1 s.
+#include <time.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
 #include <benchmark/benchmark.h>
 
 #include "anim/pose.h"
+#include "render/context.h"
+#include "render/draw.h"
+#include "render/gl.h"
 #include "render/job.h"
 #include "render/mesh.h"
 
@@ -100,34 +111,175 @@ Scene make_scene() {
   return s;
 }
 
-void BM_SkinnedSheet16(benchmark::State& state) {
-  static const Scene scene = make_scene();
-  const std::vector<double> times = render::even_times(0, 1, 16);
-  std::vector<int> frames(16);
-  for (int i = 0; i < 16; ++i) frames[i] = i;
+constexpr int kTiles = 16, kTile = 256;
+
+const Scene& scene() {
+  static const Scene s = make_scene();
+  return s;
+}
+
+struct Sheet {
+  std::vector<double> times = render::even_times(0, 1, kTiles);
+  std::vector<int> frames;
   render::SheetJob job;
-  job.subjects.push_back({&scene.doc, &scene.rig, &scene.meshes, &scene.clip, "100k-triangle skinned cylinder"});
-  job.times = times;
-  job.frames = frames;
-  job.tile_width = job.tile_height = int(state.range(0));
-  job.title = {"bench"};
+  Sheet() {
+    for (int i = 0; i < kTiles; ++i) frames.push_back(i);
+    const Scene& s = scene();
+    job.subjects.push_back({&s.doc, &s.rig, &s.meshes, &s.clip, "100k-triangle skinned cylinder"});
+    job.times = times;
+    job.frames = frames;
+    job.tile_width = job.tile_height = kTile;
+    job.title = {"bench"};
+  }
+};
+
+double cpu_seconds() {  // every thread of the process: llvmpipe rasterizes on its own threads
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+double wall_seconds() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The mesh drawn once as the sheet draws its middle tile: the sheet's camera (bounds over every
+// frame) and key light, posed at that tile's time and uploaded beforehand; a draw is begin_tile
+// (clear and state) and draw_primitive, then glFinish waits for the rasterizer threads.
+struct BareDraw {
+  render::Context context;
+  render::Renderer renderer;
+  render::GpuModel gpu;
+  render::View view;
+  std::string error;
+
+  explicit BareDraw(const std::vector<double>& times) {
+    const Scene& s = scene();
+    std::vector<anim::Sampled> sampled;
+    std::vector<anim::Pose> poses(times.size());
+    if (!(error = anim::sample_clip(s.clip, {}, times, &sampled)).empty()) return;
+    anim::PoseJob pose_job{&s.rig, sampled, poses};
+    if (!(error = pose_job.validate()).empty()) return;
+    pose_job.run();
+    const std::vector<render::Instance> instances = render::scene_instances(s.rig, s.meshes);
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (const anim::Pose& p : poses) render::grow_bounds(s.rig, s.meshes, instances, p, &lo, &hi);
+    const render::Framing f = render::orbit_camera(lo, hi, 30, 20, 1.0f);
+    const glm::mat4 inv = glm::inverse(f.view);  // as render/job.cpp's key_light
+    view = {f.view, f.projection,
+            glm::normalize(-0.45f * glm::vec3(inv[0]) + 0.75f * glm::vec3(inv[1]) + 0.5f * glm::vec3(inv[2]))};
+    render::Posed posed;
+    render::pose_instances(s.rig, s.meshes, instances, poses[times.size() / 2], &posed);
+    if (!(error = render::create_context(&context)).empty()) return;
+    if (!(error = render::create_renderer(kTile, kTile, 1, 1, &renderer)).empty()) return;
+    if (!(error = render::upload_model(s.meshes, &gpu)).empty()) return;
+    render::upload_posed(gpu.prims[0], posed[0]);
+    draw();  // llvmpipe compiles its shader variants on the first draw
+  }
+  ~BareDraw() {
+    if (!context.handle) return;
+    render::make_current(context);
+    render::destroy_model(gpu);
+    if (renderer.program) render::destroy_renderer(renderer);
+    render::destroy_context(context);
+  }
+  void draw() {
+    render::begin_tile(renderer, view, glm::vec4(1.0f));
+    render::draw_primitive(renderer, scene().meshes, gpu, 0, false, 1.0f);
+    glFinish();
+  }
+};
+
+// The whole job per tile, as before the bare-draw comparison existed (and a short run for callgrind).
+void BM_SkinnedSheet16(benchmark::State& state) {
+  Sheet sheet;
   render::Image im;
   double seconds = 0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::string e = job.run(&im);
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!e.empty()) {
+    const double w0 = wall_seconds();
+    if (std::string e = sheet.job.run(&im); !e.empty()) {
       state.SkipWithError(e.c_str());
-      break;
+      return;
     }
+    seconds += wall_seconds() - w0;
     benchmark::DoNotOptimize(im.rgba.data());
   }
-  // The whole job (context, upload, bounds over all frames, 16 tiles, labels) per tile.
-  state.counters["ms_per_tile"] = 1e3 * seconds / (16.0 * double(state.iterations()));
-  state.counters["triangles"] = double(scene.meshes.primitives[0].indices.size() / 3);
+  state.counters["ms_per_tile"] = 1e3 * seconds / (double(kTiles) * double(state.iterations()));
 }
-BENCHMARK(BM_SkinnedSheet16)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SkinnedSheet16)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One iteration: a whole 16-tile sheet (context, upload, bounds over all frames, 16 tiles, labels),
+// then 16 bare draws; per-tile figures are medians over the iterations.
+void BM_SheetVsBareDraw(benchmark::State& state) {
+  Sheet sheet;
+  std::vector<double> tile_wall, tile_cpu, bare_wall, bare_cpu;
+  render::Image im;
+  for (auto _ : state) {
+    double w0 = wall_seconds(), c0 = cpu_seconds();
+    if (std::string e = sheet.job.run(&im); !e.empty()) {
+      state.SkipWithError(e.c_str());
+      return;
+    }
+    tile_wall.push_back((wall_seconds() - w0) / kTiles);
+    tile_cpu.push_back((cpu_seconds() - c0) / kTiles);
+    benchmark::DoNotOptimize(im.rgba.data());
+
+    static BareDraw bare(sheet.times);  // its own context, made after the sheet's first one is gone
+    if (!bare.error.empty()) {
+      state.SkipWithError(bare.error.c_str());
+      return;
+    }
+    render::make_current(bare.context);
+    w0 = wall_seconds(), c0 = cpu_seconds();
+    for (int i = 0; i < kTiles; ++i) bare.draw();
+    bare_wall.push_back((wall_seconds() - w0) / kTiles);
+    bare_cpu.push_back((cpu_seconds() - c0) / kTiles);
+  }
+  std::vector<double> ratios, cpu_ratios;  // per iteration: both halves saw about the same load
+  for (size_t i = 0; i < tile_wall.size(); ++i) {
+    ratios.push_back(tile_wall[i] / bare_wall[i]);
+    cpu_ratios.push_back(tile_cpu[i] / bare_cpu[i]);
+  }
+  state.counters["tile_ms"] = 1e3 * median(tile_wall);
+  state.counters["bare_ms"] = 1e3 * median(bare_wall);
+  state.counters["ratio"] = median(ratios);
+  state.counters["tile_cpu_ms"] = 1e3 * median(tile_cpu);
+  state.counters["bare_cpu_ms"] = 1e3 * median(bare_cpu);
+  state.counters["cpu_ratio"] = median(cpu_ratios);
+}
+BENCHMARK(BM_SheetVsBareDraw)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(11);
+
+// The bare draw alone (for instruction counts: callgrind counts llvmpipe's threads too).
+void BM_BareDraw(benchmark::State& state) {
+  Sheet sheet;
+  BareDraw bare(sheet.times);
+  if (!bare.error.empty()) {
+    state.SkipWithError(bare.error.c_str());
+    return;
+  }
+  for (auto _ : state) bare.draw();
+}
+BENCHMARK(BM_BareDraw)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Posing the mesh at one frame on the CPU: morph, skin (two joints per vertex), normals.
+void BM_PoseInstances(benchmark::State& state) {
+  const Scene& s = scene();
+  const anim::Pose pose = anim::rest_pose(s.rig);
+  const std::vector<render::Instance> instances = render::scene_instances(s.rig, s.meshes);
+  render::Posed posed;
+  for (auto _ : state) {
+    render::pose_instances(s.rig, s.meshes, instances, pose, &posed);
+    benchmark::DoNotOptimize(posed[0].positions.data());
+  }
+  state.counters["vertices_per_s"] =
+      benchmark::Counter(double(s.meshes.primitives[0].vertex_count), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PoseInstances)->Unit(benchmark::kMillisecond);
 
 void BM_EncodePng(benchmark::State& state) {
   // A rendered-looking 2048x2048 image: a smooth gradient with a few flat areas.

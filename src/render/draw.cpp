@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
-
-#include "render/gl.h"
+#include <cstdio>
 
 #include "render/context.h"
+#include "render/gl.h"
 
 namespace render {
 
@@ -88,7 +87,164 @@ std::string gl_error(const char* where) {
   return buf + std::string(where);
 }
 
-GLint uniform(GLuint program, const char* name) { return glGetUniformLocation(program, name); }
+
+// Blending for the grid, trails and BLEND materials: straight alpha, the destination's alpha kept
+// as coverage.
+void blend_over() {
+  glEnable(GL_BLEND);
+  glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+}
+
+// sRGB transfer function inverted (IEC 61966-2-1): the shader encodes, so given sRGB colours are
+// decoded first.
+float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
+
+glm::vec4 linear_color(glm::vec4 srgb) {
+  return glm::vec4(srgb_to_linear(srgb.r), srgb_to_linear(srgb.g), srgb_to_linear(srgb.b), srgb.a);
+}
+
+void push(std::vector<float>& v, glm::vec3 p, glm::vec4 c) { v.insert(v.end(), {p.x, p.y, p.z, c.r, c.g, c.b, c.a}); }
+
+// Lines (grid, trails) unlit, in the colour of each vertex: 7 floats per vertex.
+void draw_lines(const Renderer& r, const std::vector<float>& verts, GLenum mode) {
+  if (verts.empty()) return;
+  glUniform4f(r.u.base_color, 1, 1, 1, 1);
+  glUniform1i(r.u.alpha_mode, 2);
+  glUniform1i(r.u.lit, 0);
+  glUniform1f(r.u.shade, 1.0f);
+  glBindTexture(GL_TEXTURE_2D, r.white_texture);
+  glBindVertexArray(r.line_vao);
+  glBindBuffer(GL_ARRAY_BUFFER, r.line_vbo);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(verts.size() * sizeof(float)), verts.data(), GL_STREAM_DRAW);
+  glDrawArrays(mode, 0, GLsizei(verts.size() / 7));
+}
+
+void draw_grid(const Renderer& r, const Grid& grid) {
+  const glm::vec4 c = linear_color(grid.color);
+  std::vector<float> v;
+  const int half = std::max(1, int(std::ceil(grid.half_extent / grid.step)));
+  const float e = half * grid.step;
+  for (int i = -half; i <= half; ++i) {
+    const float o = i * grid.step;
+    push(v, {grid.center.x + o, grid.y, grid.center.y - e}, c);
+    push(v, {grid.center.x + o, grid.y, grid.center.y + e}, c);
+    push(v, {grid.center.x - e, grid.y, grid.center.y + o}, c);
+    push(v, {grid.center.x + e, grid.y, grid.center.y + o}, c);
+  }
+  blend_over();
+  draw_lines(r, v, GL_LINES);
+  glDisable(GL_BLEND);
+}
+
+// Trails over everything, so that a path behind the model still shows, each with a small cross at
+// the tile's time (point sizes are not portable in core profile).
+void draw_trails(const Renderer& r, const glm::mat4& view, std::span<const Polyline> polylines) {
+  glDisable(GL_DEPTH_TEST);
+  blend_over();
+  const glm::mat4 inv = glm::inverse(view);
+  const glm::vec3 right(inv[0]), up(inv[1]);
+  for (const Polyline& line : polylines) {
+    const glm::vec4 c = linear_color(line.color);
+    std::vector<float> v;
+    for (const glm::vec3& p : line.points) push(v, p, c);
+    draw_lines(r, v, GL_LINE_STRIP);
+    if (line.marker < 0 || size_t(line.marker) >= line.points.size()) continue;
+    const glm::vec3 at = line.points[line.marker];
+    const float s = 0.02f * glm::length(glm::vec3(view * glm::vec4(at, 1.0f)));
+    std::vector<float> x;
+    push(x, at - right * s, c);
+    push(x, at + right * s, c);
+    push(x, at - up * s, c);
+    push(x, at + up * s, c);
+    draw_lines(r, x, GL_LINES);
+  }
+  glEnable(GL_DEPTH_TEST);
+  glDisable(GL_BLEND);
+}
+
+bool is_blended(const Meshes& meshes, const Primitive& p) {
+  return p.material >= 0 && meshes.materials[p.material].alpha == AlphaMode::Blend;
+}
+
+// Opaque instances first in scene order, then blended ones far to near by the view depth of their
+// rest bounds' centre (view z is negative in front). Returns indices into instances.
+std::vector<size_t> draw_order(const Meshes& meshes, std::span<const Instance> instances, const anim::Pose& pose,
+                               const glm::mat4& view) {
+  struct Item {
+    size_t index;
+    float depth;
+    bool blend;
+  };
+  std::vector<Item> items;
+  items.reserve(instances.size());
+  for (size_t k = 0; k < instances.size(); ++k) {
+    const Primitive& p = meshes.primitives[instances[k].primitive];
+    const glm::vec4 c = view * pose.world[instances[k].node] * glm::vec4(0.5f * (p.min + p.max), 1.0f);
+    items.push_back({k, c.z, is_blended(meshes, p)});
+  }
+  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
+    if (a.blend != b.blend) return !a.blend;
+    return a.blend && a.depth < b.depth;
+  });
+  std::vector<size_t> order(items.size());
+  for (size_t k = 0; k < items.size(); ++k) order[k] = items[k].index;
+  return order;
+}
+
+// The tile's multisampled target, and the atlas every tile is resolved into. Tiles are drawn at the
+// origin of their own target (not at their place in one big one) so that a pose gives the same
+// pixels wherever its tile sits: an offset viewport moves vertices by float rounding.
+std::string make_framebuffers(Renderer* r) {
+  const int width = r->columns * r->tile_width, height = r->rows * r->tile_height;
+  GLint max_samples = 0;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  r->samples = std::min(r->samples, int(max_samples));
+
+  glGenFramebuffers(1, &r->msaa_fbo);
+  glGenRenderbuffers(1, &r->msaa_color);
+  glGenRenderbuffers(1, &r->msaa_depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, r->msaa_color);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_RGBA8, r->tile_width, r->tile_height);
+  glBindRenderbuffer(GL_RENDERBUFFER, r->msaa_depth);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_DEPTH_COMPONENT24, r->tile_width, r->tile_height);
+  glBindFramebuffer(GL_FRAMEBUFFER, r->msaa_fbo);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->msaa_color);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->msaa_depth);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return "multisampled framebuffer incomplete";
+
+  glGenFramebuffers(1, &r->resolve_fbo);
+  glGenRenderbuffers(1, &r->resolve_color);
+  glBindRenderbuffer(GL_RENDERBUFFER, r->resolve_color);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+  glBindFramebuffer(GL_FRAMEBUFFER, r->resolve_fbo);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->resolve_color);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return "resolve framebuffer incomplete";
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  return "";
+}
+
+std::string make_program(Renderer* r) {
+  GLuint vs = 0, fs = 0;
+  if (std::string e = compile(GL_VERTEX_SHADER, kVertex, &vs); !e.empty()) return e;
+  if (std::string e = compile(GL_FRAGMENT_SHADER, kFragment, &fs); !e.empty()) return glDeleteShader(vs), e;
+  r->program = glCreateProgram();
+  glAttachShader(r->program, vs);
+  glAttachShader(r->program, fs);
+  glLinkProgram(r->program);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint ok = 0;
+  glGetProgramiv(r->program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048] = {};
+    glGetProgramInfoLog(r->program, sizeof log, nullptr, log);
+    return std::string("shader link failed: ") + log;
+  }
+  auto at = [&](const char* name) { return glGetUniformLocation(r->program, name); };
+  r->u = {at("u_view_projection"), at("u_light"), at("u_texture"), at("u_point_size"), at("u_base_color"),
+          at("u_alpha_mode"),      at("u_cutoff"), at("u_lit"),    at("u_shade")};
+  return "";
+}
 
 }  // namespace
 
@@ -112,27 +268,30 @@ std::vector<Instance> scene_instances(const anim::Rig& rig, const Meshes& meshes
   return out;
 }
 
-void deform_instance(const anim::Rig& rig, const Meshes& meshes, const anim::Pose& pose, const Instance& instance,
-                     std::vector<float>* positions, std::vector<float>* normals) {
-  const Primitive& prim = meshes.primitives[instance.primitive];
-  const anim::Rig::Node& node = rig.nodes[instance.node];
-  positions->resize(size_t(prim.vertex_count) * 3);
-  normals->resize(size_t(prim.vertex_count) * 3);
-  DeformJob job;
-  job.primitive = &prim;
-  job.world = pose.world[instance.node];
-  if (node.skin >= 0 && prim.influences > 0) job.joints = pose.joints[node.skin];
-  job.weights = pose.weights[instance.node];
-  job.positions = *positions;
-  job.normals = *normals;
-  job.run();  // sizes set just above, so validate() cannot fail
+void pose_instances(const anim::Rig& rig, const Meshes& meshes, std::span<const Instance> instances,
+                    const anim::Pose& pose, Posed* out) {
+  out->resize(instances.size());
+  for (size_t k = 0; k < instances.size(); ++k) {
+    const Instance& instance = instances[k];
+    const Primitive& prim = meshes.primitives[instance.primitive];
+    const anim::Rig::Node& node = rig.nodes[instance.node];
+    PosedInstance& o = (*out)[k];
+    o.positions.resize(size_t(prim.vertex_count) * 3);
+    o.normals.resize(size_t(prim.vertex_count) * 3);
+    DeformJob job;
+    job.primitive = &prim;
+    job.world = pose.world[instance.node];
+    if (node.skin >= 0 && prim.influences > 0) job.joints = pose.joints[node.skin];
+    job.weights = pose.weights[instance.node];
+    job.positions = o.positions;
+    job.normals = o.normals;
+    job.run();  // sizes set just above, so validate() cannot fail
+  }
 }
 
-void grow_bounds(const anim::Rig& rig, const Meshes& meshes, std::span<const Instance> instances,
-                 const anim::Pose& pose, glm::vec3* min, glm::vec3* max) {
-  std::vector<float> pos, nrm;
-  for (const Instance& inst : instances) {
-    deform_instance(rig, meshes, pose, inst, &pos, &nrm);
+void grow_bounds(const Posed& posed, glm::vec3* min, glm::vec3* max) {
+  for (const PosedInstance& o : posed) {
+    const std::vector<float>& pos = o.positions;
     for (size_t i = 0; i + 2 < pos.size(); i += 3) {
       const glm::vec3 p(pos[i], pos[i + 1], pos[i + 2]);
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
@@ -142,49 +301,20 @@ void grow_bounds(const anim::Rig& rig, const Meshes& meshes, std::span<const Ins
   }
 }
 
-std::string create_renderer(int width, int height, Renderer* r) {
-  r->width = width;
-  r->height = height;
-  GLuint vs = 0, fs = 0;
-  if (std::string e = compile(GL_VERTEX_SHADER, kVertex, &vs); !e.empty()) return e;
-  if (std::string e = compile(GL_FRAGMENT_SHADER, kFragment, &fs); !e.empty()) return e;
-  r->program = glCreateProgram();
-  glAttachShader(r->program, vs);
-  glAttachShader(r->program, fs);
-  glLinkProgram(r->program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok = 0;
-  glGetProgramiv(r->program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {};
-    glGetProgramInfoLog(r->program, sizeof log, nullptr, log);
-    return std::string("shader link failed: ") + log;
-  }
+void grow_bounds(const anim::Rig& rig, const Meshes& meshes, std::span<const Instance> instances,
+                 const anim::Pose& pose, glm::vec3* min, glm::vec3* max) {
+  Posed posed;
+  pose_instances(rig, meshes, instances, pose, &posed);
+  grow_bounds(posed, min, max);
+}
 
-  GLint max_samples = 0;
-  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
-  r->samples = std::min(r->samples, int(max_samples));
-
-  glGenFramebuffers(1, &r->msaa_fbo);
-  glGenRenderbuffers(1, &r->msaa_color);
-  glGenRenderbuffers(1, &r->msaa_depth);
-  glBindRenderbuffer(GL_RENDERBUFFER, r->msaa_color);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_RGBA8, width, height);
-  glBindRenderbuffer(GL_RENDERBUFFER, r->msaa_depth);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_DEPTH_COMPONENT24, width, height);
-  glBindFramebuffer(GL_FRAMEBUFFER, r->msaa_fbo);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->msaa_color);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->msaa_depth);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return "multisampled framebuffer incomplete";
-
-  glGenFramebuffers(1, &r->resolve_fbo);
-  glGenRenderbuffers(1, &r->resolve_color);
-  glBindRenderbuffer(GL_RENDERBUFFER, r->resolve_color);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
-  glBindFramebuffer(GL_FRAMEBUFFER, r->resolve_fbo);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->resolve_color);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return "resolve framebuffer incomplete";
+std::string create_renderer(int tile_width, int tile_height, int columns, int rows, Renderer* r) {
+  r->tile_width = tile_width;
+  r->tile_height = tile_height;
+  r->columns = columns;
+  r->rows = rows;
+  if (std::string e = make_program(r); !e.empty()) return e;
+  if (std::string e = make_framebuffers(r); !e.empty()) return e;
 
   glGenVertexArrays(1, &r->line_vao);
   glGenBuffers(1, &r->line_vbo);
@@ -243,18 +373,19 @@ std::string upload_model(const Meshes& meshes, GpuModel* out) {
     GpuModel::Prim& g = out->prims[i];
     glGenVertexArrays(1, &g.vao);
     glBindVertexArray(g.vao);
-    GLuint bufs[3];
-    glGenBuffers(3, bufs);
-    g.dynamic_vbo = bufs[0];
-    g.static_vbo = bufs[1];
-    g.ebo = bufs[2];
-    // Positions and normals change every tile (deformed on the CPU); UVs and colours never do.
-    glBindBuffer(GL_ARRAY_BUFFER, g.dynamic_vbo);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(p.vertex_count) * 6 * sizeof(float), nullptr, GL_STREAM_DRAW);
+    GLuint bufs[4];
+    glGenBuffers(4, bufs);
+    g.position_vbo = bufs[0];
+    g.normal_vbo = bufs[1];
+    g.static_vbo = bufs[2];
+    g.ebo = bufs[3];
+    // Positions and normals change every tile (deformed on the CPU, upload_posed); UVs and colours never do.
+    glBindBuffer(GL_ARRAY_BUFFER, g.position_vbo);
     glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+    glBindBuffer(GL_ARRAY_BUFFER, g.normal_vbo);
     glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
     statics.assign(size_t(p.vertex_count) * 6, 0.0f);
     for (int v = 0; v < p.vertex_count; ++v) {
       float* s = statics.data() + size_t(v) * 6;
@@ -279,201 +410,137 @@ std::string upload_model(const Meshes& meshes, GpuModel* out) {
 void destroy_model(GpuModel& g) {
   for (auto& p : g.prims) {
     glDeleteVertexArrays(1, &p.vao);
-    GLuint bufs[3] = {p.dynamic_vbo, p.static_vbo, p.ebo};
-    glDeleteBuffers(3, bufs);
+    GLuint bufs[4] = {p.position_vbo, p.normal_vbo, p.static_vbo, p.ebo};
+    glDeleteBuffers(4, bufs);
   }
   for (GLuint t : g.textures)
     if (t) glDeleteTextures(1, &t);
   g = GpuModel{};
 }
 
+std::string read_atlas(const Renderer& r, int rows, Image* out) {
+  // GL's rows run bottom-up: the atlas's first row of tiles is at the top of the framebuffer.
+  const int width = r.columns * r.tile_width, height = rows * r.tile_height, top = r.rows * r.tile_height;
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, r.resolve_fbo);
+  out->width = width;
+  out->height = height;
+  out->rgba.resize(size_t(width) * height * 4);
+  read_pixels(0, top - height, width, height, out->rgba.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  return gl_error("read_atlas");
+}
+
+void begin_tile(const Renderer& r, const View& view, glm::vec4 background) {
+  glBindFramebuffer(GL_FRAMEBUFFER, r.msaa_fbo);
+  glViewport(0, 0, r.tile_width, r.tile_height);
+  // Background in sRGB bytes as given: the clear bypasses the shader's encoding.
+  glClearColor(background.r, background.g, background.b, background.a);
+  glClearDepth(1.0);
+  glDepthMask(GL_TRUE);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  // The same for every tile (GL skips what is already set).
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_MULTISAMPLE);
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  glUseProgram(r.program);
+  glUniform1i(r.u.texture, 0);
+  glActiveTexture(GL_TEXTURE0);
+  // Points a few pixels wide, growing with the tile.
+  glUniform1f(r.u.point_size, std::max(3.0f, float(r.tile_height) / 96.0f));
+  const glm::mat4 vp = view.projection * view.view;
+  glUniformMatrix4fv(r.u.view_projection, 1, GL_FALSE, &vp[0][0]);
+  glUniform3fv(r.u.light, 1, &view.light[0]);
+}
+
+void end_tile(const Renderer& r, int slot) {
+  const int x = slot % r.columns * r.tile_width, y = (r.rows - 1 - slot / r.columns) * r.tile_height;
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, r.msaa_fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r.resolve_fbo);
+  glBlitFramebuffer(0, 0, r.tile_width, r.tile_height, x, y, x + r.tile_width, y + r.tile_height, GL_COLOR_BUFFER_BIT,
+                    GL_NEAREST);
+  // llvmpipe rasterizes what is flushed on its own threads while this one prepares the next tile.
+  glFlush();
+}
+
+void upload_posed(const GpuModel::Prim& g, const PosedInstance& posed) {
+  glBindBuffer(GL_ARRAY_BUFFER, g.position_vbo);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(posed.positions.size() * sizeof(float)), posed.positions.data(),
+               GL_STREAM_DRAW);
+  glBindBuffer(GL_ARRAY_BUFFER, g.normal_vbo);
+  glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(posed.normals.size() * sizeof(float)), posed.normals.data(), GL_STREAM_DRAW);
+}
+
+void draw_primitive(const Renderer& r, const Meshes& meshes, const GpuModel& gpu, int primitive, bool mirrored,
+                    float line_shade) {
+  static const Material kDefault{};
+  const Primitive& p = meshes.primitives[primitive];
+  const Material& m = p.material >= 0 ? meshes.materials[p.material] : kDefault;
+  glBindVertexArray(gpu.prims[primitive].vao);
+  glUniform4fv(r.u.base_color, 1, &m.base_color[0]);
+  glUniform1i(r.u.alpha_mode, int(m.alpha));
+  glUniform1f(r.u.cutoff, m.cutoff);
+  glUniform1i(r.u.lit, m.unlit || p.topology != Topology::Triangles ? 0 : 1);
+  glUniform1f(r.u.shade, p.topology == Topology::Triangles ? 1.0f : line_shade);
+  const bool textured = !p.uv.empty() && m.texture >= 0 && size_t(m.texture) < gpu.textures.size() && gpu.textures[m.texture];
+  glBindTexture(GL_TEXTURE_2D, textured ? gpu.textures[m.texture] : r.white_texture);
+  glFrontFace(mirrored ? GL_CW : GL_CCW);
+  if (m.double_sided) glDisable(GL_CULL_FACE);
+  else {
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+  }
+  if (m.alpha == AlphaMode::Blend) {
+    blend_over();
+    glDepthMask(GL_FALSE);
+  } else {
+    glDisable(GL_BLEND);
+    glDepthMask(GL_TRUE);
+  }
+  const GLenum mode = p.topology == Topology::Triangles ? GL_TRIANGLES : p.topology == Topology::Lines ? GL_LINES : GL_POINTS;
+  glDrawElements(mode, GLsizei(p.indices.size()), GL_UNSIGNED_INT, nullptr);
+}
+
 std::string DrawJob::validate() const {
-  if (!renderer || !rig || !meshes || !gpu || !pose) return "draw job incomplete";
-  if (rgba.size() != size_t(renderer->width) * renderer->height * 4) return "output is not width * height * 4 bytes";
+  if (!renderer || !rig || !meshes || !gpu || !pose || !posed) return "draw job incomplete";
+  if (slot < 0 || slot >= renderer->columns * renderer->rows) return "tile outside the atlas";
   if (gpu->prims.size() != meshes->primitives.size()) return "model not uploaded";
   if (pose->world.size() != rig->nodes.size()) return "pose does not match the rig";
-  for (const Instance& i : instances)
+  if (posed->size() != instances.size()) return "posed vertices do not match the instances";
+  for (size_t k = 0; k < instances.size(); ++k) {
+    const Instance& i = instances[k];
     if (i.node < 0 || size_t(i.node) >= rig->nodes.size() || i.primitive < 0 ||
         size_t(i.primitive) >= meshes->primitives.size())
       return "instance out of range";
+    const size_t n = size_t(meshes->primitives[i.primitive].vertex_count) * 3;
+    if ((*posed)[k].positions.size() != n || (*posed)[k].normals.size() != n) return "posed vertices do not match the instances";
+  }
   return "";
 }
 
 std::string DrawJob::run() const {
-  Renderer& r = *renderer;
-  glBindFramebuffer(GL_FRAMEBUFFER, r.msaa_fbo);
-  glViewport(0, 0, r.width, r.height);
-  // Background in sRGB bytes as given: the clear bypasses the shader's encoding.
-  glClearColor(background.r, background.g, background.b, background.a);
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glEnable(GL_MULTISAMPLE);
-  glUseProgram(r.program);
-  const glm::mat4 vp = view.projection * view.view;
-  glUniformMatrix4fv(uniform(r.program, "u_view_projection"), 1, GL_FALSE, &vp[0][0]);
-  glUniform3fv(uniform(r.program, "u_light"), 1, &view.light[0]);
-  glUniform1i(uniform(r.program, "u_texture"), 0);
-  const GLint u_base = uniform(r.program, "u_base_color"), u_alpha = uniform(r.program, "u_alpha_mode"),
-              u_cutoff = uniform(r.program, "u_cutoff"), u_lit = uniform(r.program, "u_lit"),
-              u_shade = uniform(r.program, "u_shade");
+  const Renderer& r = *renderer;
+  begin_tile(r, view, background);
+  if (grid.on) draw_grid(r, grid);
   // Points and lines have no surface to light: a default white material would vanish on the
-  // default white background, so they are drawn darker there, and points a few pixels wide.
+  // default white background, so they are drawn darker there.
   const float luma = 0.2126f * background.r + 0.7152f * background.g + 0.0722f * background.b;
   const float line_shade = luma > 0.5f ? 0.2f : 1.0f;
-  glEnable(GL_PROGRAM_POINT_SIZE);
-  glUniform1f(uniform(r.program, "u_point_size"), std::max(3.0f, float(r.height) / 96.0f));
-  glUniform1f(u_shade, 1.0f);
-  glActiveTexture(GL_TEXTURE0);
-
-  // Lines: grid and trails, unlit, in the colour of each vertex.
-  auto draw_lines = [&](const std::vector<float>& verts, GLenum mode) {
-    if (verts.empty()) return;
-    glUniform4f(u_base, 1, 1, 1, 1);
-    glUniform1i(u_alpha, 2);
-    glUniform1i(u_lit, 0);
-    glUniform1f(u_shade, 1.0f);
-    glBindTexture(GL_TEXTURE_2D, r.white_texture);
-    glBindVertexArray(r.line_vao);
-    glBindBuffer(GL_ARRAY_BUFFER, r.line_vbo);
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(verts.size() * sizeof(float)), verts.data(), GL_STREAM_DRAW);
-    glDrawArrays(mode, 0, GLsizei(verts.size() / 7));
-  };
-  auto push = [](std::vector<float>& v, glm::vec3 p, glm::vec4 c) {
-    v.insert(v.end(), {p.x, p.y, p.z, c.r, c.g, c.b, c.a});
-  };
-
-  glDisable(GL_BLEND);
-  if (grid.on) {
-    // Grid colour is already sRGB; the shader encodes, so decode it first (sRGB -> linear).
-    auto lin = [](float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); };
-    const glm::vec4 c(lin(grid.color.r), lin(grid.color.g), lin(grid.color.b), grid.color.a);
-    std::vector<float> v;
-    const int half = std::max(1, int(std::ceil(grid.half_extent / grid.step)));
-    const float e = half * grid.step;
-    for (int i = -half; i <= half; ++i) {
-      const float o = i * grid.step;
-      push(v, {grid.center.x + o, grid.y, grid.center.y - e}, c);
-      push(v, {grid.center.x + o, grid.y, grid.center.y + e}, c);
-      push(v, {grid.center.x - e, grid.y, grid.center.y + o}, c);
-      push(v, {grid.center.x + e, grid.y, grid.center.y + o}, c);
-    }
-    glEnable(GL_BLEND);
-    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    draw_lines(v, GL_LINES);
-    glDisable(GL_BLEND);
-  }
-
-  // Deform every instance first: blended ones are sorted by depth before drawing.
-  struct Item {
-    Instance inst;
-    float depth;
-    bool blend;
-  };
-  std::vector<Item> items;
-  items.reserve(instances.size());
-  for (const Instance& inst : instances) {
-    const Primitive& p = meshes->primitives[inst.primitive];
-    const bool blend = p.material >= 0 && meshes->materials[p.material].alpha == AlphaMode::Blend;
-    const glm::vec4 c = view.view * pose->world[inst.node] * glm::vec4(0.5f * (p.min + p.max), 1.0f);
-    items.push_back({inst, c.z, blend});
-  }
-  // Opaque first in scene order, then blended far to near (view z is negative in front).
-  std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) {
-    if (a.blend != b.blend) return !a.blend;
-    return a.blend && a.depth < b.depth;
-  });
-
-  static const Material kDefault{};
-  for (const Item& item : items) {
-    const Primitive& p = meshes->primitives[item.inst.primitive];
-    const GpuModel::Prim& g = gpu->prims[item.inst.primitive];
-    const Material& m = p.material >= 0 ? meshes->materials[p.material] : kDefault;
-    deform_instance(*rig, *meshes, *pose, item.inst, &r.scratch_positions, &r.scratch_normals);
-    r.scratch_interleaved.resize(size_t(p.vertex_count) * 6);
-    for (int v = 0; v < p.vertex_count; ++v) {
-      std::copy_n(r.scratch_positions.data() + size_t(v) * 3, 3, r.scratch_interleaved.data() + size_t(v) * 6);
-      std::copy_n(r.scratch_normals.data() + size_t(v) * 3, 3, r.scratch_interleaved.data() + size_t(v) * 6 + 3);
-    }
-    glBindVertexArray(g.vao);
-    glBindBuffer(GL_ARRAY_BUFFER, g.dynamic_vbo);
-    glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(r.scratch_interleaved.size() * sizeof(float)),
-                    r.scratch_interleaved.data());
-
-    glUniform4fv(u_base, 1, &m.base_color[0]);
-    glUniform1i(u_alpha, int(m.alpha));
-    glUniform1f(u_cutoff, m.cutoff);
-    glUniform1i(u_lit, m.unlit || p.topology != Topology::Triangles ? 0 : 1);
-    glUniform1f(u_shade, p.topology == Topology::Triangles ? 1.0f : line_shade);
-    const GLuint tex = m.texture >= 0 && size_t(m.texture) < gpu->textures.size() && gpu->textures[m.texture]
-                           ? gpu->textures[m.texture]
-                           : r.white_texture;
-    glBindTexture(GL_TEXTURE_2D, p.uv.empty() ? r.white_texture : tex);
-
+  for (size_t k : draw_order(*meshes, instances, *pose, view.view)) {
+    const Instance& inst = instances[k];
     // A mirroring world matrix flips the winding (glTF 3.7.4); skinned meshes keep CCW.
-    const anim::Rig::Node& node = rig->nodes[item.inst.node];
-    const bool skinned = node.skin >= 0 && p.influences > 0;
-    glFrontFace(!skinned && glm::determinant(glm::mat3(pose->world[item.inst.node])) < 0 ? GL_CW : GL_CCW);
-    if (m.double_sided) glDisable(GL_CULL_FACE);
-    else {
-      glEnable(GL_CULL_FACE);
-      glCullFace(GL_BACK);
-    }
-    if (item.blend) {
-      glEnable(GL_BLEND);
-      glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-      glDepthMask(GL_FALSE);
-    } else {
-      glDisable(GL_BLEND);
-      glDepthMask(GL_TRUE);
-    }
-    const GLenum mode = p.topology == Topology::Triangles ? GL_TRIANGLES
-                        : p.topology == Topology::Lines   ? GL_LINES
-                                                          : GL_POINTS;
-    glDrawElements(mode, GLsizei(p.indices.size()), GL_UNSIGNED_INT, nullptr);
+    const bool skinned = rig->nodes[inst.node].skin >= 0 && meshes->primitives[inst.primitive].influences > 0;
+    const bool mirrored = !skinned && glm::determinant(glm::mat3(pose->world[inst.node])) < 0;
+    upload_posed(gpu->prims[inst.primitive], (*posed)[k]);
+    draw_primitive(r, *meshes, *gpu, inst.primitive, mirrored, line_shade);
   }
   glDepthMask(GL_TRUE);
   glDisable(GL_CULL_FACE);
-  glFrontFace(GL_CCW);
-
-  // Trails over everything, so that a path behind the model still shows.
-  if (!polylines.empty()) {
-    glDisable(GL_DEPTH_TEST);
-    glEnable(GL_BLEND);
-    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    auto lin = [](float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); };
-    for (const Polyline& line : polylines) {
-      const glm::vec4 c(lin(line.color.r), lin(line.color.g), lin(line.color.b), line.color.a);
-      std::vector<float> v;
-      for (const glm::vec3& p : line.points) push(v, p, c);
-      draw_lines(v, GL_LINE_STRIP);
-      if (line.marker >= 0 && size_t(line.marker) < line.points.size()) {
-        // A small cross at the tile's time; point sizes are not portable in core profile.
-        const glm::vec3 at = line.points[line.marker];
-        const glm::mat4 inv = glm::inverse(view.view);
-        const float dist = glm::length(glm::vec3(view.view * glm::vec4(at, 1.0f)));
-        const float s = 0.02f * dist;
-        const glm::vec3 right(inv[0]), up(inv[1]);
-        std::vector<float> x;
-        push(x, at - right * s, c);
-        push(x, at + right * s, c);
-        push(x, at - up * s, c);
-        push(x, at + up * s, c);
-        draw_lines(x, GL_LINES);
-      }
-    }
-    glEnable(GL_DEPTH_TEST);
-  }
   glDisable(GL_BLEND);
+  glFrontFace(GL_CCW);
+  if (!polylines.empty()) draw_trails(r, view.view, polylines);
   glBindVertexArray(0);
-
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, r.msaa_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r.resolve_fbo);
-  glBlitFramebuffer(0, 0, r.width, r.height, 0, 0, r.width, r.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, r.resolve_fbo);
-  read_pixels(0, 0, r.width, r.height, rgba.data());
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  end_tile(r, slot);
   return gl_error("draw");
 }
 

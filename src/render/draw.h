@@ -1,6 +1,8 @@
 #pragma once
-// GL drawing of a model at a pose into an off-screen RGBA8 tile. Needs a current GL 3.3 core
-// context (render/context.h) and nothing else of the backend.
+// GL drawing of a model at a pose into one tile, resolved into an off-screen atlas of tiles that is
+// read back once: nothing waits for a tile, so llvmpipe rasterizes earlier tiles while the CPU
+// prepares the next. Needs a current GL 3.3 core context (render/context.h) and
+// nothing else of the backend.
 #include <cstdint>
 #include <span>
 #include <string>
@@ -10,6 +12,7 @@
 
 #include "anim/pose.h"
 #include "render/mesh.h"
+#include "render/sheet.h"
 
 namespace render {
 
@@ -22,11 +25,18 @@ struct Instance {
 // Every (node, primitive) under the rig's roots, in hierarchy order.
 std::vector<Instance> scene_instances(const anim::Rig& rig, const Meshes& meshes);
 
-// Puts one instance into world space at a pose (skin, morph weights); sizes the outputs.
-void deform_instance(const anim::Rig& rig, const Meshes& meshes, const anim::Pose& pose, const Instance& instance,
-                     std::vector<float>* positions, std::vector<float>* normals);
+// One instance's vertices at one pose, as drawn: morphed and skinned on the CPU (DeformJob), once
+// per frame, then used both for the bounds the camera frames and for the pixels.
+struct PosedInstance {
+  std::vector<float> positions, normals;  // vertex_count * 3 each, world space
+};
+using Posed = std::vector<PosedInstance>;  // parallel to the instances
 
-// World-space bounds of every instance at a pose, grown into min/max.
+void pose_instances(const anim::Rig& rig, const Meshes& meshes, std::span<const Instance> instances,
+                    const anim::Pose& pose, Posed* out);
+// World-space bounds of posed vertices (non-finite ones skipped), grown into min/max.
+void grow_bounds(const Posed& posed, glm::vec3* min, glm::vec3* max);
+// The same for callers that keep no vertices: pose_instances, then grow_bounds.
 void grow_bounds(const anim::Rig& rig, const Meshes& meshes, std::span<const Instance> instances,
                  const anim::Pose& pose, glm::vec3* min, glm::vec3* max);
 
@@ -50,46 +60,75 @@ struct Grid {
   glm::vec4 color{0.5f, 0.5f, 0.5f, 1.0f};
 };
 
-// The GL objects of one model (programs and tile target live in Renderer).
+// The GL objects of one model (programs and the atlas live in Renderer).
 struct GpuModel {
   struct Prim {
-    unsigned vao = 0, dynamic_vbo = 0, static_vbo = 0, ebo = 0;
+    unsigned vao = 0, position_vbo = 0, normal_vbo = 0, static_vbo = 0, ebo = 0;
   };
-  std::vector<Prim> prims;       // parallel to Meshes::primitives
+  std::vector<Prim> prims;         // parallel to Meshes::primitives
   std::vector<unsigned> textures;  // parallel to Meshes::textures, 0 when unusable
 };
 
+struct Uniforms {
+  int view_projection = -1, light = -1, texture = -1, point_size = -1;
+  int base_color = -1, alpha_mode = -1, cutoff = -1, lit = -1, shade = -1;
+};
+
+// The program, a multisampled target of one tile, and the atlas of columns x rows resolved tiles
+// that read_atlas reads.
 struct Renderer {
-  int width = 0, height = 0, samples = 4;
+  int tile_width = 0, tile_height = 0;
+  int columns = 1, rows = 1;
+  int samples = 4;
   unsigned program = 0;
+  Uniforms u;
   unsigned msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   unsigned resolve_fbo = 0, resolve_color = 0;
   unsigned line_vao = 0, line_vbo = 0;
   unsigned white_texture = 0;
-  std::vector<float> scratch_positions, scratch_normals, scratch_interleaved;
 };
 
-// Compiles the program and makes the tile target. Returns "" or the GL problem.
-std::string create_renderer(int width, int height, Renderer* out);
+// Compiles the program and makes the atlas. Returns "" or the GL problem.
+std::string create_renderer(int tile_width, int tile_height, int columns, int rows, Renderer* out);
 void destroy_renderer(Renderer& r);
 
 std::string upload_model(const Meshes& meshes, GpuModel* out);
 void destroy_model(GpuModel& g);
 
-// One tile: clears to background, draws grid, opaque and masked primitives, then blended ones
-// back to front, then polylines; reads the result into rgba (width * height * 4, top row first).
+// Reads the first `rows` rows of tiles of the atlas into *out (columns * tile_width by
+// rows * tile_height, top row first). Returns "" or a GL error.
+std::string read_atlas(const Renderer& r, int rows, Image* out);
+
+// The steps of a tile, public so that bench_render times the bare draw in the same GL state.
+// begin_tile: the tile's target cleared to the background (sRGB bytes as given, alpha 0..1), the
+// shared state and the view's uniforms.
+void begin_tile(const Renderer& r, const View& view, glm::vec4 background);
+// end_tile: resolves the tile into the atlas at `slot` (row by row) and flushes, without waiting.
+void end_tile(const Renderer& r, int slot);
+// Copies an instance's posed vertices into its primitive's buffers, in new storage each time, so
+// GL never waits for an earlier tile that still draws from the old.
+void upload_posed(const GpuModel::Prim& g, const PosedInstance& posed);
+// One uploaded primitive with its material's state. `mirrored`: the world matrix flips winding;
+// `line_shade` darkens points and lines (see DrawJob::run).
+void draw_primitive(const Renderer& r, const Meshes& meshes, const GpuModel& gpu, int primitive, bool mirrored,
+                    float line_shade);
+
+// One tile: cleared to the background, the grid, opaque and masked primitives, then blended ones
+// back to front, then polylines, resolved into the atlas at `slot`. Nothing is read back here:
+// read_atlas does that once for many tiles.
 struct DrawJob {
-  Renderer* renderer = nullptr;
+  const Renderer* renderer = nullptr;
   const anim::Rig* rig = nullptr;
   const Meshes* meshes = nullptr;
   const GpuModel* gpu = nullptr;
   std::span<const Instance> instances;
   const anim::Pose* pose = nullptr;
+  const Posed* posed = nullptr;  // the instances' vertices at `pose` (pose_instances)
   View view;
   glm::vec4 background{1.0f};  // sRGB, alpha 0..1
   Grid grid;
   std::span<const Polyline> polylines;
-  std::span<uint8_t> rgba;  // output
+  int slot = 0;
 
   std::string validate() const;
   std::string run() const;  // "" or a GL error

@@ -41,6 +41,8 @@
   X(PFNGLDRAWELEMENTSPROC, glDrawElements) \
   X(PFNGLENABLEPROC, glEnable) \
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, glEnableVertexAttribArray) \
+  X(PFNGLFINISHPROC, glFinish) \
+  X(PFNGLFLUSHPROC, glFlush) \
   X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, glFramebufferRenderbuffer) \
   X(PFNGLFRONTFACEPROC, glFrontFace) \
   X(PFNGLGENBUFFERSPROC, glGenBuffers) \
@@ -114,6 +116,8 @@ GB_GL_FUNCTIONS(GB_GL_DECLARE)
 #define glDrawElements render::gl::glDrawElements
 #define glEnable render::gl::glEnable
 #define glEnableVertexAttribArray render::gl::glEnableVertexAttribArray
+#define glFinish render::gl::glFinish
+#define glFlush render::gl::glFlush
 #define glFramebufferRenderbuffer render::gl::glFramebufferRenderbuffer
 #define glFrontFace render::gl::glFrontFace
 #define glGenBuffers render::gl::glGenBuffers

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <future>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -83,6 +84,242 @@ Rgba text_color(Rgba bg) {
   return bg.a < 128 || luma > 128 ? Rgba{25, 25, 25, 255} : Rgba{235, 235, 235, 255};
 }
 
+
+// Tiles drawn per atlas pass: 2 Mpx, 64 MB of 4x multisampled colour and depth on llvmpipe.
+constexpr size_t kAtlasPixels = size_t(1) << 21;
+
+// What one subject shows at the tile times.
+struct Frames {
+  std::vector<anim::Pose> poses;  // per tile time
+  std::vector<Instance> instances;
+  std::vector<Posed> posed;       // per tile time; empty past SheetJob::posed_bytes (posed when drawn)
+  std::vector<Polyline> trails;
+};
+
+size_t posed_bytes(const Meshes& meshes, std::span<const Instance> instances) {
+  size_t n = 0;
+  for (const Instance& i : instances) n += size_t(meshes.primitives[i.primitive].vertex_count) * 6 * sizeof(float);
+  return n;
+}
+
+// Poses at every tile time, each posed once, and the bounds over all of them. With keep the posed
+// vertices stay for the draws.
+std::string pose_subject(const Subject& s, const anim::CurveSettings& curves, std::span<const double> times, bool keep,
+                         Frames* f, glm::vec3* lo, glm::vec3* hi) {
+  if (std::string e = subject_poses(s, curves, times, &f->poses); !e.empty()) return e;
+  Posed scratch;
+  if (keep) f->posed.resize(times.size());
+  for (size_t i = 0; i < times.size(); ++i) {
+    Posed& p = keep ? f->posed[i] : scratch;
+    pose_instances(*s.rig, *s.meshes, f->instances, f->poses[i], &p);
+    grow_bounds(p, lo, hi);
+  }
+  return "";
+}
+
+// Trails: each chosen node's world position over the whole span, densely, plus the tile times; a
+// trail's marker per tile is where the tile's time sits in that dense list. Grows the bounds.
+std::string add_trails(const SheetJob& job, std::vector<Frames>* frames, std::vector<int>* markers, glm::vec3* lo,
+                       glm::vec3* hi) {
+  std::vector<double> dense = even_times(job.times.front(), job.times.back(), 129);
+  dense.insert(dense.end(), job.times.begin(), job.times.end());
+  std::sort(dense.begin(), dense.end());
+  dense.erase(std::unique(dense.begin(), dense.end()), dense.end());
+  markers->resize(job.times.size());
+  for (size_t i = 0; i < job.times.size(); ++i)
+    (*markers)[i] = int(std::lower_bound(dense.begin(), dense.end(), job.times[i]) - dense.begin());
+  static const Rgba kPalette[] = {{230, 120, 0, 255}, {200, 0, 160, 255}, {0, 150, 170, 255}, {90, 160, 0, 255}};
+  for (size_t s = 0; s < job.subjects.size(); ++s) {
+    std::vector<anim::Pose> dp;
+    if (std::string e = subject_poses(job.subjects[s], job.curves, dense, &dp); !e.empty()) return e;
+    for (size_t k = 0; k < job.trails.size(); ++k) {
+      const int n = job.trails[k];
+      if (size_t(n) >= job.subjects[s].rig->nodes.size()) continue;
+      Polyline line;
+      const Rgba c = kPalette[k % 4];
+      line.color = glm::vec4(c.r, c.g, c.b, 255) / 255.0f;
+      for (const anim::Pose& p : dp) {
+        line.points.push_back(glm::vec3(p.world[n][3]));
+        *lo = glm::min(*lo, line.points.back());
+        *hi = glm::max(*hi, line.points.back());
+      }
+      (*frames)[s].trails.push_back(std::move(line));
+    }
+  }
+  return "";
+}
+
+// The bounds pass: every subject posed at every tile time (kept for the draws when they fit in
+// job.posed_bytes), trails, and the bounds over all of them that the camera frames.
+std::string bounds_pass(const SheetJob& job, std::vector<Frames>* frames, std::vector<int>* markers, glm::vec3* lo,
+                        glm::vec3* hi) {
+  size_t bytes = 0;
+  for (size_t s = 0; s < job.subjects.size(); ++s)
+    bytes += posed_bytes(*job.subjects[s].meshes, (*frames)[s].instances) * job.times.size();
+  for (size_t s = 0; s < job.subjects.size(); ++s)
+    if (std::string e = pose_subject(job.subjects[s], job.curves, job.times, bytes <= job.posed_bytes, &(*frames)[s], lo, hi);
+        !e.empty())
+      return e;
+  if (!job.trails.empty())
+    if (std::string e = add_trails(job, frames, markers, lo, hi); !e.empty()) return e;
+  if (!(lo->x <= hi->x)) *lo = glm::vec3(-1), *hi = glm::vec3(1);  // nothing drawn: any view will do
+  return "";
+}
+
+// A ground grid at the lowest point, a little wider than the model, in the label colour.
+Grid ground_grid(bool on, glm::vec3 lo, glm::vec3 hi, Rgba ink) {
+  Grid g;
+  g.on = on;
+  g.y = lo.y;
+  g.center = glm::vec2(0.5f * (lo.x + hi.x), 0.5f * (lo.z + hi.z));
+  g.half_extent = 0.75f * std::max({hi.x - lo.x, hi.z - lo.z, 0.5f * (hi.y - lo.y), 1e-3f});
+  g.step = nice_step(g.half_extent / 4);
+  g.color = glm::vec4(ink.r, ink.g, ink.b, 70) / 255.0f;
+  return g;
+}
+
+// Where things go on the sheet: title lines, then per row of tiles one row per subject.
+struct Layout {
+  int cols = 1, rows = 1, per_row = 1;  // rows of tile times; subjects beneath each
+  int tile_width = 0, tile_height = 0;
+  std::vector<std::string> title_lines;
+  int title_scale = 1, line_height = 0, title_height = 0, label_scale = 1;
+
+  int tile_x(size_t i) const { return int(i % cols) * tile_width; }
+  int tile_y(size_t i, size_t s) const { return title_height + (int(i / cols) * per_row + int(s)) * tile_height; }
+  int width() const { return cols * tile_width; }
+  int height() const { return title_height + rows * per_row * tile_height; }
+};
+
+Layout lay_out(const SheetJob& job) {
+  Layout l;
+  l.cols = int(std::min<size_t>(job.columns, job.times.size()));
+  l.rows = int((job.times.size() + l.cols - 1) / l.cols);
+  l.per_row = int(job.subjects.size());
+  l.tile_width = job.tile_width;
+  l.tile_height = job.tile_height;
+  l.label_scale = job.tile_width >= 400 ? 2 : 1;
+  for (const std::string& line : job.title)
+    if (!line.empty()) l.title_lines.push_back(line);
+  // Large title when every line fits at twice the size, else small (cut to the width when drawn).
+  l.title_scale = l.width() >= 600 ? 2 : 1;
+  for (const std::string& line : l.title_lines)
+    if (text_width(line, l.title_scale) > l.width() - 12 * l.title_scale) l.title_scale = 1;
+  l.line_height = text_height(l.title_scale) + 4 * l.title_scale;
+  l.title_height = job.labels && !l.title_lines.empty() ? int(l.title_lines.size()) * l.line_height + 6 * l.title_scale : 0;
+  return l;
+}
+
+// The GL side of a sheet: context, program and atlas, each subject's model.
+struct Gpu {
+  Context context;
+  Renderer renderer;
+  std::vector<GpuModel> models;
+  ~Gpu() {
+    for (GpuModel& g : models) destroy_model(g);
+    if (renderer.program) destroy_renderer(renderer);
+    destroy_context(context);
+  }
+};
+
+// The atlas: the sheet's columns (fewer when one row alone is over kAtlasPixels) and as many rows
+// of tiles as fit in kAtlasPixels, at least one tile.
+void atlas_shape(const Layout& l, size_t tiles, int* columns, int* rows) {
+  const size_t tile = size_t(l.tile_width) * l.tile_height;
+  *columns = int(std::clamp<size_t>(kAtlasPixels / tile, 1, size_t(l.cols)));
+  *rows = int(std::clamp<size_t>(kAtlasPixels / (tile * *columns), 1, (tiles + *columns - 1) / *columns));
+}
+
+std::string open_gpu(const SheetJob& job, const Layout& l, Gpu* g) {
+  int columns = 1, rows = 1;
+  atlas_shape(l, job.times.size() * job.subjects.size(), &columns, &rows);
+  if (std::string e = create_context(&g->context); !e.empty()) return e;
+  if (std::string e = create_renderer(l.tile_width, l.tile_height, columns, rows, &g->renderer); !e.empty()) return e;
+  g->models.resize(job.subjects.size());
+  for (size_t s = 0; s < job.subjects.size(); ++s)
+    if (std::string e = upload_model(*job.subjects[s].meshes, &g->models[s]); !e.empty()) return e;
+  return "";
+}
+
+// Draws tile (time i, subject s) into the atlas at slot.
+std::string draw_tile(const SheetJob& job, Gpu& g, Frames& f, size_t i, size_t s, const Frames& first_subject,
+                      std::span<const int> markers, const Framing& orbit, const Grid& grid, Posed* scratch, int slot) {
+  const Subject& subject = job.subjects[s];
+  for (Polyline& line : f.trails) line.marker = markers.empty() ? -1 : markers[i];
+  if (f.posed.empty()) pose_instances(*subject.rig, *subject.meshes, f.instances, f.poses[i], scratch);
+  const Posed* posed = f.posed.empty() ? scratch : &f.posed[i];
+  const float aspect = float(job.tile_width) / float(job.tile_height);
+  const Framing view = job.camera.kind == CameraSpec::Kind::Node
+                           ? node_camera(job.subjects[0], job.camera.node, first_subject.poses[i], aspect)
+                           : orbit;
+  const glm::vec4 bg = glm::vec4(job.background.r, job.background.g, job.background.b, job.background.a) / 255.0f;
+  DrawJob d{&g.renderer, subject.rig, subject.meshes, &g.models[s], f.instances, &f.poses[i], posed,
+            View{view.view, view.projection, key_light(view.view)}, bg, grid, f.trails, slot};
+  if (std::string e = d.validate(); !e.empty()) return e;
+  return d.run();
+}
+
+// Every tile in sheet order (each row of times, a subject beneath the other), a pass of as many
+// as the atlas holds drawn without waiting, then read back once and copied to the sheet.
+std::string draw_tiles(const SheetJob& job, const Layout& l, Gpu& g, std::vector<Frames>& frames,
+                       std::span<const int> markers, const Framing& orbit, const Grid& grid, Image* out) {
+  const Renderer& r = g.renderer;
+  const size_t per_pass = size_t(r.columns) * r.rows, subjects = job.subjects.size();
+  const size_t slots = job.times.size() * subjects;
+  Posed scratch;
+  Image atlas;
+  for (size_t first = 0; first < slots; first += per_pass) {
+    const size_t count = std::min(per_pass, slots - first);
+    for (size_t k = first; k < first + count; ++k)
+      if (std::string e = draw_tile(job, g, frames[k % subjects], k / subjects, k % subjects, frames[0], markers, orbit,
+                                    grid, &scratch, int(k - first));
+          !e.empty())
+        return e;
+    if (std::string e = read_atlas(r, int((count + r.columns - 1) / r.columns), &atlas); !e.empty()) return e;
+    for (size_t k = first; k < first + count; ++k) {
+      const int slot = int(k - first);
+      blit(*out, l.tile_x(k / subjects), l.tile_y(k / subjects, k % subjects), atlas, slot % r.columns * l.tile_width,
+           slot / r.columns * l.tile_height, l.tile_width, l.tile_height);
+    }
+  }
+  return "";
+}
+
+// Thin separators between tiles and under the title.
+void draw_rules(Image& out, const Layout& l, Rgba ink) {
+  const Rgba rule{ink.r, ink.g, ink.b, 60};
+  for (int c = 1; c < l.cols; ++c) fill_rect(out, c * l.tile_width, l.title_height, 1, out.height - l.title_height, rule);
+  for (int r = 1; r < l.rows * l.per_row; ++r)
+    fill_rect(out, 0, l.title_height + r * l.tile_height, out.width, 1,
+              Rgba{ink.r, ink.g, ink.b, uint8_t(r % l.per_row ? 30 : 90)});
+  if (l.title_height) fill_rect(out, 0, l.title_height - 1, out.width, 1, rule);
+}
+
+// The title (a line wider than the sheet loses its end, marked by "..") and each tile's frame and time.
+void draw_labels(Image& out, const Layout& l, const SheetJob& job, Rgba ink) {
+  for (size_t k = 0; k < l.title_lines.size(); ++k) {
+    std::string line = l.title_lines[k];
+    const int room = out.width - 12 * l.title_scale;
+    if (text_width(line, l.title_scale) > room) {
+      while (!line.empty() && text_width(line + "..", l.title_scale) > room) line.pop_back();
+      line += "..";
+    }
+    draw_text(out, 6 * l.title_scale, 4 * l.title_scale + int(k) * l.line_height, line, l.title_scale, ink);
+  }
+  const Rgba bg = job.background;
+  const Rgba backdrop{bg.r, bg.g, bg.b, uint8_t(bg.a < 128 ? 0 : 170)};
+  for (size_t i = 0; i < job.times.size(); ++i) {
+    for (size_t s = 0; s < job.subjects.size(); ++s) {
+      char text[96];
+      std::snprintf(text, sizeof text, "%s#%d  %.3f s", job.subjects.size() > 1 ? (s ? "B " : "A ") : "", job.frames[i],
+                    job.times[i]);
+      const int x = l.tile_x(i) + 4, y = l.tile_y(i, s) + 4;
+      fill_rect(out, x - 2, y - 2, text_width(text, l.label_scale) + 4, text_height(l.label_scale) + 2, backdrop);
+      draw_text(out, x, y, text, l.label_scale, ink);
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<double> even_times(double start, double end, int frames) {
@@ -132,22 +369,6 @@ Framing orbit_camera(glm::vec3 min, glm::vec3 max, double azimuth_deg, double el
   return f;
 }
 
-ImageDiff compare_images(const Image& a, const Image& b, int threshold) {
-  ImageDiff d;
-  if (a.width != b.width || a.height != b.height) {
-    d.max_difference = 255;
-    d.differing_pixels = size_t(std::max(a.width, b.width)) * std::max(a.height, b.height);
-    return d;
-  }
-  for (size_t i = 0; i < a.rgba.size(); i += 4) {
-    int m = 0;
-    for (int k = 0; k < 4; ++k) m = std::max(m, std::abs(int(a.rgba[i + k]) - int(b.rgba[i + k])));
-    d.max_difference = std::max(d.max_difference, m);
-    d.differing_pixels += m > threshold;
-  }
-  return d;
-}
-
 std::string SheetJob::validate() const {
   if (subjects.empty() || subjects.size() > 2) return "one subject, or two with --compare";
   for (const Subject& s : subjects)
@@ -177,154 +398,28 @@ std::string SheetJob::validate() const {
 
 std::string SheetJob::run(Image* out) const {
   if (std::string e = validate(); !e.empty()) return e;
-  const size_t tiles = times.size();
-  const int cols = int(std::min<size_t>(columns, tiles));
-  const int rows_in = int((tiles + cols - 1) / cols);
-  const int per_row = int(subjects.size());
-  const float aspect = float(tile_width) / float(tile_height);
-
-  std::vector<std::vector<anim::Pose>> poses(subjects.size());
-  for (size_t s = 0; s < subjects.size(); ++s)
-    if (std::string e = subject_poses(subjects[s], curves, times, &poses[s]); !e.empty()) return e;
-
-  // One camera for every tile: the bounds over all frames of all subjects.
-  std::vector<std::vector<Instance>> instances(subjects.size());
+  std::vector<Frames> frames(subjects.size());
+  for (size_t s = 0; s < subjects.size(); ++s) frames[s].instances = scene_instances(*subjects[s].rig, *subjects[s].meshes);
+  // One camera for every tile, on the bounds over all frames of all subjects: that pass (the CPU
+  // posing every frame) runs on a second thread beside GL's start-up (context, shader compile,
+  // upload), which needs no camera. A curve problem is reported before a GL one, as if in turn.
+  std::vector<int> markers;
   glm::vec3 lo(INFINITY), hi(-INFINITY);
-  for (size_t s = 0; s < subjects.size(); ++s) {
-    instances[s] = scene_instances(*subjects[s].rig, *subjects[s].meshes);
-    for (const anim::Pose& p : poses[s]) grow_bounds(*subjects[s].rig, *subjects[s].meshes, instances[s], p, &lo, &hi);
-  }
-  if (!(lo.x <= hi.x)) lo = glm::vec3(-1), hi = glm::vec3(1);  // nothing drawn: any view will do
+  std::future<std::string> bounds =
+      std::async(std::launch::async, [&] { return bounds_pass(*this, &frames, &markers, &lo, &hi); });
+  const Layout layout = lay_out(*this);
+  Gpu g;
+  const std::string gl_problem = open_gpu(*this, layout, &g);
+  if (std::string e = bounds.get(); !e.empty()) return e;
+  if (!gl_problem.empty()) return gl_problem;
 
-  // Trails: each chosen node's world position over the whole span, densely, plus the tile times.
-  // A trail's marker is where the tile's time sits in that dense list.
-  std::vector<std::vector<Polyline>> lines(subjects.size());
-  std::vector<int> markers(tiles, 0);
-  if (!trails.empty()) {
-    std::vector<double> dense = even_times(times.front(), times.back(), 129);
-    dense.insert(dense.end(), times.begin(), times.end());
-    std::sort(dense.begin(), dense.end());
-    dense.erase(std::unique(dense.begin(), dense.end()), dense.end());
-    for (size_t i = 0; i < tiles; ++i) markers[i] = int(std::lower_bound(dense.begin(), dense.end(), times[i]) - dense.begin());
-    static const Rgba kPalette[] = {{230, 120, 0, 255}, {200, 0, 160, 255}, {0, 150, 170, 255}, {90, 160, 0, 255}};
-    for (size_t s = 0; s < subjects.size(); ++s) {
-      std::vector<anim::Pose> dp;
-      if (std::string e = subject_poses(subjects[s], curves, dense, &dp); !e.empty()) return e;
-      for (size_t k = 0; k < trails.size(); ++k) {
-        const int n = trails[k];
-        if (size_t(n) >= subjects[s].rig->nodes.size()) continue;
-        Polyline line;
-        const Rgba c = kPalette[k % 4];
-        line.color = glm::vec4(c.r, c.g, c.b, 255) / 255.0f;
-        for (const anim::Pose& p : dp) {
-          line.points.push_back(glm::vec3(p.world[n][3]));
-          lo = glm::min(lo, line.points.back());
-          hi = glm::max(hi, line.points.back());
-        }
-        lines[s].push_back(std::move(line));
-      }
-    }
-  }
-
-  const Framing orbit = orbit_camera(lo, hi, camera.azimuth, camera.elevation, aspect);
-  Grid grid_spec;
-  grid_spec.on = grid;
-  grid_spec.y = lo.y;
-  grid_spec.center = glm::vec2(0.5f * (lo.x + hi.x), 0.5f * (lo.z + hi.z));
-  grid_spec.half_extent = 0.75f * std::max({hi.x - lo.x, hi.z - lo.z, 0.5f * (hi.y - lo.y), 1e-3f});
-  grid_spec.step = nice_step(grid_spec.half_extent / 4);
+  const Framing orbit = orbit_camera(lo, hi, camera.azimuth, camera.elevation, float(tile_width) / float(tile_height));
   const Rgba ink = text_color(background);
-  grid_spec.color = glm::vec4(ink.r, ink.g, ink.b, 70) / 255.0f;
-
-  // Layout: title lines, then per row of tiles one row per subject.
-  const int label_scale = tile_width >= 400 ? 2 : 1;
-  std::vector<std::string> title_lines;
-  for (const std::string& l : title)
-    if (!l.empty()) title_lines.push_back(l);
-  // Large title when every line fits at twice the size, else small (cut to the width below).
-  int title_scale = cols * tile_width >= 600 ? 2 : 1;
-  for (const std::string& l : title_lines)
-    if (text_width(l, title_scale) > cols * tile_width - 12 * title_scale) title_scale = 1;
-  const int line_h = text_height(title_scale) + 4 * title_scale;
-  const int title_h = labels && !title_lines.empty() ? int(title_lines.size()) * line_h + 6 * title_scale : 0;
-  *out = make_image(cols * tile_width, title_h + rows_in * per_row * tile_height, background);
-
-  Context ctx;
-  if (std::string e = create_context(&ctx); !e.empty()) return e;
-  Renderer renderer;
-  std::vector<GpuModel> gpu(subjects.size());
-  auto cleanup = [&] {
-    for (GpuModel& g : gpu) destroy_model(g);
-    destroy_renderer(renderer);
-    destroy_context(ctx);
-  };
-  if (std::string e = create_renderer(tile_width, tile_height, &renderer); !e.empty()) return cleanup(), e;
-  for (size_t s = 0; s < subjects.size(); ++s)
-    if (std::string e = upload_model(*subjects[s].meshes, &gpu[s]); !e.empty()) return cleanup(), e;
-
-  std::vector<uint8_t> tile(size_t(tile_width) * tile_height * 4);
-  const glm::vec4 bg(background.r / 255.0f, background.g / 255.0f, background.b / 255.0f, background.a / 255.0f);
-  for (size_t i = 0; i < tiles; ++i) {
-    for (size_t s = 0; s < subjects.size(); ++s) {
-      for (Polyline& l : lines[s]) l.marker = markers[i];
-      DrawJob job;
-      job.renderer = &renderer;
-      job.rig = subjects[s].rig;
-      job.meshes = subjects[s].meshes;
-      job.gpu = &gpu[s];
-      job.instances = instances[s];
-      job.pose = &poses[s][i];
-      if (camera.kind == CameraSpec::Kind::Node) {
-        const Framing f = node_camera(subjects[0], camera.node, poses[0][i], aspect);
-        job.view.view = f.view;
-        job.view.projection = f.projection;
-      } else {
-        job.view.view = orbit.view;
-        job.view.projection = orbit.projection;
-      }
-      job.view.light = key_light(job.view.view);
-      job.background = bg;
-      job.grid = grid_spec;
-      job.polylines = lines[s];
-      job.rgba = tile;
-      if (std::string e = job.validate(); !e.empty()) return cleanup(), e;
-      if (std::string e = job.run(); !e.empty()) return cleanup(), e;
-      const int col = int(i % cols), row = int(i / cols) * per_row + int(s);
-      blit(*out, col * tile_width, title_h + row * tile_height, tile.data(), tile_width, tile_height);
-    }
-  }
-  cleanup();
-
-  // Thin separators between tiles and under the title.
-  const Rgba rule{ink.r, ink.g, ink.b, 60};
-  for (int c = 1; c < cols; ++c) fill_rect(*out, c * tile_width, title_h, 1, out->height - title_h, rule);
-  for (int r = 1; r < rows_in * per_row; ++r)
-    fill_rect(*out, 0, title_h + r * tile_height, out->width, 1, Rgba{ink.r, ink.g, ink.b, uint8_t(r % per_row ? 30 : 90)});
-  if (title_h) fill_rect(*out, 0, title_h - 1, out->width, 1, rule);
-
-  if (labels) {
-    for (size_t l = 0; l < title_lines.size(); ++l) {
-      // A line wider than the sheet loses its end, marked by "..".
-      std::string line = title_lines[l];
-      const int room = out->width - 12 * title_scale;
-      if (text_width(line, title_scale) > room) {
-        while (!line.empty() && text_width(line + "..", title_scale) > room) line.pop_back();
-        line += "..";
-      }
-      draw_text(*out, 6 * title_scale, 4 * title_scale + int(l) * line_h, line, title_scale, ink);
-    }
-    const Rgba backdrop{background.r, background.g, background.b, uint8_t(background.a < 128 ? 0 : 170)};
-    for (size_t i = 0; i < tiles; ++i) {
-      for (size_t s = 0; s < subjects.size(); ++s) {
-        char text[96];
-        std::snprintf(text, sizeof text, "%s#%d  %.3f s", subjects.size() > 1 ? (s ? "B " : "A ") : "", frames[i], times[i]);
-        const int col = int(i % cols), row = int(i / cols) * per_row + int(s);
-        const int x = col * tile_width + 4, y = title_h + row * tile_height + 4;
-        fill_rect(*out, x - 2, y - 2, text_width(text, label_scale) + 4, text_height(label_scale) + 2, backdrop);
-        draw_text(*out, x, y, text, label_scale, ink);
-      }
-    }
-  }
+  *out = make_image(layout.width(), layout.height(), background);
+  if (std::string e = draw_tiles(*this, layout, g, frames, markers, orbit, ground_grid(grid, lo, hi, ink), out); !e.empty())
+    return e;
+  draw_rules(*out, layout, ink);
+  if (labels) draw_labels(*out, layout, *this, ink);
   return "";
 }
 

@@ -49,6 +49,10 @@ struct SheetJob {
   bool grid = true;
   std::vector<int> trails;         // nodes (of every subject) whose path over the clip is drawn
   std::vector<std::string> title;  // lines above the tiles; empty lines are skipped
+  // Posed vertices of every frame are kept from the bounds pass for the draws, so each frame is
+  // deformed once, while they fit in this; past it the draws deform again instead of holding,
+  // say, 4096 frames of a million vertices.
+  size_t posed_bytes = size_t(256) << 20;
 
   std::string validate() const;
   // Renders into *out. Returns "" or a one-line reason (curve problems, GL failures).
@@ -68,13 +72,5 @@ std::vector<double> even_times(double start, double end, int frames);
 constexpr int kMaxTiles = 4096;
 // Frames start + i / fps up to end; empty when they would be more than kMaxTiles.
 std::vector<double> fps_times(double start, double end, double fps);
-
-// Per-pixel comparison used by golden tests: largest channel difference and the number of
-// pixels with any channel differing by more than `threshold`.
-struct ImageDiff {
-  int max_difference = 0;
-  size_t differing_pixels = 0;
-};
-ImageDiff compare_images(const Image& a, const Image& b, int threshold);
 
 }  // namespace render

@@ -50,15 +50,14 @@ void fill_rect(Image& im, int x, int y, int w, int h, Rgba c) {
   }
 }
 
-void blit(Image& im, int x, int y, const uint8_t* src, int w, int h) {
-  for (int j = 0; j < h; ++j) {
-    const int ty = y + j;
-    if (ty < 0 || ty >= im.height) continue;
-    const int x0 = std::max(x, 0), x1 = std::min(x + w, im.width);
-    if (x0 >= x1) continue;
-    std::memcpy(im.rgba.data() + (size_t(ty) * im.width + x0) * 4, src + (size_t(j) * w + (x0 - x)) * 4,
-                size_t(x1 - x0) * 4);
-  }
+void blit(Image& im, int x, int y, const Image& src, int sx, int sy, int w, int h) {
+  // Clip the block to the source, then to the destination, moving both corners together.
+  const int l = std::max({0, -sx, -x}), t = std::max({0, -sy, -y});
+  const int r = std::min({w, src.width - sx, im.width - x}), b = std::min({h, src.height - sy, im.height - y});
+  if (l >= r) return;
+  for (int j = t; j < b; ++j)
+    std::memcpy(im.rgba.data() + (size_t(y + j) * im.width + x + l) * 4,
+                src.rgba.data() + (size_t(sy + j) * src.width + sx + l) * 4, size_t(r - l) * 4);
 }
 
 // stb_easy_font has glyphs for printable ASCII only and indexes its table with (c - 32): every

@@ -19,8 +19,8 @@ struct Rgba {
 Image make_image(int width, int height, Rgba fill);
 // Blends c over the rectangle (clipped to the image), by c.a.
 void fill_rect(Image& image, int x, int y, int w, int h, Rgba c);
-// Copies a w * h RGBA block to (x, y), clipped.
-void blit(Image& image, int x, int y, const uint8_t* rgba, int w, int h);
+// Copies the w * h block of src at (sx, sy) to (x, y), clipped to both images.
+void blit(Image& image, int x, int y, const Image& src, int sx, int sy, int w, int h);
 
 // stb_easy_font text with its top-left at (x, y), each font pixel drawn as scale * scale.
 void draw_text(Image& image, int x, int y, const std::string& text, int scale, Rgba c);

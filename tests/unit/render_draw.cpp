@@ -16,6 +16,7 @@
 #include "render/context.h"
 #include "render/job.h"
 #include "files.h"
+#include "render_util.h"
 
 namespace {
 
@@ -42,7 +43,8 @@ bool load_asset(const std::string& name, Asset* a) {
 }
 
 // One row of `frames` tiles over the first clip, no labels or grid: pixels are the model's only.
-render::Image render_row(const Asset& a, int frames, int tile, bool decorations = false) {
+render::Image render_row(const Asset& a, int frames, int tile, bool decorations = false,
+                         size_t posed_bytes = size_t(256) << 20) {
   const anim::Clip& clip = a.anims.clips.at(0);
   std::vector<double> times = render::even_times(clip.start, clip.end, frames);
   std::vector<int> idx(times.size());
@@ -55,6 +57,7 @@ render::Image render_row(const Asset& a, int frames, int tile, bool decorations 
   job.tile_width = job.tile_height = tile;
   job.labels = job.grid = decorations;
   if (decorations) job.title = {fs::path(a.doc.path).filename().string()};
+  job.posed_bytes = posed_bytes;
   render::Image im;
   const std::string e = job.run(&im);
   EXPECT_EQ(e, "");
@@ -149,6 +152,16 @@ TEST(Render, SameJobSameBytes) {
   EXPECT_EQ(render::encode_png(x), render::encode_png(y));
 }
 
+// Frames posed once and kept, or posed again at each draw when over the memory budget: the same
+// vertices either way, so the same bytes.
+TEST(Render, KeptAndRedonePosesDrawTheSame) {
+  Asset a;
+  if (!load_asset("skinned_arm.glb", &a)) GTEST_SKIP() << "no generated assets";
+  const render::Image kept = render_row(a, 5, 48, true), redone = render_row(a, 5, 48, true, 0);
+  ASSERT_EQ(kept.width, redone.width);
+  EXPECT_TRUE(kept.rgba == redone.rgba);
+}
+
 TEST(Render, RefusesGalliumDriversThatCrashOSMesa) {
   const char* old = std::getenv("GALLIUM_DRIVER");
   const std::string saved = old ? old : "";
@@ -229,7 +242,7 @@ TEST_P(Golden, MatchesWithinTolerance) {
   ASSERT_EQ(want.width, im.width);
   ASSERT_EQ(want.height, im.height);
   // Edges may move by a pixel between rasterizer versions; shapes, colours and labels may not.
-  const render::ImageDiff d = render::compare_images(im, want, 24);
+  const rendertest::ImageDiff d = rendertest::compare_images(im, want, 24);
   const size_t allowed = size_t(im.width) * im.height / 200;  // 0.5 %
   EXPECT_LE(d.differing_pixels, allowed) << "largest difference " << d.max_difference;
   RecordProperty("max_difference", d.max_difference);

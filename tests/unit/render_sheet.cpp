@@ -1,4 +1,5 @@
 // Sheet pieces without GL: colours, blending, text, PNG, tile times, camera framing.
+#include <array>
 #include <cmath>
 
 #include <glm/glm.hpp>
@@ -7,6 +8,7 @@
 
 #include "render/job.h"
 #include "render/sheet.h"
+#include "render_util.h"
 
 namespace {
 
@@ -34,6 +36,32 @@ TEST(Sheet, FillRectBlendsAndClips) {
   // Half-transparent white over black: (255 * 128 + 0 * 127 + 127) / 255 = 128.
   render::fill_rect(im, 0, 0, 1, 1, {255, 255, 255, 128});
   EXPECT_EQ(im.rgba[0], 128);
+}
+
+// A block of one image into another, clipped on both sides: pixel (x, y) of the source holds
+// (x, y, 7, 255), so every copied pixel says where it came from.
+TEST(Sheet, BlitCopiesABlockClippedToBothImages) {
+  render::Image src = render::make_image(5, 4, {});
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 5; ++x) std::copy_n(std::array<uint8_t, 4>{uint8_t(x), uint8_t(y), 7, 255}.data(), 4, &src.rgba[(y * 5 + x) * 4]);
+  render::Image dst = render::make_image(4, 3, {200, 200, 200, 255});
+  // The 3x3 block at source (1, 2) put at (2, -1): its first row falls above the destination, its
+  // last below the source, its last column right of the destination; source row 3, columns 1..2,
+  // lands on row 0, columns 2..3.
+  render::blit(dst, 2, -1, src, 1, 2, 3, 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 4; ++x) {
+      const uint8_t* p = &dst.rgba[(y * 4 + x) * 4];
+      if (x >= 2 && y == 0) {
+        EXPECT_EQ(p[0], x - 1) << x << "," << y;
+        EXPECT_EQ(p[1], 3) << x << "," << y;
+        EXPECT_EQ(p[2], 7);
+      } else {
+        EXPECT_EQ(p[0], 200) << x << "," << y;
+      }
+    }
+  render::blit(dst, 0, 0, src, 6, 0, 2, 2);  // entirely outside the source: nothing
+  EXPECT_EQ(dst.rgba[0], 200);
 }
 
 TEST(Sheet, TextStaysInsideItsBox) {
@@ -121,10 +149,10 @@ TEST(Compare, CountsDifferingPixels) {
   render::Image a = render::make_image(4, 4, {0, 0, 0, 255}), b = a;
   b.rgba[0] = 10;
   b.rgba[4 * 5 + 1] = 100;
-  const render::ImageDiff d = render::compare_images(a, b, 16);
+  const rendertest::ImageDiff d = rendertest::compare_images(a, b, 16);
   EXPECT_EQ(d.max_difference, 100);
   EXPECT_EQ(d.differing_pixels, 1u);
-  EXPECT_EQ(render::compare_images(a, render::make_image(3, 4, {}), 0).max_difference, 255);
+  EXPECT_EQ(rendertest::compare_images(a, render::make_image(3, 4, {}), 0).max_difference, 255);
 }
 
 
