@@ -1,5 +1,7 @@
 #pragma once
-// Internal to src/interp/: the steps build_curve() is made of, shared by its files.
+// Internal to src/interp/: how build_curve() lays out a curve and how a segment is prepared from
+// it, shared by the files of the room.
+#include <cstring>
 #include <functional>
 #include <span>
 #include <vector>
@@ -10,82 +12,169 @@
 
 namespace interp {
 
-// The keys a curve passes through, in double, with one virtual key on each side: padded index 0
-// is the key before the first, 1..count the keys, count + 1 the key after the last. Quaternions
-// are glm::dvec4 in glTF order (x, y, z, w).
-struct Sequence {
-  int width = 0;
-  int count = 0;           // keys, a loop's closing key included
-  std::vector<double> t;   // count + 2
-  std::vector<double> v;   // (count + 2) * width
-  bool zero_first = false;  // open end with zero slope at the first key
-  bool zero_last = false;   // ... at the last key
-  const double* at(int i) const { return v.data() + size_t(i) * width; }
-  double* at(int i) { return v.data() + size_t(i) * width; }
-  glm::dvec4 quat(int i) const { const double* q = at(i); return {q[0], q[1], q[2], q[3]}; }
-  void set_quat(int i, const glm::dvec4& q) { double* p = at(i); p[0] = q.x; p[1] = q.y; p[2] = q.z; p[3] = q.w; }
-};
+// ---- The keys as evaluated (curve.cpp, hermite.cpp) ----
+// Padded key index i: 0 is the virtual key before the first, 1..count the keys, count + 1 the
+// virtual key after the last. Values in double: vectors as stored, rotations normalized (with the
+// hemisphere sign of Curve::keys), euler curves their unwrapped angles.
+inline int key_count(const Curve& c) { return int(c.knots.size()); }
+double padded_time(const Curve& c, int i);
+double padded_value(const Curve& c, int i, int component);  // vectors and euler angles
+glm::dvec4 padded_quat(const Curve& c, int i);              // rotations
+glm::dvec4 unit_key(const Curve& c, int k);                 // key k (0-based), normalized
 
-// Virtual keys (count >= 2). Open: the time one segment beyond each end; linear extrapolation of
-// the values, or for unit quaternions DoubleArc (the second key reflected through the first).
-void pad_linear(Sequence* s);
-void pad_double_arc(Sequence* s);
-// Closed: the last key equals sign * first + offset (offset may be null = 0), and the curve obeys
-// f(t + period) = sign * f(t) + offset, so the pads are the keys next to the seam, shifted.
-void pad_cyclic(Sequence* s, double sign, const double* offset);
+// Virtual keys of an open curve (count >= 2): the time one segment beyond each end; linear
+// extrapolation of the values, or for unit quaternions DoubleArc (the second key reflected through
+// the first). Of a loop: the keys next to the seam, where f(t + period) = sign * f(t) + offset.
+// first and second are padded keys 1, 2; last and before_last are count, count - 1 (width each).
+void pad_linear(const double* first, const double* second, const double* before_last, const double* last,
+                int width, double* pad_before, double* pad_after);
+void pad_cyclic(const double* second, const double* before_last, int width, double sign, const double* offset,
+                double* pad_before, double* pad_after);
+void pad_times(Curve* c);  // pad_times from the knots: one segment beyond (open) or across the seam
 
-// Per-second tangents of the keys 0..count-1 for a Hermite mode (FiniteDifference, Cardinal,
-// CatmullRom, KochanekBartels), in and out, count * width each. Zero-slope ends are applied.
-void hermite_tangents(const Sequence& s, Mode mode, const Options& o, std::vector<double>* in,
-                      std::vector<double>* out);
+// ---- Per segment (segment.cpp): what a segment prepares on first use ----
+// Segment j runs from key j to key j + 1. segment_data returns its prepared doubles, preparing and
+// caching them on first use: 1 / duration, then by form
+//   Slerp              q0 (4), q_perp (4), omega                       (kSlerpStride)
+//   Hermite(Normalized) power basis [power][component], 4 * width
+//   Bezier             see bezier_segment
+//   Euler              kEulerStride, see euler.cpp
+const double* prepare_segment(const Curve& c, size_t j);
+inline const double* segment_data(const Curve& c, size_t j) {
+  const int64_t at = c.cache_at[j];
+  return at >= 0 ? c.cache.data() + at : prepare_segment(c, j);
+}
+constexpr int kSlerpStride = 9;
 
-// Per segment j (keys j, j + 1), power-basis coefficients in s = (t - t_j) / (t_{j+1} - t_j),
-// laid out [power][component]. Hermite uses out[j] and in[j + 1].
-void hermite_coefs(const Sequence& s, std::span<const double> in, std::span<const double> out,
-                   std::vector<double>* coefs);
-void linear_coefs(const Sequence& s, std::vector<double>* coefs);
-
-// knots = key times, one piece per segment, key_at = key index.
-void key_pieces(const Sequence& s, Curve* c);
-
+// ---- Hermite modes (hermite.cpp) ----
+bool is_hermite(Mode m);
+// Power-basis coefficients in s of segment j of a Hermite mode or cubicspline curve, [power]
+// [component] (4 * width doubles); angles: the euler angle curve of mode `curve`.
+void hermite_segment(const Curve& c, Mode curve, size_t j, double* coefs);
 // Evaluates power-basis coefficients of one segment (stride (degree + 1) * width) at s.
 void eval_power(const double* coefs, int degree, int width, double s, double* out);
 
-// Sphere (sphere.cpp). Unit quaternions; slerp along the arc between a and b as given.
-glm::dvec4 slerp_arc(const glm::dvec4& a, const glm::dvec4& b, double u);
-glm::dvec4 double_arc(const glm::dvec4& p, const glm::dvec4& q);  // p reflected through q
-void slerp_coefs(const Sequence& s, std::vector<double>* coefs);  // stride kSlerpStride
-constexpr int kSlerpStride = 9;  // q0 (4), q_perp (4), omega
-// Control points A_j, B_j of every key (count each) of the seed's Bezier on the sphere.
-void bezier_sphere_controls(const Sequence& s, double handle, std::vector<glm::dvec4>* a,
-                            std::vector<glm::dvec4>* b);
+// ---- The quaternion sphere (sphere.cpp). Unit quaternions, glm::dvec4 in glTF order (x, y, z, w) ----
+glm::dvec4 slerp_arc(const glm::dvec4& a, const glm::dvec4& b, double u);  // along the arc as given
+glm::dvec4 double_arc(const glm::dvec4& p, const glm::dvec4& q);           // p reflected through q
+void slerp_segment(const Curve& c, size_t j, double* out);                 // kSlerpStride doubles
+// Control points of segment j of the seed's Bezier on the sphere: Q_j, A_j, B_{j+1}, Q_{j+1}.
+void bezier_controls(const Curve& c, size_t j, glm::dvec4 out[4]);
 glm::dvec4 spherical_bezier(const glm::dvec4& q0, const glm::dvec4& a, const glm::dvec4& b,
                             const glm::dvec4& q1, double u);
+// The same construction per sample without trigonometry (slerp weights by series), to 1e-16:
+// bezier_exact_prepare lays out kBezierExact doubles {Q_j, A_j, B_{j+1}, Q_{j+1}, their dots,
+// terms} and returns the series terms, 0 when the control polygon is too wide for the series
+// (an arc over 0.6 rad); bezier_exact gives the rotation at u and, when dq is given, d/du.
+constexpr int kBezierExact = 20;
+int bezier_exact_prepare(const glm::dvec4 q[4], double* seg);
+void bezier_exact(const double* seg, double u, double q[4], double dq[4]);
 
-// Fitting (fit.cpp): each segment's exact unit-quaternion curve interpolated at kFitDegree + 1
-// Chebyshev-Lobatto nodes, stored as a power basis in x = s - 1/2 (coefs [power][component]),
-// halved until the normalized fit is within kFitTolerance of the exact curve at the points
-// between the nodes. Fills knots, inv_span, key_at, coefs.
-constexpr int kFitDegree = 7;
+// sin and cos of x for |x| <= omega, omega <= pi/2, by their Taylor series, Horner in x^2, cut
+// where the first omitted term is below 1e-11 on the whole range:
+//   omega <= 1/16 (under 7 degrees of rotation per slerp segment): to x^5 and x^6 (7e-13, 6e-15)
+//   omega <= 1/2  (under 57 degrees):                               to x^9 and x^10 (1.2e-11, 5e-13)
+//   otherwise:                                                      to x^15 and x^16 (6e-12, 5e-13)
+// Exactly 0 and 1 at x = 0.
+constexpr double kSmallArc = 1.0 / 16, kShortArc = 0.5, kQuarterTurn = 1.5707963267948966;
+inline void sin_cos(double x, double omega, double* s, double* c) {
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
+                   s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800, s15 = -1.0 / 1307674368000;
+  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320, c10 = -1.0 / 3628800,
+                   c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200, c16 = 1.0 / 20922789888000;
+  const double z = x * x;
+  if (omega <= kSmallArc) {
+    *s = x + x * z * (s3 + z * s5);
+    *c = 1 + z * (c2 + z * (c4 + z * c6));
+  } else if (omega <= kShortArc) {
+    *s = x + x * z * (s3 + z * (s5 + z * (s7 + z * s9)));
+    *c = 1 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * c10))));
+  } else {
+    *s = x + x * z * (s3 + z * (s5 + z * (s7 + z * (s9 + z * (s11 + z * (s13 + z * s15))))));
+    *c = 1 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * (c10 + z * (c12 + z * (c14 + z * c16)))))));
+  }
+}
+
+// ---- Fitted rotation segments (fit.cpp): bezier-sphere and euler ----
+// Their segment data is P = 0 then the exact curve's own data (evaluated per sample), or P >= 1
+// pieces of kFitPiece doubles (see fitted_value): polynomials of degree 6 in
+// x = (s - s_lo) / (s_hi - s_lo) - 1/2, normalized, within kFitTolerance per component of the
+// exact curve. A segment is evaluated per sample when Options::sample_rate says it will see fewer
+// than kFitWorth samples (a fit costs about that many evaluations); otherwise it is fitted.
+constexpr int kFitDegree = 6;
 constexpr double kFitTolerance = 1e-7;
 constexpr double kFitCenter = 0.5;
+constexpr double kFitWorth = 12;
+constexpr int kFitPiece = 2 + 12 + 8;  // s_lo, 1 / length, a0..a2 (double), a3..a6 (float)
+bool fit_per_sample(const Curve& c, size_t j);  // evaluate segment j per sample rather than fit it
+// The exact curve at u in [0, 1] and, when derivative is given and the curve has them, d/du.
+using ExactRotation = std::function<glm::dvec4(double u, glm::dvec4* derivative)>;
+// Appends P and the pieces; v0, v1, d0, d1: values and d/du at u = 0 and 1.
+void fit_segment(const ExactRotation& exact, bool derivatives, const glm::dvec4& v0, const glm::dvec4& v1,
+                 const glm::dvec4& d0, const glm::dvec4& d1, std::vector<double>* out);
+void bezier_segment(const Curve& c, size_t j, std::vector<double>* out);  // appends segment j's data
 
-// Degree-7 power basis by Estrin's scheme (short dependency chains), coefficient k of component
-// c at a[k * w + c]; x2 = x^2, x4 = x^4.
-inline double estrin7(const double* a, int w, int c, double x, double x2, double x4) {
-  return (a[c] + a[w + c] * x) + x2 * (a[2 * w + c] + a[3 * w + c] * x) +
-         x4 * ((a[4 * w + c] + a[5 * w + c] * x) + x2 * (a[6 * w + c] + a[7 * w + c] * x));
-}
-inline double estrin7_derivative(const double* a, int w, int c, double x, double x2, double x4) {
-  return (a[w + c] + 2 * a[2 * w + c] * x) + x2 * (3 * a[3 * w + c] + 4 * a[4 * w + c] * x) +
-         x4 * ((5 * a[5 * w + c] + 6 * a[6 * w + c] * x) + x2 * (7 * a[7 * w + c]));
-}
-using ExactRotation = std::function<glm::dvec4(int segment, double s)>;
-void fit_rotation(std::span<const double> key_times, const ExactRotation& exact, Curve* c);
+// r / |r| for r within about 1e-4 of the unit sphere: one Newton step for 1 / sqrt(|r|^2) from 1,
+// off by 3/8 (|r|^2 - 1)^2 (below 1e-13 for a fit within 1e-7 of unit quaternions).
+inline double near_unit_scale(double len2) { return 1.5 - 0.5 * len2; }
 
-// Euler curves (euler.cpp). quats: normalized authored keys (count of them, closing key
-// included); closed: the loop's seam is between the last key and the first.
-std::string build_euler(const Sequence& quats, std::span<const float> authored, bool closed,
-                        Ends ends, const Options& o, Curve* c);
+// A fitted piece is p(x) = (a0 + a1 x + a2 x^2) + x^3 (a3 + a4 x + a5 x^2 + a6 x^3), each a_k
+// four components, |x| <= 1/2. The second group is below ~5e-3 in any piece the fit accepts (a
+// piece turns less than ~0.6 rad), so float holds it to 1e-9; it is evaluated four components at
+// a time, the first group two at a time (GCC vector types: plain IEEE arithmetic, no fused
+// multiply-add). The fit's error is measured with this same evaluation.
+using Float4 = float __attribute__((vector_size(16)));
+using Double2 = double __attribute__((vector_size(16)));
+template <class V>
+inline V load(const void* p) {
+  V v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void widen(const Float4& t, Double2* lo, Double2* hi) {
+  *lo = Double2{t[0], t[1]};
+  *hi = Double2{t[2], t[3]};
+}
+inline void fitted_value(const double* piece, double x, double r[4]) {
+  const char* h = reinterpret_cast<const char*>(piece + 14);
+  const float xf = float(x), x2f = xf * xf;
+  const Float4 t = (load<Float4>(h) + load<Float4>(h + 16) * xf) + x2f * (load<Float4>(h + 32) + load<Float4>(h + 48) * xf);
+  Double2 t01, t23;
+  widen(t, &t01, &t23);
+  const double* a = piece + 2;
+  const double x2 = x * x;
+  const Double2 r01 = (load<Double2>(a) + load<Double2>(a + 4) * x) + x2 * (load<Double2>(a + 8) + x * t01);
+  const Double2 r23 = (load<Double2>(a + 2) + load<Double2>(a + 6) * x) + x2 * (load<Double2>(a + 10) + x * t23);
+  r[0] = r01[0], r[1] = r01[1], r[2] = r23[0], r[3] = r23[1];
+}
+// p'(x) = (a1 + 2 a2 x) + x^2 (3 a3 + 4 a4 x + 5 a5 x^2 + 6 a6 x^3), in the same two groups.
+inline void fitted_derivative(const double* piece, double x, double q[4]) {
+  const char* h = reinterpret_cast<const char*>(piece + 14);
+  const float xf = float(x), x2f = xf * xf;
+  const Float4 t = (3 * load<Float4>(h) + 4 * load<Float4>(h + 16) * xf) + x2f * (5 * load<Float4>(h + 32) + 6 * load<Float4>(h + 48) * xf);
+  Double2 t01, t23;
+  widen(t, &t01, &t23);
+  const double* a = piece + 2;
+  const double x2 = x * x;
+  const Double2 q01 = (load<Double2>(a + 4) + 2 * load<Double2>(a + 8) * x) + x2 * t01;
+  const Double2 q23 = (load<Double2>(a + 6) + 2 * load<Double2>(a + 10) * x) + x2 * t23;
+  q[0] = q01[0], q[1] = q01[1], q[2] = q23[0], q[3] = q23[1];
+}
+// Power-basis coefficients m ([power][component], degree 6) as a piece's a0..a6.
+inline void store_fitted(const double m[28], double* piece) {
+  std::memcpy(piece + 2, m, 12 * sizeof(double));
+  float hi[16];
+  for (int i = 0; i < 16; ++i) hi[i] = float(m[12 + i]);
+  std::memcpy(piece + 14, hi, sizeof hi);
+}
+
+// ---- Euler curves (euler.cpp) ----
+// Unwrapped angles of every key into c->angles (padded, 3 each), from the normalized authored
+// keys; the first and last key of c->keys take the sign of the curve there.
+std::string build_euler(Curve* c);
+constexpr int kEulerStride = 12 + 6 + 1;  // angle coefs [power][axis], cos and sin at s = 0, bound
+void euler_segment(const Curve& c, size_t j, std::vector<double>* out);  // appends segment j's data
+// The rotation (x, y, z, w) at s of the exact data, and its derivative in s when d is given.
+void euler_eval(const double* seg, const math::EulerOrder& order, double s, double q[4], double d[4]);
 
 }  // namespace interp

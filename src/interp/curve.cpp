@@ -1,5 +1,5 @@
-// build_curve(): checks keys and options, lays the keys out (loop closing key, hemisphere
-// alignment, virtual end keys) and hands them to the family that prepares the pieces.
+// build_curve(): checks keys and options and lays the keys out (loop closing key, hemisphere
+// alignment, virtual end keys, euler angles); segments are prepared later, on first use.
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -33,17 +33,31 @@ constexpr Mode kAllModes[] = {Mode::Step,       Mode::Linear,          Mode::Sle
                               Mode::KochanekBartels, Mode::CubicSpline, Mode::BezierSphere,
                               Mode::Euler};
 
-bool is_hermite(Mode m) {
-  return m == Mode::FiniteDifference || m == Mode::Cardinal || m == Mode::CatmullRom ||
-         m == Mode::KochanekBartels;
-}
-
 bool in_unit_range(double x) { return x >= -1 && x <= 1; }  // false for NaN
 
 std::string fmt(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", x);
   return buf;
+}
+
+// One pass with no early exit (so it vectorizes): finite times that increase, finite values and
+// tangents, no zero quaternion. NaN fails every comparison.
+unsigned not_finite(std::span<const float> v) {
+  uint32_t bad = 0;  // the exponent of inf and NaN is all ones
+  for (float x : v) bad |= (std::bit_cast<uint32_t>(x) & 0x7F800000u) == 0x7F800000u;
+  return bad;
+}
+
+bool keys_look_valid(const Keys& k) {
+  unsigned bad = not_finite(k.times) | not_finite(k.values) | not_finite(k.in_tangents) | not_finite(k.out_tangents);
+  for (size_t i = 1; i < k.times.size(); ++i) bad |= !(k.times[i] > k.times[i - 1]);
+  if (k.kind == Kind::Rotation)
+    for (size_t i = 0; i + 4 <= k.values.size(); i += 4) {
+      const float* q = k.values.data() + i;
+      bad |= (q[0] == 0) & (q[1] == 0) & (q[2] == 0) & (q[3] == 0);
+    }
+  return !bad;
 }
 
 std::string check_keys(const Keys& k) {
@@ -57,6 +71,8 @@ std::string check_keys(const Keys& k) {
   if (k.in_tangents.size() != k.out_tangents.size() ||
       (!k.in_tangents.empty() && k.in_tangents.size() != k.values.size()))
     return "tangents must be empty or one in- and one out-tangent per value";
+  if (keys_look_valid(k)) return "";
+  // Something is wrong: find the first problem to name it.
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(k.times[i])) return "key " + std::to_string(i) + " has a non-finite time";
     if (i > 0 && !(k.times[i] > k.times[i - 1]))
@@ -84,6 +100,7 @@ std::string check_options(Mode mode, Kind kind, bool tangents, const Options& o)
     return "tension, continuity and bias must lie in [-1, 1]";
   if (!(o.handle >= 0 && o.handle <= 1)) return "bezier-sphere handle must lie in [0, 1]";
   if (!(o.period >= 0) || !std::isfinite(o.period)) return "loop period must be a finite number >= 0";
+  if (!(o.sample_rate >= 0) || !std::isfinite(o.sample_rate)) return "sample rate must be a finite number >= 0";
   if (mode == Mode::Euler) {
     const Mode m = o.euler_curve;
     if (m != Mode::Step && m != Mode::Linear && !is_hermite(m))
@@ -140,6 +157,7 @@ std::string build_curve(const Keys& keys, Mode mode, const Options& o, Curve* ou
   c.kind = keys.kind;
   c.width = w;
   c.loop = o.loop;
+  c.options = o;
 
   // A loop closes itself when the last key repeats the first (for rotations its negation is
   // the same rotation) and no longer period is asked for; otherwise the period adds the closing
@@ -165,28 +183,15 @@ std::string build_curve(const Keys& keys, Mode mode, const Options& o, Curve* ou
   }
   const int m = n + (append ? 1 : 0);
 
-  // Authored keys (closing key included): what the curve outputs exactly at key times.
-  std::vector<float> authored(keys.values.begin(), keys.values.end());
-  std::vector<float> in_tan(keys.in_tangents.begin(), keys.in_tangents.end());
-  std::vector<float> out_tan(keys.out_tangents.begin(), keys.out_tangents.end());
+  // The keys (closing key included): knots in double, values as authored; what the curve outputs
+  // exactly at key times.
+  c.knots.assign(keys.times.begin(), keys.times.end());
+  c.keys.reserve(size_t(m) * w);
+  c.keys.assign(keys.values.begin(), keys.values.end());
   if (append) {
-    authored.insert(authored.end(), first, first + w);
-    if (tangents) {
-      in_tan.insert(in_tan.end(), keys.in_tangents.begin(), keys.in_tangents.begin() + w);
-      out_tan.insert(out_tan.end(), keys.out_tangents.begin(), keys.out_tangents.begin() + w);
-    }
+    c.knots.push_back(t_first + o.period);
+    c.keys.insert(c.keys.end(), first, first + w);
   }
-
-  Sequence s;
-  s.width = w;
-  s.count = m;
-  s.t.assign(size_t(m) + 2, 0.0);
-  s.v.assign(size_t(m + 2) * w, 0.0);
-  for (int k = 0; k < n; ++k) s.t[k + 1] = keys.times[k];
-  if (append) s.t[m] = double(keys.times[0]) + o.period;
-  for (int k = 0; k < m; ++k)
-    for (int i = 0; i < w; ++i) s.at(k + 1)[i] = authored[size_t(k) * w + i];
-  c.keys = authored;
 
   auto finish = [&]() {
     const float* k0 = c.keys.data();
@@ -198,124 +203,120 @@ std::string build_curve(const Keys& keys, Mode mode, const Options& o, Curve* ou
   // One key, step, and cubicspline take the keys as authored.
   if (m == 1 || mode == Mode::Step) {
     c.form = Form::Step;
-    key_pieces(s, &c);
     return finish();
   }
   if (mode == Mode::CubicSpline) {
     // glTF CUBICSPLINE: segment j uses b_j (out of key j) and a_{j+1} (in of key j + 1), per
-    // second, components as authored; rotations are normalized after evaluation.
-    std::vector<double> a(in_tan.begin(), in_tan.end()), b(out_tan.begin(), out_tan.end());
-    hermite_coefs(s, a, b, &c.coefs);
-    c.stride = 4 * w;
-    c.form = rot ? Form::Poly3Normalized : Form::Poly3;
-    key_pieces(s, &c);
+    // second, components as authored; rotations are normalized after evaluation. The closing key
+    // of a loop takes the first key's tangents.
+    c.in_tangents.assign(keys.in_tangents.begin(), keys.in_tangents.end());
+    c.out_tangents.assign(keys.out_tangents.begin(), keys.out_tangents.end());
+    if (append) {
+      c.in_tangents.insert(c.in_tangents.end(), keys.in_tangents.begin(), keys.in_tangents.begin() + w);
+      c.out_tangents.insert(c.out_tangents.end(), keys.out_tangents.begin(), keys.out_tangents.begin() + w);
+    }
+    c.form = rot ? Form::HermiteNormalized : Form::Hermite;
     return finish();
   }
 
   const bool open = !o.loop;
+  c.zero_first = c.zero_last = open && o.ends == Ends::ZeroSlope;
+  pad_times(&c);
+  if (rot && mode == Mode::Euler) {
+    c.form = o.euler_curve == Mode::Step ? Form::Step : Form::Euler;
+    if (std::string e = build_euler(&c); !e.empty()) return e;
+    if (c.form == Form::Euler) c.cache_at.assign(size_t(m - 1), -1);
+    return finish();
+  }
   if (rot) {
-    // Normalize, then flip each key onto the hemisphere of the one before it, so slerp and the
-    // component-wise cubics take the short way and the output is continuous.
-    for (int k = 0; k < m; ++k) {
-      glm::dvec4 q = glm::normalize(s.quat(k + 1));
-      if (k > 0 && mode != Mode::Euler && glm::dot(q, s.quat(k)) < 0) {
-        q = -q;
-        for (int i = 0; i < 4; ++i) c.keys[size_t(k) * 4 + i] = -c.keys[size_t(k) * 4 + i];
+    // Flip each key onto the hemisphere of the one before it (normalized, as evaluated), so slerp
+    // and the component-wise cubics take the short way and the output is continuous. Scaling
+    // does not change the sign of a dot product, so the raw keys decide it, unless it is so
+    // close to 0 that rounding could (then the normalized keys decide, as they are evaluated).
+    float* key = c.keys.data();
+    for (int k = 1; k < m; ++k) {
+      float* q = key + size_t(k) * 4;
+      const float* p = q - 4;
+      const double dot = double(q[0]) * p[0] + double(q[1]) * p[1] + double(q[2]) * p[2] + double(q[3]) * p[3];
+      const double scale = (double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]) +
+                           (double(p[0]) * p[0] + double(p[1]) * p[1] + double(p[2]) * p[2] + double(p[3]) * p[3]);
+      const bool flip = std::abs(dot) > 1e-12 * scale ? dot < 0 : glm::dot(unit_key(c, k), unit_key(c, k - 1)) < 0;
+      if (flip) {
+        if (c.flipped.empty()) c.flipped.assign(size_t(m), 0);
+        c.flipped[size_t(k)] = 1;
+        for (int i = 0; i < 4; ++i) q[i] = -q[i];
       }
-      s.set_quat(k + 1, q);
     }
-    if (mode == Mode::Euler) {
-      if (std::string e = build_euler(s, authored, o.loop, o.ends, o, &c); !e.empty()) return e;
-      return finish();
-    }
-    const double sign = glm::dot(s.quat(1), s.quat(m)) < 0 ? -1.0 : 1.0;
-    if (open) pad_double_arc(&s);
-    else pad_cyclic(&s, sign, nullptr);
-  } else {
-    if (open) pad_linear(&s);
-    else pad_cyclic(&s, 1.0, nullptr);
-  }
-  if (open) s.zero_first = s.zero_last = o.ends == Ends::ZeroSlope;
-
-  if (mode == Mode::Linear || mode == Mode::Slerp) {
-    key_pieces(s, &c);
-    if (rot) {
-      slerp_coefs(s, &c.coefs);
-      c.stride = kSlerpStride;
-      c.form = Form::Slerp;
+    const glm::dvec4 q1 = unit_key(c, 0), q2 = unit_key(c, 1), qm1 = unit_key(c, m - 2), qm = unit_key(c, m - 1);
+    glm::dvec4 before, after;
+    if (open) {
+      before = double_arc(q2, q1);
+      after = double_arc(qm1, qm);
     } else {
-      linear_coefs(s, &c.coefs);
-      c.stride = 2 * w;
-      c.form = Form::Poly1;
+      const double sign = glm::dot(q1, qm) < 0 ? -1.0 : 1.0;
+      before = sign * qm1;
+      after = sign * q2;
     }
-    return finish();
+    c.pads = {before.x, before.y, before.z, before.w, after.x, after.y, after.z, after.w};
+  } else {
+    std::vector<double> v(4 * size_t(w));
+    for (int i = 0; i < w; ++i) {
+      v[i] = c.keys[i];
+      v[w + i] = c.keys[size_t(w) + i];
+      v[2 * w + i] = c.keys[size_t(m - 2) * w + i];
+      v[3 * w + i] = c.keys[size_t(m - 1) * w + i];
+    }
+    c.pads.assign(2 * size_t(w), 0.0);
+    if (open) pad_linear(&v[0], &v[w], &v[2 * w], &v[3 * w], w, &c.pads[0], &c.pads[w]);
+    else pad_cyclic(&v[w], &v[2 * w], w, 1.0, nullptr, &c.pads[0], &c.pads[w]);
   }
-  if (is_hermite(mode)) {
-    std::vector<double> in, out_t;
-    hermite_tangents(s, mode, o, &in, &out_t);
-    hermite_coefs(s, in, out_t, &c.coefs);
-    c.stride = 4 * w;
-    c.form = rot ? Form::Poly3Normalized : Form::Poly3;
-    key_pieces(s, &c);
-    return finish();
-  }
-  if (mode == Mode::BezierSphere) {
-    std::vector<glm::dvec4> a, b;
-    bezier_sphere_controls(s, o.handle, &a, &b);
-    const std::span<const double> times(s.t.data() + 1, size_t(m));
-    fit_rotation(
-        times,
-        [&](int j, double u) {
-          // seed: segment j has control points Q_j, A_j, B_{j+1}, Q_{j+1}
-          return spherical_bezier(s.quat(j + 1), a[j], b[j + 1], s.quat(j + 2), u);
-        },
-        &c);
-    c.form = Form::FitNormalized;
-    return finish();
-  }
-  return std::string("mode ") + mode_name(mode) + " is not handled";
+
+  if (mode == Mode::Linear || mode == Mode::Slerp) c.form = rot ? Form::Slerp : Form::Lerp;
+  else if (is_hermite(mode)) c.form = rot ? Form::HermiteNormalized : Form::Hermite;
+  else if (mode == Mode::BezierSphere) c.form = Form::Bezier;
+  else return std::string("mode ") + mode_name(mode) + " is not handled";
+  if (c.form != Form::Lerp) c.cache_at.assign(size_t(m - 1), -1);
+  return finish();
 }
 
 double curve_start(const Curve& c) { return c.knots.empty() ? 0.0 : c.knots.front(); }
 double curve_end(const Curve& c) { return c.knots.empty() ? 0.0 : c.knots.back(); }
 double curve_period(const Curve& c) { return c.loop ? curve_end(c) - curve_start(c) : 0.0; }
 
-std::vector<double> key_times(const Curve& c) {
-  std::vector<double> out;
-  for (size_t k = 0; k < c.key_at.size(); ++k)
-    if (c.key_at[k] >= 0) out.push_back(c.knots[k]);
-  return out;
-}
+std::vector<double> key_times(const Curve& c) { return c.knots; }
 
 bool exact_gltf_mode(const Curve& c, Mode* out) {
   switch (c.form) {
     case Form::Step: *out = Mode::Step; return true;
-    case Form::Poly1: case Form::Slerp: *out = Mode::Linear; return true;
-    case Form::Poly3: case Form::Poly3Normalized: *out = Mode::CubicSpline; return true;
-    case Form::FitNormalized: return false;
+    case Form::Lerp: case Form::Slerp: *out = Mode::Linear; return true;
+    case Form::Hermite: case Form::HermiteNormalized: *out = Mode::CubicSpline; return true;
+    case Form::Bezier: case Form::Euler: return false;
   }
   return false;
 }
 
 bool knot_tangents(const Curve& c, double t, std::span<float> in, std::span<float> out) {
   const size_t w = size_t(c.width);
-  if ((c.form != Form::Poly3 && c.form != Form::Poly3Normalized) || in.size() != w || out.size() != w) return false;
+  if ((c.form != Form::Hermite && c.form != Form::HermiteNormalized) || in.size() != w || out.size() != w) return false;
   auto it = std::lower_bound(c.knots.begin(), c.knots.end(), t);
   if (it == c.knots.end() || *it != t) return false;
-  const size_t i = size_t(it - c.knots.begin()), pieces = c.knots.size() - 1;
-  // Power basis in s = (t - knot_p) * inv_span: d/dt at s = 0 is c1 * inv, at s = 1 (c1 + 2 c2 + 3 c3) * inv.
+  const size_t i = size_t(it - c.knots.begin()), segments = c.knots.size() - 1;
+  // Power basis in s = (t - t_j) / h: d/dt at s = 0 is c1 / h, at s = 1 (c1 + 2 c2 + 3 c3) / h.
   std::fill(in.begin(), in.end(), 0.f);
   std::fill(out.begin(), out.end(), 0.f);
+  std::vector<double> a(4 * w);
   if (i > 0) {
-    const double* a = c.coefs.data() + (i - 1) * size_t(c.stride);
-    for (size_t k = 0; k < w; ++k) in[k] = float((a[w + k] + 2 * a[2 * w + k] + 3 * a[3 * w + k]) * c.inv_span[i - 1]);
+    hermite_segment(c, c.mode, i - 1, a.data());
+    const double inv = 1.0 / (c.knots[i] - c.knots[i - 1]);
+    for (size_t k = 0; k < w; ++k) in[k] = float((a[w + k] + 2 * a[2 * w + k] + 3 * a[3 * w + k]) * inv);
   }
-  if (i < pieces) {
-    const double* a = c.coefs.data() + i * size_t(c.stride);
-    for (size_t k = 0; k < w; ++k) out[k] = float(a[w + k] * c.inv_span[i]);
+  if (i < segments) {
+    hermite_segment(c, c.mode, i, a.data());
+    const double inv = 1.0 / (c.knots[i + 1] - c.knots[i]);
+    for (size_t k = 0; k < w; ++k) out[k] = float(a[w + k] * inv);
   }
   if (i == 0) std::copy(out.begin(), out.end(), in.begin());
-  if (i == pieces) std::copy(in.begin(), in.end(), out.begin());
+  if (i == segments) std::copy(in.begin(), in.end(), out.begin());
   return true;
 }
 

@@ -4,9 +4,9 @@
 // Bezier on the quaternion sphere, Euler-angle curves), open or looped, behind one interface that
 // bake, render and sample share. See docs/interpolation.md for what each mode does.
 //
-// Use: build_curve() once per track (tangents, control points and per-segment coefficients are
-// computed there, contiguous), then evaluate whole sorted batches of times with SampleJob, whose
-// cursor walks the segments (no search and no allocation per sample).
+// Use: build_curve() once per track (about a copy of the keys), then evaluate whole sorted batches
+// of times with SampleJob, whose cursor walks the segments (no search per sample); each segment is
+// prepared the first time a batch reaches it (see Curve).
 //
 // Guarantees:
 //  - A time exactly on a key gives that key's value bit for bit. For rotations the curve is kept
@@ -68,6 +68,13 @@ struct Options {
   // added (also to a track that closes itself, so every track of a clip loops in step). Equal
   // to the key range (to float rounding): the track must close itself. Shorter: an error.
   double period = 0;
+  // How densely the curve will be sampled over its life, in samples per second of curve time
+  // (a bake at 30 fps that evaluates each frame once: 30). bezier-sphere uses it to fit only the
+  // segments that will see enough samples to repay a fit, and to evaluate the seed's
+  // construction per sample in the others; 0 = unknown: fit every segment used (the choice for a
+  // curve sampled over and over). Either way the curve is within 1e-7 of the construction, and
+  // the same options always give the same bits.
+  double sample_rate = 0;
 };
 
 // One channel's keys, glTF layout: values are key_count * width floats (key k's components at
@@ -81,36 +88,52 @@ struct Keys {
   Kind kind = Kind::Vector;
 };
 
-// How a curve is evaluated inside a piece (chosen by build_curve). coefs per piece, with
-// s = (t - knots[p]) * inv_span[p] in [0, 1] and layout [power][component] (stride doubles):
-//   Step             none: key_at[p]'s key is held
-//   Poly1            v = c0 + c1 s                                  (stride 2 * width)
-//   Poly3            v = c0 + c1 s + c2 s^2 + c3 s^3, the Hermite   (stride 4 * width)
-//                    segment of the keys at knots p and p + 1, so c1 / span is the outgoing
-//                    tangent at knot p and (c1 + 2 c2 + 3 c3) / span the incoming one at p + 1
-//   Poly3Normalized  Poly3 on quaternion components (hemisphere-aligned), then normalized
-//   FitNormalized    degree-7 power basis in s - 1/2, then normalized (stride 32); a segment
-//                    may span several pieces (key_at = -1 inside it)
-//   Slerp            q0 (4), q_perp (4), omega: cos(s omega) q0 + sin(s omega) q_perp (stride 9)
-enum class Form : uint8_t { Step, Poly1, Poly3, Poly3Normalized, FitNormalized, Slerp };
+// How a segment (the span between two keys) is evaluated, chosen by build_curve. s = (t - t_j) /
+// (t_{j+1} - t_j) in [0, 1]; the layouts of what a segment prepares are in src/interp/segment.cpp.
+//   Step               key j is held
+//   Lerp               (1 - s) v_j + s v_{j+1}, straight from the keys
+//   Slerp              cos(s W) q_j + sin(s W) q_perp (q_perp, W prepared on first use)
+//   Hermite            glTF Appendix C cubic in power basis; cubicspline reads its tangents from the
+//                      keys per batch, the other Hermite modes prepare tangents on first use
+//   HermiteNormalized  Hermite on hemisphere-aligned quaternion components, then normalized
+//   Bezier             the seed's spherical Bezier, fitted on first use by normalized polynomials
+//   Euler              three angle curves turned into a quaternion exactly, per sample
+enum class Form : uint8_t { Step, Lerp, Slerp, Hermite, HermiteNormalized, Bezier, Euler };
 
 // A prepared curve. Treat the fields as read-only outside src/interp/.
+//
+// Building is about a copy of the keys (checks, hemisphere signs, Euler angles for euler): what a
+// segment needs beyond its keys (tangents, slerp planes, bezier fits) is prepared the first time
+// a SampleJob touches it and kept in the cache below, so the cost follows what is sampled. What a
+// segment prepares depends on its keys only, never on which segments or times came before, so
+// results are the same bits whatever was sampled earlier and in whatever batches. The cache makes
+// sampling write to the curve: sample one Curve from one thread at a time (different curves in
+// parallel are fine); copying a curve copies its cache.
 struct Curve {
   Mode mode = Mode::Step;
   Kind kind = Kind::Vector;
   int width = 0;
   bool loop = false;
   float loop_sign = 1;  // rotations: value(t + period) = loop_sign * value(t)
-  Form form = Form::Step;
 
-  // The time axis is cut into pieces: one per key segment, or several where a fitted segment
-  // needed subdividing. knots has pieces + 1 entries; knots.back() is curve_end.
-  std::vector<double> knots;
-  std::vector<double> inv_span;   // per piece: 1 / (knots[p + 1] - knots[p])
-  std::vector<int32_t> key_at;    // per knot: the key that sits there, or -1 inside a segment
+  // interp's own from here on.
+  Form form = Form::Step;
+  Options options;                // as given to build_curve (tangent and handle parameters)
+  std::vector<double> knots;      // key times (a loop's closing key included); back() = curve_end
   std::vector<float> keys;        // per key: width floats output exactly at its time
-  std::vector<double> coefs;      // per piece, see Form (src/interp/sample.cpp)
-  int stride = 0;                 // doubles of coefs per piece
+  std::vector<uint8_t> flipped;   // rotations: 1 where keys holds the authored key negated
+  std::vector<float> in_tangents, out_tangents;  // cubicspline: per key, as authored
+  // The keys as evaluated (width doubles each; rotations normalized) come from `keys`; a virtual
+  // key one segment beyond each end (open) or across the seam (loop) completes the neighbours of
+  // the end segments: pad_times[0] before the first key, pad_times[1] after the last.
+  double pad_times[2] = {0, 0};
+  std::vector<double> pads;       // 2 * eval width: values of the two virtual keys
+  std::vector<double> angles;     // euler: unwrapped angles of every key, 3 each
+  bool zero_first = false, zero_last = false;  // open ends with zero slope
+
+  // Segments prepared so far: cache_at[j] is the offset of segment j's data in cache, or -1.
+  mutable std::vector<int64_t> cache_at;
+  mutable std::vector<double> cache;
 };
 
 // Builds *out from keys. Returns "" on success, else a one-line reason, e.g. "bezier-sphere
@@ -130,7 +153,7 @@ std::vector<double> key_times(const Curve& curve);
 
 // The glTF interpolation that plays the curve back exactly from its values at key_times():
 // Mode::Step, Mode::Linear (slerp for rotations) or Mode::CubicSpline with knot_tangents() as
-// tangents. False when none does (bezier-sphere and euler curves are fitted, not glTF pieces).
+// tangents. False when none does (bezier-sphere and euler curves are not glTF pieces).
 bool exact_gltf_mode(const Curve& curve, Mode* out);
 
 // For curves whose pieces are cubic polynomials on the components (Hermite modes and cubicspline,

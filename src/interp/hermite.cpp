@@ -1,131 +1,153 @@
-// Affine pieces: virtual end keys, Hermite tangents of every flavour, power-basis coefficients.
+// The keys as evaluated (virtual end keys included), and the Hermite segments of every flavour:
+// tangents from the neighbouring keys, power-basis coefficients of one segment.
 #include <cassert>
 
 #include "interp/build.h"
 
 namespace interp {
 
-void pad_linear(Sequence* s) {
-  const int n = s->count, w = s->width;
-  assert(n >= 2);
-  s->t[0] = 2 * s->t[1] - s->t[2];
-  s->t[n + 1] = 2 * s->t[n] - s->t[n - 1];
-  for (int c = 0; c < w; ++c) {
-    s->at(0)[c] = 2 * s->at(1)[c] - s->at(2)[c];
-    s->at(n + 1)[c] = 2 * s->at(n)[c] - s->at(n - 1)[c];
+bool is_hermite(Mode m) {
+  return m == Mode::FiniteDifference || m == Mode::Cardinal || m == Mode::CatmullRom ||
+         m == Mode::KochanekBartels;
+}
+
+double padded_time(const Curve& c, int i) {
+  const int n = key_count(c);
+  return i <= 0 ? c.pad_times[0] : i > n ? c.pad_times[1] : c.knots[size_t(i - 1)];
+}
+
+double padded_value(const Curve& c, int i, int comp) {
+  const int n = key_count(c);
+  if (!c.angles.empty()) return c.angles[size_t(i) * 3 + comp];
+  const int w = c.width;
+  return i <= 0 ? c.pads[comp] : i > n ? c.pads[size_t(w) + comp] : double(c.keys[size_t(i - 1) * w + comp]);
+}
+
+glm::dvec4 unit_key(const Curve& c, int k) {
+  const float* q = c.keys.data() + size_t(k) * 4;
+  if (c.flipped.empty() || !c.flipped[size_t(k)]) return glm::normalize(glm::dvec4(q[0], q[1], q[2], q[3]));
+  // The authored key normalized, then turned to the other hemisphere by glm's negation (0 - x,
+  // so a zero component stays +0): the same bits as when the sign is chosen before normalizing.
+  return -glm::normalize(glm::dvec4(-q[0], -q[1], -q[2], -q[3]));
+}
+
+glm::dvec4 padded_quat(const Curve& c, int i) {
+  const int n = key_count(c);
+  if (i <= 0) return {c.pads[0], c.pads[1], c.pads[2], c.pads[3]};
+  if (i > n) return {c.pads[4], c.pads[5], c.pads[6], c.pads[7]};
+  return unit_key(c, i - 1);
+}
+
+void pad_linear(const double* first, const double* second, const double* before_last, const double* last,
+                int w, double* pad_before, double* pad_after) {
+  for (int i = 0; i < w; ++i) {
+    pad_before[i] = 2 * first[i] - second[i];
+    pad_after[i] = 2 * last[i] - before_last[i];
   }
 }
 
-void pad_double_arc(Sequence* s) {
-  const int n = s->count;
-  assert(n >= 2 && s->width == 4);
-  s->t[0] = 2 * s->t[1] - s->t[2];
-  s->t[n + 1] = 2 * s->t[n] - s->t[n - 1];
-  s->set_quat(0, double_arc(s->quat(2), s->quat(1)));
-  s->set_quat(n + 1, double_arc(s->quat(n - 1), s->quat(n)));
-}
-
-void pad_cyclic(Sequence* s, double sign, const double* offset) {
-  const int n = s->count, w = s->width;
-  assert(n >= 2);
-  const double period = s->t[n] - s->t[1];
-  // Before the first key sits key n - 1 one period earlier: f(t - P) = sign * (f(t) - offset).
-  s->t[0] = s->t[n - 1] - period;
-  // After the last key sits key 2 one period later: f(t + P) = sign * f(t) + offset.
-  s->t[n + 1] = s->t[2] + period;
-  for (int c = 0; c < w; ++c) {
-    const double off = offset ? offset[c] : 0.0;
-    s->at(0)[c] = sign * (s->at(n - 1)[c] - off);
-    s->at(n + 1)[c] = sign * s->at(2)[c] + off;
+void pad_cyclic(const double* second, const double* before_last, int w, double sign, const double* offset,
+                double* pad_before, double* pad_after) {
+  for (int i = 0; i < w; ++i) {
+    const double off = offset ? offset[i] : 0.0;
+    // Before the first key sits key n - 1 one period earlier: f(t - P) = sign * (f(t) - offset).
+    pad_before[i] = sign * (before_last[i] - off);
+    // After the last key sits key 2 one period later: f(t + P) = sign * f(t) + offset.
+    pad_after[i] = sign * second[i] + off;
   }
 }
 
-void hermite_tangents(const Sequence& s, Mode mode, const Options& o, std::vector<double>* in,
-                      std::vector<double>* out) {
-  const int n = s.count, w = s.width;
-  in->assign(size_t(n) * w, 0.0);
-  out->assign(size_t(n) * w, 0.0);
+void pad_times(Curve* c) {
+  const std::vector<double>& t = c->knots;
+  const size_t n = t.size();
+  assert(n >= 2);
+  if (!c->loop) {
+    c->pad_times[0] = 2 * t[0] - t[1];
+    c->pad_times[1] = 2 * t[n - 1] - t[n - 2];
+  } else {
+    const double period = t[n - 1] - t[0];
+    c->pad_times[0] = t[n - 2] - period;
+    c->pad_times[1] = t[1] + period;
+  }
+}
+
+namespace {
+
+// Per-second tangents at a key (value v at time t) from its neighbours: incoming and outgoing.
+struct Tangent {
+  double in, out;
+};
+Tangent key_tangent(Mode mode, const Options& o, double tp, double t, double tn, double vp, double v, double vn) {
   const double T = o.tension, C = o.continuity, B = o.bias;
-  const double c_card = mode == Mode::Cardinal ? o.tension : 0.0;
-  // Kochanek and Bartels 1984 (seed-notes.md): weights of the incoming and outgoing slopes.
-  const double out_prev = (1 - T) * (1 + B) * (1 + C) / 2, out_next = (1 - T) * (1 - B) * (1 - C) / 2;
-  const double in_prev = (1 - T) * (1 + B) * (1 - C) / 2, in_next = (1 - T) * (1 - B) * (1 + C) / 2;
-  for (int k = 0; k < n; ++k) {
-    const int i = k + 1;
-    const double* vp = s.at(i - 1);
-    const double* v = s.at(i);
-    const double* vn = s.at(i + 1);
-    const double hp = s.t[i] - s.t[i - 1], hn = s.t[i + 1] - s.t[i], h2 = s.t[i + 1] - s.t[i - 1];
-    double* mi = in->data() + size_t(k) * w;
-    double* mo = out->data() + size_t(k) * w;
-    for (int c = 0; c < w; ++c) {
-      const double d_prev = (v[c] - vp[c]) / hp, d_next = (vn[c] - v[c]) / hn;
-      switch (mode) {
-        case Mode::FiniteDifference:  // seed: m_k = d_next / 2 + d_prev / 2
-          mi[c] = mo[c] = (d_prev + d_next) / 2;
-          break;
-        case Mode::Cardinal:
-        case Mode::CatmullRom:  // seed: m_k = (1 - c) (v_{k+1} - v_{k-1}) / (t_{k+1} - t_{k-1})
-          mi[c] = mo[c] = (1 - c_card) * (vn[c] - vp[c]) / h2;
-          break;
-        case Mode::KochanekBartels:
-          mo[c] = out_prev * d_prev + out_next * d_next;
-          mi[c] = in_prev * d_prev + in_next * d_next;
-          break;
-        default:
-          assert(false);
-      }
+  const double hp = t - tp, hn = tn - t, h2 = tn - tp;
+  const double d_prev = (v - vp) / hp, d_next = (vn - v) / hn;
+  switch (mode) {
+    case Mode::FiniteDifference: {  // seed: m_k = d_next / 2 + d_prev / 2
+      const double m = (d_prev + d_next) / 2;
+      return {m, m};
     }
-  }
-  if (s.zero_first)
-    for (int c = 0; c < w; ++c) (*in)[c] = (*out)[c] = 0;
-  if (s.zero_last)
-    for (int c = 0; c < w; ++c) (*in)[size_t(n - 1) * w + c] = (*out)[size_t(n - 1) * w + c] = 0;
-}
-
-void hermite_coefs(const Sequence& s, std::span<const double> in, std::span<const double> out,
-                   std::vector<double>* coefs) {
-  const int n = s.count, w = s.width;
-  coefs->assign(size_t(n - 1) * 4 * w, 0.0);
-  for (int j = 0; j + 1 < n; ++j) {
-    const double* v0 = s.at(j + 1);
-    const double* v1 = s.at(j + 2);
-    const double h = s.t[j + 2] - s.t[j + 1];
-    const double* m0 = out.data() + size_t(j) * w;
-    const double* m1 = in.data() + size_t(j + 1) * w;
-    double* a = coefs->data() + size_t(j) * 4 * w;
-    for (int c = 0; c < w; ++c) {
-      // Hermite (glTF 2.0 Appendix C): (2s^3-3s^2+1) v0 + (s^3-2s^2+s) h m0 + (-2s^3+3s^2) v1
-      // + (s^3-s^2) h m1, collected by powers of s.
-      a[0 * w + c] = v0[c];
-      a[1 * w + c] = h * m0[c];
-      a[2 * w + c] = 3 * (v1[c] - v0[c]) - 2 * h * m0[c] - h * m1[c];
-      a[3 * w + c] = 2 * (v0[c] - v1[c]) + h * m0[c] + h * m1[c];
+    case Mode::Cardinal:
+    case Mode::CatmullRom: {  // seed: m_k = (1 - c) (v_{k+1} - v_{k-1}) / (t_{k+1} - t_{k-1})
+      const double c_card = mode == Mode::Cardinal ? o.tension : 0.0;
+      const double m = (1 - c_card) * (vn - vp) / h2;
+      return {m, m};
     }
+    case Mode::KochanekBartels: {
+      // Kochanek and Bartels 1984 (seed-notes.md): weights of the incoming and outgoing slopes.
+      const double out_prev = (1 - T) * (1 + B) * (1 + C) / 2, out_next = (1 - T) * (1 - B) * (1 - C) / 2;
+      const double in_prev = (1 - T) * (1 + B) * (1 - C) / 2, in_next = (1 - T) * (1 - B) * (1 + C) / 2;
+      return {in_prev * d_prev + in_next * d_next, out_prev * d_prev + out_next * d_next};
+    }
+    default:
+      assert(false);
+      return {0, 0};
   }
 }
 
-void linear_coefs(const Sequence& s, std::vector<double>* coefs) {
-  const int n = s.count, w = s.width;
-  coefs->assign(size_t(n - 1) * 2 * w, 0.0);
-  for (int j = 0; j + 1 < n; ++j) {
-    const double* v0 = s.at(j + 1);
-    const double* v1 = s.at(j + 2);
-    double* a = coefs->data() + size_t(j) * 2 * w;
-    for (int c = 0; c < w; ++c) {  // seed: v = (1 - s) v_j + s v_{j+1}
-      a[c] = v0[c];
-      a[w + c] = v1[c] - v0[c];
-    }
-  }
+// Hermite (glTF 2.0 Appendix C): (2s^3-3s^2+1) v0 + (s^3-2s^2+s) h m0 + (-2s^3+3s^2) v1
+// + (s^3-s^2) h m1, collected by powers of s.
+inline void hermite_powers(double v0, double v1, double h, double m0, double m1, double* a, int w) {
+  a[0] = v0;
+  a[w] = h * m0;
+  a[2 * w] = 3 * (v1 - v0) - 2 * h * m0 - h * m1;
+  a[3 * w] = 2 * (v0 - v1) + h * m0 + h * m1;
 }
 
-void key_pieces(const Sequence& s, Curve* c) {
-  const int n = s.count;
-  c->knots.assign(s.t.begin() + 1, s.t.begin() + 1 + n);
-  c->key_at.resize(n);
-  for (int k = 0; k < n; ++k) c->key_at[k] = k;
-  c->inv_span.resize(n - 1);
-  for (int j = 0; j + 1 < n; ++j) c->inv_span[j] = 1.0 / (c->knots[j + 1] - c->knots[j]);
+}  // namespace
+
+void hermite_segment(const Curve& c, Mode curve, size_t j, double* a) {
+  const int n = key_count(c);
+  const int i = int(j) + 1;  // padded index of key j
+  const double t0 = c.knots[j], t1 = c.knots[j + 1], h = t1 - t0;
+  if (c.mode == Mode::CubicSpline) {
+    const int w = c.width;
+    const float* v0 = c.keys.data() + j * w;
+    const float* m0 = c.out_tangents.data() + j * w;
+    const float* m1 = c.in_tangents.data() + (j + 1) * w;
+    for (int k = 0; k < w; ++k) hermite_powers(v0[k], v0[w + k], h, m0[k], m1[k], a + k, w);
+    return;
+  }
+  const double tp = padded_time(c, i - 1), tn = padded_time(c, i + 2);
+  const bool zero0 = c.zero_first && j == 0, zero1 = c.zero_last && int(j) + 2 == n;
+  auto one = [&](int k, int w, double vp, double v0, double v1, double vn) {
+    if (curve == Mode::Linear) {  // seed: v = (1 - s) v_j + s v_{j+1}
+      a[k] = v0;
+      a[w + k] = v1 - v0;
+      a[2 * w + k] = a[3 * w + k] = 0;
+      return;
+    }
+    const double m0 = zero0 ? 0.0 : key_tangent(curve, c.options, tp, t0, t1, vp, v0, v1).out;
+    const double m1 = zero1 ? 0.0 : key_tangent(curve, c.options, t0, t1, tn, v0, v1, vn).in;
+    hermite_powers(v0, v1, h, m0, m1, a + k, w);
+  };
+  if (c.kind == Kind::Rotation && c.angles.empty()) {
+    const glm::dvec4 q[4] = {padded_quat(c, i - 1), padded_quat(c, i), padded_quat(c, i + 1), padded_quat(c, i + 2)};
+    for (int k = 0; k < 4; ++k) one(k, 4, q[0][k], q[1][k], q[2][k], q[3][k]);
+    return;
+  }
+  const int w = c.angles.empty() ? c.width : 3;
+  for (int k = 0; k < w; ++k)
+    one(k, w, padded_value(c, i - 1, k), padded_value(c, i, k), padded_value(c, i + 1, k), padded_value(c, i + 2, k));
 }
 
 void eval_power(const double* coefs, int degree, int width, double s, double* out) {

@@ -1,8 +1,9 @@
-// Sampling: a cursor walks the pieces over a sorted batch of times and evaluates each piece's
-// prepared form (layouts by Form in curve.h). No search and no allocation per sample.
+// Sampling: a cursor walks the segments over a sorted batch of times and evaluates each segment's
+// form (curve.h), preparing the segment on its first use (segment.cpp). No search per sample.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "interp/build.h"
 
@@ -10,110 +11,193 @@ namespace interp {
 
 namespace {
 
-// sin and cos of x in [0, omega], omega <= pi/2 (slerp on the short arc), by their Taylor series,
-// Horner in x^2, cut where the first omitted term is below 1e-11 on the whole arc:
-//   omega <= 1/16 (under 7 degrees of rotation per segment): to x^5 and x^6 (7e-13, 6e-15)
-//   omega <= 1/2  (under 57 degrees):                        to x^9 and x^10 (1.2e-11, 5e-13)
-//   otherwise:                                               to x^15 and x^16 (6e-12, 5e-13)
-// Exactly 0 and 1 at x = 0.
-constexpr double kSmallArc = 1.0 / 16, kShortArc = 0.5;
-inline void sin_cos(double x, double omega, double* s, double* c) {
-  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880,
-                   s11 = -1.0 / 39916800, s13 = 1.0 / 6227020800, s15 = -1.0 / 1307674368000;
-  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320, c10 = -1.0 / 3628800,
-                   c12 = 1.0 / 479001600, c14 = -1.0 / 87178291200, c16 = 1.0 / 20922789888000;
-  const double z = x * x;
-  if (omega <= kSmallArc) {
-    *s = x + x * z * (s3 + z * s5);
-    *c = 1 + z * (c2 + z * (c4 + z * c6));
-  } else if (omega <= kShortArc) {
-    *s = x + x * z * (s3 + z * (s5 + z * (s7 + z * s9)));
-    *c = 1 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * c10))));
-  } else {
-    *s = x + x * z * (s3 + z * (s5 + z * (s7 + z * (s9 + z * (s11 + z * (s13 + z * s15))))));
-    *c = 1 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * (c10 + z * (c12 + z * (c14 + z * c16)))))));
-  }
-}
-
 // Power basis, value r and derivative q in x of one component: Estrin's scheme, so the chains
 // of dependent multiplies stay short and consecutive samples overlap.
 template <int D>
 inline void power(const double* a, int w, int c, double x, double* r, double* q) {
-  if constexpr (D == 1) {
-    *r = a[c] + a[w + c] * x;
-    *q = a[w + c];
-  } else if constexpr (D == 3) {
-    const double x2 = x * x;
-    *r = (a[c] + a[w + c] * x) + x2 * (a[2 * w + c] + a[3 * w + c] * x);
-    *q = (a[w + c] + 2 * a[2 * w + c] * x) + x2 * (3 * a[3 * w + c]);
-  } else {
-    static_assert(D == kFitDegree);
-    const double x2 = x * x, x4 = x2 * x2;
-    *r = estrin7(a, w, c, x, x2, x4);
-    *q = estrin7_derivative(a, w, c, x, x2, x4);
+  static_assert(D == 3);
+  const double x2 = x * x;
+  *r = (a[c] + a[w + c] * x) + x2 * (a[2 * w + c] + a[3 * w + c] * x);
+  *q = (a[w + c] + 2 * a[2 * w + c] * x) + x2 * (3 * a[3 * w + c]);
+}
+
+// r / |r| into v, and when Deriv the derivative of r / |r| from r' = q * k into d. When r is 0
+// (the component curve passes through 0: authored keys q then -q, a legal full turn) no rotation
+// is defined: then the identity, derivative 0, rather than NaN.
+template <bool Deriv>
+[[gnu::always_inline]] inline void normalized(const double r[4], const double q[4], double k, float* v, float* d) {
+  const double len2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+  if (!(len2 > 1e-24)) {
+    v[0] = v[1] = v[2] = 0;
+    v[3] = 1;
+    if constexpr (Deriv) d[0] = d[1] = d[2] = d[3] = 0;
+    return;
+  }
+  const double inv_len = 1 / std::sqrt(len2);
+  double u[4];
+  for (int comp = 0; comp < 4; ++comp) {
+    u[comp] = r[comp] * inv_len;
+    v[comp] = float(u[comp]);
+  }
+  if constexpr (Deriv) {
+    // d(r / |r|) = (r' - u (u . r')) / |r|
+    const double ud = u[0] * q[0] + u[1] * q[1] + u[2] * q[2] + u[3] * q[3];
+    const double kk = inv_len * k;
+    for (int comp = 0; comp < 4; ++comp) d[comp] = float((q[comp] - u[comp] * ud) * kk);
   }
 }
 
-template <Form F>
-constexpr int degree_of() {
-  return F == Form::Poly1 ? 1 : F == Form::FitNormalized ? kFitDegree : 3;
+// One segment as a run of samples sees it: its prepared data (after 1 / duration), first key and
+// 1 / duration.
+struct Seg {
+  const double* a;
+  const float* key;
+  double inv;
+};
+
+// A fitted bezier-sphere piece (fitted_value in build.h) at s of the segment, normalized.
+template <bool Deriv>
+[[gnu::always_inline]] inline void fitted(const double* b, double s, double inv, float* v, float* d) {
+  const double x = (s - b[0]) * b[1] - kFitCenter;
+  double r[4];
+  fitted_value(b, x, r);
+  const double k = near_unit_scale(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+  double u[4];
+  for (int c = 0; c < 4; ++c) {
+    u[c] = r[c] * k;
+    v[c] = float(u[c]);
+  }
+  if constexpr (Deriv) {
+    // d(r / |r|) = (r' - u (u . r')) / |r|, per second
+    double q[4];
+    fitted_derivative(b, x, q);
+    const double ud = u[0] * q[0] + u[1] * q[1] + u[2] * q[2] + u[3] * q[3];
+    const double kk = k * inv * b[1];
+    for (int c = 0; c < 4; ++c) d[c] = float((q[c] - u[c] * ud) * kk);
+  }
 }
 
-// Value of piece p at s into v and, when Deriv, its per-second derivative into d.
+// Value of the segment at s into v and, when Deriv, its per-second derivative into d. Bezier
+// segments: the construction when not fitted, else the piece that holds s.
 template <Form F, int WT, bool Deriv>
-inline void eval_piece(const Curve& c, size_t p, double s, int W, float* v, float* d) {
+inline void eval_piece(const Curve& c, const Seg& g, double s, int W, float* v, float* d) {
   if constexpr (F == Form::Step) {
-    std::memcpy(v, c.keys.data() + size_t(c.key_at[p]) * W, sizeof(float) * W);
+    std::memcpy(v, g.key, sizeof(float) * W);
     if constexpr (Deriv) std::fill(d, d + W, 0.0f);
+  } else if constexpr (F == Form::Lerp) {
+    const float* k0 = g.key;
+    const float* k1 = g.key + W;
+    for (int comp = 0; comp < W; ++comp) {  // seed: v = (1 - s) v_j + s v_{j+1}
+      const double a0 = k0[comp], a1 = double(k1[comp]) - a0;
+      v[comp] = float(a0 + a1 * s);
+      if constexpr (Deriv) d[comp] = float(a1 * g.inv);
+    }
   } else if constexpr (F == Form::Slerp) {
-    const double* a = c.coefs.data() + p * kSlerpStride;
+    const double* a = g.a;
     const double omega = a[8];
     double sn, cs;
     sin_cos(s * omega, omega, &sn, &cs);
     for (int i = 0; i < 4; ++i) v[i] = float(cs * a[i] + sn * a[4 + i]);
     if constexpr (Deriv) {
-      const double k = omega * c.inv_span[p];  // d/dt of s * omega
+      const double k = omega * g.inv;  // d/dt of s * omega
       for (int i = 0; i < 4; ++i) d[i] = float(k * (cs * a[4 + i] - sn * a[i]));
     }
+  } else if constexpr (F == Form::Hermite) {
+    for (int comp = 0; comp < W; ++comp) {
+      double r, q;
+      power<3>(g.a, W, comp, s, &r, &q);
+      v[comp] = float(r);
+      if constexpr (Deriv) d[comp] = float(q * g.inv);
+    }
+  } else if constexpr (F == Form::HermiteNormalized) {
+    double r[4], q[4];
+    for (int comp = 0; comp < 4; ++comp) power<3>(g.a, 4, comp, s, &r[comp], &q[comp]);
+    normalized<Deriv>(r, q, g.inv, v, d);
   } else {
-    constexpr int D = degree_of<F>();
-    constexpr bool normalized = F == Form::Poly3Normalized || F == Form::FitNormalized;
-    const double* a = c.coefs.data() + p * size_t((D + 1) * W);
-    const double x = F == Form::FitNormalized ? s - kFitCenter : s;
-    if constexpr (!normalized) {
-      const double inv = c.inv_span[p];
-      for (int comp = 0; comp < W; ++comp) {
-        double r, q;
-        power<D>(a, W, comp, x, &r, &q);
-        v[comp] = float(r);
-        if constexpr (Deriv) d[comp] = float(q * inv);
-      }
-    } else {
-      double r[4], q[4];
-      for (int comp = 0; comp < 4; ++comp) power<D>(a, 4, comp, x, &r[comp], &q[comp]);
-      const double len2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
-      if (!(len2 > 1e-24)) {
-        // The component curve passes through 0 (authored keys q then -q: a legal full turn), where
-        // no rotation is defined: hold the identity rather than output NaN.
-        v[0] = v[1] = v[2] = 0;
-        v[3] = 1;
-        if constexpr (Deriv) d[0] = d[1] = d[2] = d[3] = 0;
-        return;
-      }
-      const double inv_len = 1 / std::sqrt(len2);
-      double u[4];
-      for (int comp = 0; comp < 4; ++comp) {
-        u[comp] = r[comp] * inv_len;
-        v[comp] = float(u[comp]);
-      }
-      if constexpr (Deriv) {
-        // d(r / |r|) = (r' - u (u . r')) / |r|
-        const double ud = u[0] * q[0] + u[1] * q[1] + u[2] * q[2] + u[3] * q[3];
-        const double k = inv_len * c.inv_span[p];
-        for (int comp = 0; comp < 4; ++comp) d[comp] = float((q[comp] - u[comp] * ud) * k);
-      }
+    static_assert(F == Form::Bezier || F == Form::Euler);
+    if (g.a[0] == 0) {  // the exact curve
+      double q[4], dq[4];
+      if constexpr (F == Form::Bezier) bezier_exact(g.a + 1, s, q, Deriv ? dq : nullptr);
+      else euler_eval(g.a + 1, c.options.euler_order, s, q, Deriv ? dq : nullptr);
+      for (int i = 0; i < 4; ++i) v[i] = float(q[i]);
+      if constexpr (Deriv)
+        for (int i = 0; i < 4; ++i) d[i] = float(dq[i] * g.inv);
+      return;
+    }
+    const double* b = g.a + 1;
+    for (int p = 1, pieces = int(g.a[0]); p < pieces && s >= b[kFitPiece]; ++p) b += kFitPiece;
+    fitted<Deriv>(b, s, g.inv, v, d);
+  }
+}
+
+// Segment j's data for a run of samples; cubicspline's coefficients come from its keys each time
+// (scratch), the other prepared forms from the cache.
+template <Form F>
+inline Seg segment(const Curve& c, size_t j, int W, double* scratch) {
+  Seg g{nullptr, c.keys.data() + j * size_t(W), 0.0};
+  if constexpr (F == Form::Step || F == Form::Lerp) {
+    g.inv = 1.0 / (c.knots[j + 1] - c.knots[j]);
+    return g;
+  }
+  if constexpr (F == Form::Hermite || F == Form::HermiteNormalized) {
+    if (c.mode == Mode::CubicSpline) {
+      hermite_segment(c, c.mode, j, scratch);
+      g.a = scratch;
+      g.inv = 1.0 / (c.knots[j + 1] - c.knots[j]);
+      return g;
     }
   }
+  const double* a = segment_data(c, j);
+  g.inv = a[0];
+  g.a = a + 1;
+  return g;
+}
+
+// The key at a sample that lands on it, for euler with the sign of the curve there (its keys
+// are stored as authored).
+template <Form F>
+inline void put_key(const float* key, int W, float* v) {
+  if constexpr (F == Form::Euler) {
+    const double dot = double(v[0]) * key[0] + double(v[1]) * key[1] + double(v[2]) * key[2] + double(v[3]) * key[3];
+    for (int k = 0; k < 4; ++k) v[k] = dot < 0 ? -key[k] : key[k];
+  } else {
+    std::memcpy(v, key, sizeof(float) * W);
+  }
+}
+
+// Samples times[i], times[i + 1], ... (minus shift) while they fall in segment p, from u =
+// times[i] - shift on; returns the index of the first sample past the segment (or n). Only the
+// first sample (or repeats of its time) can sit on the segment's first key.
+template <Form F, int WT, bool Deriv>
+inline size_t run_segment(const Curve& c, const Seg& g, size_t p, const double* times, size_t i, size_t n,
+                          double shift, int W, float* values, float* derivs) {
+  const double k0 = c.knots[p], k1 = c.knots[p + 1];
+  double u = times[i] - shift;
+  if constexpr (F == Form::Bezier || F == Form::Euler) {
+    if (g.a[0] != 0) {
+      // Fitted: a cursor over the segment's pieces, each piece's coefficients in registers.
+      const double* b = g.a + 1;
+      int left = int(g.a[0]);
+      do {
+        const double s = (u - k0) * g.inv;
+        while (left > 1 && s >= b[kFitPiece]) b += kFitPiece, --left;
+        float* v = values + i * W;
+        fitted<Deriv>(b, s, g.inv, v, Deriv ? derivs + i * W : nullptr);
+        if (u == k0) put_key<F>(g.key, W, v);
+        if (++i == n) break;
+        u = times[i] - shift;
+      } while (u < k1);
+      return i;
+    }
+  }
+  do {
+    float* v = values + i * W;
+    eval_piece<F, WT, Deriv>(c, g, (u - k0) * g.inv, W, v, Deriv ? derivs + i * W : nullptr);
+    if (u == k0) put_key<F>(g.key, W, v);
+    if (++i == n) break;
+    u = times[i] - shift;
+  } while (u < k1);
+  return i;
 }
 
 using RunFn = void (*)(const Curve&, const double*, size_t, double, float*, float*);
@@ -122,32 +206,29 @@ using RunFn = void (*)(const Curve&, const double*, size_t, double, float*, floa
 template <Form F, int WT, bool Deriv>
 void run_span(const Curve& c, const double* times, size_t n, double shift, float* values, float* derivs) {
   const int W = WT > 0 ? WT : c.width;
-  const size_t pieces = c.knots.size() - 1;
+  const size_t segments = c.knots.size() - 1;
   const double* knots = c.knots.data();
-  const double lo = knots[0], hi = knots[pieces];
+  const double lo = knots[0], hi = knots[segments];
   const float* first_key = c.keys.data();
   const float* last_key = c.keys.data() + c.keys.size() - W;
+  double local[64];
+  std::vector<double> heap;
+  double* scratch = local;
+  if (4 * W > 64) {
+    heap.resize(4 * size_t(W));
+    scratch = heap.data();
+  }
   size_t p = 0;
-  if (n > 0 && pieces > 1) {
-    p = size_t(std::upper_bound(knots, knots + pieces, times[0] - shift) - knots);
+  if (n > 0 && segments > 1) {
+    p = size_t(std::upper_bound(knots, knots + segments, times[0] - shift) - knots);
     p = p > 0 ? p - 1 : 0;
   }
   size_t i = 0;
   while (i < n) {
-    double u = times[i] - shift;
+    const double u = times[i] - shift;
     if (u >= lo && u < hi) {
-      // One piece's run of samples: its data stays in registers, and only the first sample of
-      // the run (or repeats of its time) can sit on the piece's knot.
       while (u >= knots[p + 1]) ++p;
-      const double k0 = knots[p], k1 = knots[p + 1], inv = c.inv_span[p];
-      const float* key = c.key_at[p] >= 0 ? c.keys.data() + size_t(c.key_at[p]) * W : nullptr;
-      do {
-        float* v = values + i * W;
-        eval_piece<F, WT, Deriv>(c, p, (u - k0) * inv, W, v, Deriv ? derivs + i * W : nullptr);
-        if (u == k0 && key) std::memcpy(v, key, sizeof(float) * W);
-        if (++i == n) break;
-        u = times[i] - shift;
-      } while (u < k1);
+      i = run_segment<F, WT, Deriv>(c, segment<F>(c, p, W, scratch), p, times, i, n, shift, W, values, derivs);
       continue;
     }
     float* v = values + i * W;
@@ -158,7 +239,7 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
     } else {
       // At the last key: its value and the incoming derivative; beyond it the curve is flat.
       if constexpr (Deriv) {
-        if (u == hi && pieces > 0) eval_piece<F, WT, true>(c, pieces - 1, 1.0, W, v, d);
+        if (u == hi && segments > 0) eval_piece<F, WT, true>(c, segment<F>(c, segments - 1, W, scratch), 1.0, W, v, d);
         else std::fill(d, d + W, 0.0f);
       }
       std::memcpy(v, last_key, sizeof(float) * W);
@@ -185,13 +266,25 @@ RunFn by_width(int w, bool deriv) {
 RunFn pick(const Curve& c, bool deriv) {
   switch (c.form) {
     case Form::Step: return by_width<Form::Step>(c.width, deriv);
-    case Form::Poly1: return by_width<Form::Poly1>(c.width, deriv);
-    case Form::Poly3: return by_width<Form::Poly3>(c.width, deriv);
-    case Form::Poly3Normalized: return with_deriv<Form::Poly3Normalized, 4>(deriv);
-    case Form::FitNormalized: return with_deriv<Form::FitNormalized, 4>(deriv);
+    case Form::Lerp: return by_width<Form::Lerp>(c.width, deriv);
+    case Form::Hermite: return by_width<Form::Hermite>(c.width, deriv);
+    case Form::HermiteNormalized: return with_deriv<Form::HermiteNormalized, 4>(deriv);
     case Form::Slerp: return with_deriv<Form::Slerp, 4>(deriv);
+    case Form::Bezier: return with_deriv<Form::Bezier, 4>(deriv);
+    case Form::Euler: return with_deriv<Form::Euler, 4>(deriv);
   }
   return nullptr;
+}
+
+// Whether the curve holds what its form evaluates from.
+bool well_formed(const Curve& c) {
+  const size_t n = c.knots.size(), w = size_t(c.width);
+  if (n == 0 || w < 1 || c.keys.size() != n * w) return false;
+  if (n == 1 || c.form == Form::Step || c.form == Form::Lerp) return true;
+  if ((c.form == Form::HermiteNormalized || c.form == Form::Slerp || c.form == Form::Bezier || c.form == Form::Euler) && w != 4)
+    return false;
+  if (c.mode == Mode::CubicSpline) return c.in_tangents.size() == n * w && c.out_tangents.size() == n * w;
+  return c.cache_at.size() == n - 1;
 }
 
 // Which period a time falls in; 0 for the closed range [start, end].
@@ -204,11 +297,10 @@ long period_index(double t, double lo, double hi, double period) {
 }  // namespace
 
 bool SampleJob::validate() const {
-  if (!curve || curve->knots.empty() || curve->width < 1) return false;
+  if (!curve || !well_formed(*curve)) return false;
   const size_t w = size_t(curve->width);
   if (values.size() != times.size() * w) return false;
   if (!derivatives.empty() && derivatives.size() != values.size()) return false;
-  if (curve->form != Form::Step && curve->knots.size() > 1 && curve->coefs.empty()) return false;
   for (size_t i = 0; i < times.size(); ++i) {
     if (!std::isfinite(times[i])) return false;
     if (i > 0 && times[i] < times[i - 1]) return false;

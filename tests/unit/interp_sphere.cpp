@@ -8,27 +8,6 @@ using namespace itest;
 
 namespace {
 
-glm::dvec4 mul(const glm::dvec4& a, const glm::dvec4& b) {  // Hamilton product, (x, y, z, w)
-  const glm::dvec3 av(a), bv(b);
-  return {a.w * bv + b.w * av + glm::cross(av, bv), a.w * b.w - glm::dot(av, bv)};
-}
-glm::dvec4 conj(const glm::dvec4& a) { return {-a.x, -a.y, -a.z, a.w}; }
-
-// The seed's spherical Bezier for segment j of unit keys q (hemisphere-aligned, with virtual
-// keys q[-1], q[n] already in place): L = Q_j Q_{j-1}^-1 Q_j (the product form of DoubleArc),
-// A = (L + Q_{j+1}) / |..|, B_{j+1} = Q_{j+1} A_{j+1}^-1 Q_{j+1}, de Casteljau by slerp.
-glm::dvec4 seed_bezier(const std::vector<glm::dvec4>& q, int j, double u) {
-  auto A = [&](int k) {
-    const glm::dvec4 L = mul(mul(q[k], conj(q[k - 1])), q[k]);
-    return glm::normalize(L + q[k + 1]);
-  };
-  const glm::dvec4 a = A(j), a1 = A(j + 1);
-  const glm::dvec4 b = mul(mul(q[j + 1], conj(a1)), q[j + 1]);
-  auto s = [&](const glm::dvec4& x, const glm::dvec4& y) { return ref_slerp(x, y, u, false); };
-  const glm::dvec4 p1 = s(q[j], a), p2 = s(a, b), p3 = s(b, q[j + 1]);
-  return s(s(p1, p2), s(p2, p3));
-}
-
 // Keys on one great circle: rotations about one axis by k * step at uniform times.
 Track circle_track(int n, double step, glm::dvec3 axis) {
   Track t;
@@ -54,21 +33,6 @@ TEST(InterpBezierSphere, DoubleArcProductFormEqualsReflection) {
     EXPECT_LT(glm::length(reflect - mul(mul(q, conj(p)), q)), 1e-12);
     EXPECT_GT(glm::length((2 * glm::dot(p, q) * p - q) - reflect), 1e-3);  // the slide's typo differs
   }
-}
-
-// The keys as the seed's construction sees them: unit, hemisphere-aligned, with a virtual key
-// beyond each end by DoubleArc (the reflection of the neighbour), q[0] and q[n + 1].
-std::vector<glm::dvec4> padded_keys(const Track& t) {
-  std::vector<glm::dvec4> q(t.count() + 2);
-  for (size_t k = 0; k < t.count(); ++k) {
-    glm::dvec4 x = glm::normalize(q4(t.values, k));
-    if (k > 0 && glm::dot(x, q[k]) < 0) x = -x;
-    q[k + 1] = x;
-  }
-  const size_t n = t.count();
-  q[0] = 2 * glm::dot(q[2], q[1]) * q[1] - q[2];
-  q[n + 1] = 2 * glm::dot(q[n - 1], q[n]) * q[n] - q[n - 1];
-  return q;
 }
 
 TEST(InterpBezierSphere, MatchesTheSeedsConstruction) {
