@@ -266,20 +266,26 @@ void BM_BareDraw(benchmark::State& state) {
 }
 BENCHMARK(BM_BareDraw)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Posing the mesh at one frame on the CPU: morph, skin (two joints per vertex), normals.
+// Posing the mesh at one frame on the CPU: morph, skin (two joints per vertex), normals. Arg 0:
+// the bench mesh, whose rings share their influences (a skin matrix per ring); arg 1: every
+// vertex's weights nudged apart, so each vertex blends its own matrix.
 void BM_PoseInstances(benchmark::State& state) {
   const Scene& s = scene();
+  render::Meshes meshes = s.meshes;
+  if (state.range(0))
+    for (size_t v = 0; v < size_t(meshes.primitives[0].vertex_count); ++v)
+      meshes.primitives[0].weights[v * 4] *= 1.0f - 1e-6f * float(v % 64);
   const anim::Pose pose = anim::rest_pose(s.rig);
-  const std::vector<render::Instance> instances = render::scene_instances(s.rig, s.meshes);
+  const std::vector<render::Instance> instances = render::scene_instances(s.rig, meshes);
   render::Posed posed;
   for (auto _ : state) {
-    render::pose_instances(s.rig, s.meshes, instances, pose, &posed);
+    render::pose_instances(s.rig, meshes, instances, pose, &posed);
     benchmark::DoNotOptimize(posed[0].positions.data());
   }
   state.counters["vertices_per_s"] =
-      benchmark::Counter(double(s.meshes.primitives[0].vertex_count), benchmark::Counter::kIsIterationInvariantRate);
+      benchmark::Counter(double(meshes.primitives[0].vertex_count), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_PoseInstances)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PoseInstances)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_EncodePng(benchmark::State& state) {
   // A rendered-looking 2048x2048 image: a smooth gradient with a few flat areas.

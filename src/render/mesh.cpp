@@ -404,22 +404,37 @@ void place(const glm::mat4& m, const glm::mat3& nm, bool normals, size_t v, floa
   nrm[v * 3 + 2] = r.z;
 }
 
-// glTF 3.7.3.3: skin matrix = sum_i w_i * jointMatrix[j_i].
+// Same joints and weights as the n before (a zero weight equals a negative zero: both are skipped).
+bool same_influences(const uint32_t* js, const float* ws, size_t n) {
+  for (size_t k = 0; k < n; ++k)
+    if (ws[k] != ws[k - n] || js[k] != js[k - n]) return false;
+  return true;
+}
+
+// glTF 3.7.3.3: skin matrix = sum_i w_i * jointMatrix[j_i]. A vertex with the same influences
+// as the one before it reuses its matrices: rigid parts and rings of a limb share them, and skin
+// in a third of the time where they do.
 void apply_skin(const Primitive& p, std::span<const glm::mat4> joints, float* pos, float* nrm) {
   const uint32_t joint_count = uint32_t(joints.size());
   const bool normals = !p.normals.empty();
+  const size_t n = size_t(p.influences);
+  glm::mat4 m(1.0f);
+  glm::mat3 nm(1.0f);
   for (size_t v = 0; v < size_t(p.vertex_count); ++v) {
-    glm::mat4 m(0.0f);
-    float total = 0;
-    for (int k = 0; k < p.influences; ++k) {
-      const float w = p.weights[v * p.influences + k];
-      const uint32_t j = p.joints[v * p.influences + k];
-      if (w == 0.0f || j >= joint_count) continue;
-      m += w * joints[j];
-      total += w;
+    const uint32_t* js = p.joints.data() + v * n;
+    const float* ws = p.weights.data() + v * n;
+    if (v == 0 || !same_influences(js, ws, n)) {
+      m = glm::mat4(0.0f);
+      float total = 0;
+      for (size_t k = 0; k < n; ++k) {
+        if (ws[k] == 0.0f || js[k] >= joint_count) continue;
+        m += ws[k] * joints[js[k]];
+        total += ws[k];
+      }
+      if (total == 0.0f) m = glm::mat4(1.0f);  // unweighted vertex: leave it where it was bound
+      nm = signed_cofactor(glm::mat3(m));
     }
-    if (total == 0.0f) m = glm::mat4(1.0f);  // unweighted vertex: leave it where it was bound
-    place(m, signed_cofactor(glm::mat3(m)), normals, v, pos, nrm);
+    place(m, nm, normals, v, pos, nrm);
   }
 }
 

@@ -110,7 +110,8 @@ TEST(Deform, FlatNormalsFromDeformedCorners) {
 
 // Eight influences per vertex against the skinning formula written out per vertex (glTF 3.7.3.3:
 // S = sum w_i J_i, p' = S p, n' = normalize(inverse-transpose(S) n), flipped for a mirroring S):
-// zero weights, joints past the list, unweighted vertices and mirroring joints included.
+// zero weights, joints past the list, unweighted vertices, mirroring joints and runs of vertices
+// with the same influences included.
 TEST(Deform, SkinMatchesTheFormulaOnRandomData) {
   uint64_t state = 0x9e3779b97f4a7c15ull;
   auto uniform = [&](float lo, float hi) {  // splitmix64, top 24 bits
@@ -135,6 +136,12 @@ TEST(Deform, SkinMatchesTheFormulaOnRandomData) {
     for (int k = 0; k < 8; ++k) {
       p.joints.push_back(uint32_t(uniform(0, 7.99f)));  // 6 and 7 are past the list: ignored
       p.weights.push_back(v % 17 == 0 || uniform(0, 1) < 0.4f ? 0.0f : uniform(0, 1));
+    }
+    // Runs of equal influences, as on rigid parts (the skin matrix is reused), and neighbours that
+    // share only the joints or only the weights (it is not).
+    if (v > 0 && v % 4 != 0) {
+      if (v % 4 != 3) std::copy_n(p.joints.end() - 16, 8, p.joints.end() - 8);
+      if (v % 4 != 2) std::copy_n(p.weights.end() - 16, 8, p.weights.end() - 8);
     }
   }
   Out o(p.vertex_count);
