@@ -88,7 +88,8 @@ Choice choose(const anim::Track& track, const Settings& s) {
   Choice c;
   c.explicit_mode = anim::chosen_mode(s.curves, track.path).has_value();
   c.step_as_is = !c.explicit_mode && track.interpolation == Interpolation::Step;
-  c.direct = !c.explicit_mode && !s.keep_keys && !s.measure && s.curves.loop != anim::CurveSettings::Loop::On &&
+  // Not a function of s.measure: asking for a report never changes a byte of the output.
+  c.direct = !c.explicit_mode && !s.keep_keys && s.curves.loop != anim::CurveSettings::Loop::On &&
              (c.step_as_is || s.output != Interpolation::CubicSpline);
   c.mode = anim::resolve_mode(track, s.curves);
   return c;
@@ -169,13 +170,6 @@ std::vector<float> resample(const anim::Track& track, const interp::Curve& curve
   values.resize(job.expected_size());
   job.values = values;
   if (!job.run()) io::fail(file, cplace, "internal: resampling failed");
-  if (looped && p.output == Interpolation::CubicSpline)
-    // Frames held by the clamp do not move: zero tangents there.
-    for (size_t i = 0; i < n; ++i)
-      if (g.samples[i] < c_start || g.samples[i] > c_end) {
-        std::fill_n(&values[(3 * i) * w], w, 0.f);
-        std::fill_n(&values[(3 * i + 2) * w], w, 0.f);
-      }
   return values;
 }
 
@@ -197,14 +191,22 @@ io::Storage quantize(const anim::Track& track, Interpolation output, int bits, s
                     : (is_signed ? io::Storage::Byte : io::Storage::UnsignedByte);
 }
 
-double measure(const anim::Track& track, const interp::Curve& curve, const Placement& p, std::span<const float> values) {
-  const std::vector<double> samples = anim::held_times(curve, p.grid->samples);
+// How far a player of the written keys is from the chosen curve (the faithful path's curve is
+// built here only for this, so measuring never changes what is written).
+double measure(const anim::Track& track, const interp::Curve& built, const Choice& c, const Settings& s,
+               const Placement& p, const Plan& plan, std::span<const float> values) {
+  interp::Curve own;
+  if (c.direct && !anim::build_track_curve(track, s.curves, &own).empty()) return -1;
+  const interp::Curve& curve = c.direct ? own : built;
+  const std::vector<double> source_keys(track.times.begin(), track.times.end());
   double deviation = -1;
   DeviationJob dev;
   dev.curve = &curve;
-  dev.times = samples;
+  dev.key_times = p.grid->times;
   dev.values = values;
   dev.output = p.output;
+  dev.shift = plan.shift;
+  dev.extra = source_keys;
   dev.weights = track.path == anim::Path::Weights;
   dev.result = &deviation;
   return dev.run() ? deviation : -1;
@@ -235,16 +237,22 @@ void bake_track(const anim::Track& track, const Plan& plan, const Settings& s, c
   r->storage.push_back(resample(track, curve, c, p, looped, c_start, c_end, file, cplace));
   std::vector<float>& values = r->storage.back();
   const io::Storage storage = quantize(track, p.output, s.quantize_bits, &values, &p.note);
-  if (s.measure) cr.max_deviation = measure(track, curve, p, values);
+  // Continuity wins over a source key's sign: negation is exact and the same rotation.
+  const bool closes_negated = track.path == anim::Path::Rotation && align_rotations(values, p.output);
+  if (s.measure) cr.max_deviation = measure(track, curve, c, s, p, plan, values);
 
   const size_t w = size_t(track.width), n_out = p.grid->times.size();
   const bool cubic = p.output == Interpolation::CubicSpline;
   const float* first = cubic ? &values[w] : &values[0];
   const float* last = cubic ? &values[(3 * (n_out - 1) + 1) * w] : &values[(n_out - 1) * w];
-  cr.loop_closed = n_out > 1 && std::memcmp(first, last, sizeof(float) * w) == 0;
+  cr.loop_closed = n_out > 1 && (closes_negated || std::memcmp(first, last, sizeof(float) * w) == 0);
+  if (closes_negated && looped) cr.loop_sign = -1;
   cr.output_keys = n_out;
   cr.output_interpolation = io::interpolation_name(p.output);
   cr.note = p.note;
+  if (cr.loop_sign < 0)
+    cr.note += std::string(cr.note.empty() ? "" : "; ") +
+               "the loop closes on the other hemisphere: the last key is the first one negated, the same rotation";
 
   io::SamplerOut so;
   so.interpolation = p.output;

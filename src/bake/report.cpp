@@ -52,6 +52,7 @@ std::string report_json(const Report& r) {
       jc["output_keys"] = c.output_keys;
       jc["looped"] = c.looped;
       jc["loop_closed"] = c.loop_closed;
+      if (c.loop_sign < 0) jc["loop_sign"] = c.loop_sign;
       if (c.max_deviation >= 0) {
         jc["max_deviation"] = round_sig(c.max_deviation);
         jc["deviation_unit"] = c.deviation_unit;

@@ -14,7 +14,8 @@ struct ChannelReport {
   std::string source_interpolation, output_interpolation;
   size_t source_keys = 0, output_keys = 0;
   bool looped = false;       // the curve wraps (tangents across the seam)
-  bool loop_closed = false;  // the last written key equals the first bit for bit
+  bool loop_closed = false;  // the last written key equals the first bit for bit (rotations: or its negation)
+  int loop_sign = 1;         // -1: a rotation loop closed on the other hemisphere (last = -first)
   bool kept = false;         // written as it was (not reinterpreted); note says why
   std::string note;
   double max_deviation = -1;  // largest deviation of the playback from the curve; < 0: not measured

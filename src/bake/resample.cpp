@@ -4,11 +4,12 @@
 #include <cmath>
 #include <cstring>
 
+#include "anim/curves.h"
+#include "math/quat.h"
+
 namespace bake {
 
 namespace {
-
-constexpr double kDegrees = 57.295779513082320876798154814105;
 
 double dot4(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]; }
 
@@ -44,17 +45,6 @@ void slerp(const float* a, const float* b, double s, double* out) {
   normalize(out, 4);
 }
 
-// Angle between two rotations: 4 asin(|a - b| / 2) with b on a's hemisphere (precise near 0,
-// unlike 2 acos(|a . b|)).
-double angle_degrees(const double* a, const float* b) {
-  double qa[4] = {a[0], a[1], a[2], a[3]}, qb[4] = {b[0], b[1], b[2], b[3]};
-  normalize(qa, 4);
-  normalize(qb, 4);
-  double sign = dot4(qa, qb) < 0 ? -1 : 1, d2 = 0;
-  for (int k = 0; k < 4; ++k) d2 += (qa[k] - sign * qb[k]) * (qa[k] - sign * qb[k]);
-  return 4 * std::asin(std::min(1.0, std::sqrt(d2) / 2)) * kDegrees;
-}
-
 }  // namespace
 
 size_t ResampleJob::expected_size() const {
@@ -86,7 +76,9 @@ bool ResampleJob::run() const {
   // so corners of the curve (linear keys, Kochanek-Bartels with continuity) stay corners.
   std::vector<float> v(n * w), d_out(n * w), d_in(n * w);
   std::vector<double> before(n);
-  for (size_t i = 0; i < n; ++i) before[i] = i == 0 ? times[0] : std::nextafter(times[i], -INFINITY);
+  // Just before each time, kept ascending where times repeat (frames held by a loop's clamp).
+  for (size_t i = 0; i < n; ++i)
+    before[i] = i == 0 ? times[0] : times[i] == times[i - 1] ? before[i - 1] : std::nextafter(times[i], -INFINITY);
   std::vector<float> scratch(n * w);
   interp::SampleJob at{curve, times, v, d_out};
   interp::SampleJob left{curve, before, scratch, d_in};
@@ -94,6 +86,15 @@ bool ResampleJob::run() const {
   if (!rotation || raw_rotation_tangents)
     for (size_t i = 0; i < n; ++i)
       interp::knot_tangents(*curve, times[i], std::span(&d_in[i * w], w), std::span(&d_out[i * w], w));
+  // A player holds the ends of an open curve and the frames a loop's clamp repeats: no tangent
+  // may carry motion into a held stretch (or out of one), or the Hermite overshoots there.
+  const double start = interp::curve_start(*curve), end = interp::curve_end(*curve);
+  for (size_t i = 0; i < n; ++i) {
+    const bool held_after = (i + 1 < n && times[i + 1] == times[i]) || (!curve->loop && times[i] >= end);
+    const bool held_before = (i > 0 && times[i - 1] == times[i]) || (!curve->loop && times[i] <= start);
+    if (held_after || (!curve->loop && times[i] < start)) std::fill_n(&d_out[i * w], w, 0.f);
+    if (held_before || (!curve->loop && times[i] > end)) std::fill_n(&d_in[i * w], w, 0.f);
+  }
   if (close_loop && n > 1) {
     float* last = &v[(n - 1) * w];
     // A rotation loop may close on the other hemisphere: the copied value takes its tangents' sign.
@@ -183,66 +184,114 @@ bool exact_at_keys(const interp::Curve& curve, Interpolation output) {
   return output == (m == interp::Mode::Step ? Interpolation::Step : m == interp::Mode::Linear ? Interpolation::Linear : Interpolation::CubicSpline);
 }
 
-bool DeviationJob::validate() const {
-  if (!curve || !result || probes < 1 || times.empty()) return false;
-  size_t per = size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
-  return values.size() == times.size() * per;
+bool align_rotations(std::span<float> values, Interpolation output) {
+  const size_t per = output == Interpolation::CubicSpline ? 12 : 4, at = output == Interpolation::CubicSpline ? 4 : 0;
+  const size_t n = values.size() / per;
+  auto dot = [&](size_t i, size_t j) {
+    const float* a = &values[i * per + at];
+    const float* b = &values[j * per + at];
+    return double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3];
+  };
+  for (size_t k = 1; k < n; ++k)
+    if (dot(k, k - 1) < 0)
+      for (size_t c = 0; c < per; ++c) values[k * per + c] = -values[k * per + c];
+  if (n < 2) return false;
+  const float* first = &values[at];
+  const float* last = &values[(n - 1) * per + at];
+  bool negated = true, equal = true;
+  for (int c = 0; c < 4; ++c) {
+    negated = negated && first[c] == -last[c];
+    equal = equal && first[c] == last[c];
+  }
+  return negated && !equal;
 }
+
+bool DeviationJob::validate() const {
+  if (!curve || !result || probes < 0 || key_times.empty()) return false;
+  const size_t per = size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
+  if (values.size() != key_times.size() * per) return false;
+  for (size_t i = 1; i < key_times.size(); ++i)
+    if (!(key_times[i] > key_times[i - 1])) return false;
+  for (size_t i = 1; i < extra.size(); ++i)
+    if (!(extra[i] >= extra[i - 1])) return false;
+  return true;
+}
+
+namespace {
+
+// The written sampler as a glTF player plays it: interp's curve of the keys in that interpolation.
+bool player_curve(const DeviationJob& j, std::vector<float>* split, interp::Curve* out) {
+  const size_t n = j.key_times.size(), w = size_t(j.curve->width);
+  interp::Keys keys;
+  keys.times = j.key_times;
+  keys.width = int(w);
+  keys.kind = j.curve->kind;
+  interp::Mode mode = j.output == Interpolation::Step ? interp::Mode::Step : interp::Mode::Linear;
+  if (j.output == Interpolation::CubicSpline) {
+    mode = interp::Mode::CubicSpline;
+    split->resize(3 * n * w);  // in-tangents, values, out-tangents, each n * w
+    for (size_t k = 0; k < n; ++k)
+      for (size_t part = 0; part < 3; ++part)
+        std::memcpy(&(*split)[(part * n + k) * w], &j.values[(3 * k + part) * w], sizeof(float) * w);
+    keys.in_tangents = std::span<const float>(split->data(), n * w);
+    keys.values = std::span<const float>(split->data() + n * w, n * w);
+    keys.out_tangents = std::span<const float>(split->data() + 2 * n * w, n * w);
+  } else {
+    keys.values = j.values;
+  }
+  return interp::build_curve(keys, mode, interp::Options{}, out).empty();
+}
+
+// Probe times on the written timeline: keys, interior points, STEP's left limits, extra times.
+std::vector<double> probe_times(const DeviationJob& j) {
+  const size_t n = j.key_times.size();
+  std::vector<double> t;
+  t.reserve(n * size_t(j.probes + 2) + j.extra.size());
+  for (size_t k = 0; k < n; ++k) {
+    t.push_back(j.key_times[k]);
+    if (k + 1 == n) break;
+    const double a = j.key_times[k], b = j.key_times[k + 1];
+    for (int p = 1; p <= j.probes; ++p) t.push_back(a + (b - a) * p / (j.probes + 1));
+    if (j.output == Interpolation::Step) t.push_back(std::nextafter(b, a));
+  }
+  // A source key and the instant before it: a STEP curve jumps there, a linear one turns.
+  for (double e : j.extra)
+    for (double x : {e - j.shift, std::nextafter(e - j.shift, -INFINITY)})
+      if (x >= j.key_times.front() && x <= j.key_times.back()) t.push_back(x);
+  std::sort(t.begin(), t.end());
+  t.erase(std::unique(t.begin(), t.end()), t.end());
+  return t;
+}
+
+}  // namespace
 
 bool DeviationJob::run() const {
   if (!validate()) return false;
-  const size_t n = times.size(), w = size_t(curve->width);
-  const bool rotation = curve->kind == interp::Kind::Rotation;
-  *result = 0;
-  if (n < 2) return true;
-  std::vector<double> probe_times;
-  probe_times.reserve((n - 1) * size_t(probes));
-  for (size_t k = 0; k + 1 < n; ++k)
-    for (int j = 1; j <= probes; ++j) probe_times.push_back(times[k] + (times[k + 1] - times[k]) * j / (probes + 1));
-  std::vector<float> expected(probe_times.size() * w);
-  interp::SampleJob job{curve, probe_times, expected, {}};
-  if (!job.run()) return false;
-
-  std::vector<double> played(w);
-  std::vector<float> played_f(w);
+  const size_t w = size_t(curve->width);
+  std::vector<float> split;
+  interp::Curve player;
+  if (!player_curve(*this, &split, &player)) return false;
+  const std::vector<double> written = probe_times(*this);
+  std::vector<double> source(written.size());
+  for (size_t i = 0; i < written.size(); ++i) source[i] = written[i] + shift;
+  const std::vector<double> held = anim::held_times(*curve, source);
+  std::vector<float> played(written.size() * w), expected(written.size() * w);
+  if (!interp::SampleJob{&player, written, played, {}}.run() || !interp::SampleJob{curve, held, expected, {}}.run())
+    return false;
   double worst = 0;
-  size_t p = 0;
-  for (size_t k = 0; k + 1 < n; ++k) {
-    const double h = times[k + 1] - times[k];
-    for (int j = 1; j <= probes; ++j, ++p) {
-      const double s = double(j) / (probes + 1);
-      if (output == Interpolation::Step) {
-        for (size_t c = 0; c < w; ++c) played[c] = values[k * w + c];
-      } else if (output == Interpolation::Linear) {
-        if (rotation) {
-          slerp(&values[k * w], &values[(k + 1) * w], s, played.data());
-        } else {
-          for (size_t c = 0; c < w; ++c) played[c] = (1 - s) * values[k * w + c] + s * values[(k + 1) * w + c];
-        }
-      } else {
-        // glTF Appendix C Hermite: (2s^3-3s^2+1) v_k + (s^3-2s^2+s) h b_k + (-2s^3+3s^2) v_k+1 + (s^3-s^2) h a_k+1
-        const double s2 = s * s, s3 = s2 * s;
-        const float* vk = &values[(3 * k + 1) * w];
-        const float* bk = &values[(3 * k + 2) * w];
-        const float* ak1 = &values[(3 * (k + 1) + 0) * w];
-        const float* vk1 = &values[(3 * (k + 1) + 1) * w];
-        for (size_t c = 0; c < w; ++c)
-          played[c] = (2 * s3 - 3 * s2 + 1) * vk[c] + (s3 - 2 * s2 + s) * h * bk[c] + (-2 * s3 + 3 * s2) * vk1[c] +
-                      (s3 - s2) * h * ak1[c];
-        if (rotation) normalize(played.data(), 4);
-      }
-      const float* e = &expected[p * w];
-      double dev = 0;
-      if (rotation) {
-        dev = angle_degrees(played.data(), e);
-      } else if (weights) {
-        for (size_t c = 0; c < w; ++c) dev = std::max(dev, std::fabs(played[c] - e[c]));
-      } else {
-        for (size_t c = 0; c < w; ++c) dev += (played[c] - e[c]) * (played[c] - e[c]);
-        dev = std::sqrt(dev);
-      }
-      worst = std::max(worst, dev);
+  for (size_t i = 0; i < written.size(); ++i) {
+    const float* p = &played[i * w];
+    const float* e = &expected[i * w];
+    double dev = 0;
+    if (curve->kind == interp::Kind::Rotation) {
+      dev = math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(e));
+    } else if (weights) {
+      for (size_t c = 0; c < w; ++c) dev = std::max(dev, std::fabs(double(p[c]) - e[c]));
+    } else {
+      for (size_t c = 0; c < w; ++c) dev += (double(p[c]) - e[c]) * (double(p[c]) - e[c]);
+      dev = std::sqrt(dev);
     }
+    worst = std::max(worst, dev);
   }
   *result = worst;
   return true;

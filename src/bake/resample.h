@@ -46,18 +46,30 @@ struct KeysJob {
 // CUBICSPLINE, linear as LINEAR, step as STEP): keep-keys is lossless exactly then.
 bool exact_at_keys(const interp::Curve& curve, Interpolation output);
 
-// Largest difference between the curve and a glTF player's evaluation of (key_times, values)
-// written with `output`, probed at `probes` evenly spaced points inside every interval.
-// Rotations: angle in degrees; others: Euclidean distance of the vectors (weights: largest
-// difference of one weight), in scene units.
+// Makes written rotation keys hemisphere-continuous: a key whose dot product with the key before
+// it is negative is negated (with its tangents for CUBICSPLINE), which is exact and the same
+// rotation. glTF's CUBICSPLINE and every player that lerps or nlerps components without a dot test
+// play consecutive keys component-wise, so a flipped key would swing the long way round.
+// Returns whether the last key came out as the exact negation of the first (a loop that closes
+// on the other hemisphere).
+bool align_rotations(std::span<float> values, Interpolation output);
+
+// The largest difference between the chosen curve and what a glTF player shows of the written
+// sampler: probed at every written key, at `probes` points inside every interval, just before
+// each key for STEP (where a held value is furthest off), and at `extra` times (the source's own
+// keys, where a piecewise-linear source has its corners). The player is interp's curve of the
+// written keys with the written interpolation (glTF Appendix C). Rotations: angle in degrees;
+// others: Euclidean distance (weights: the largest difference of one weight), in scene units.
 struct DeviationJob {
-  const interp::Curve* curve = nullptr;
-  std::span<const double> times;   // the sample times of the written keys
-  std::span<const float> values;   // the written output
+  const interp::Curve* curve = nullptr;  // the chosen curve, on the source timeline
+  std::span<const float> key_times;      // the written sampler's key times (the file's timeline)
+  std::span<const float> values;         // its output as a player decodes it (quantized included)
   Interpolation output = Interpolation::Linear;
-  bool weights = false;            // per-component (max) rather than Euclidean distance
-  int probes = 9;  // the largest error between two frames is found to within about 1 %
-  double* result = nullptr;        // out
+  double shift = 0;                      // source time = written time + shift
+  std::span<const double> extra;         // more source times to probe, ascending
+  bool weights = false;                  // per-component (max) rather than Euclidean distance
+  int probes = 9;                        // inside each interval
+  double* result = nullptr;              // out
 
   bool validate() const;
   bool run() const;

@@ -206,6 +206,21 @@ def float_bits(values):
 # ------------------------------------------------------------------------------------------------
 # Running and validating.
 
+def assertClosesLoop(testcase, t, sign, msg=None):
+    """The last key is the first bit for bit; a rotation may close on the other hemisphere (the
+    exact negation, the same rotation) when continuity with the keys before it needs that, and
+    then the report says loop_sign -1 (sign None: either is accepted)."""
+    first, last = float_bits(t.v[0]), float_bits(t.v[-1])
+    negated = float_bits([-x for x in t.v[0]])
+    if t.rotation and (sign == -1 or (sign is None and last == negated)):
+        testcase.assertEqual(negated, last, msg)
+    else:
+        testcase.assertEqual(first, last, msg)
+    if t.rotation:
+        for k in range(1, len(t.v)):
+            testcase.assertGreaterEqual(sum(a * b for a, b in zip(t.v[k - 1], t.v[k])), 0, ("hemisphere", k, msg))
+
+
 def validator_available():
     if not shutil.which("node"):
         return False
@@ -461,11 +476,13 @@ class Loops(Env):
         out = self.out("l.glb")
         stdout, _ = bake(self, src, out, "--interp", "catmull-rom", "--report", "-", "-q")
         report = json.loads(stdout)
+        sign = {}
         for ch in report["animations"][0]["channels"]:
             self.assertTrue(ch["looped"], ch)
             self.assertTrue(ch["loop_closed"], ch)
-        for t in tracks(Gltf(out), 0):
-            self.assertEqual(float_bits(t.v[0]), float_bits(t.v[-1]))
+            sign[ch["channel"]] = ch.get("loop_sign", 1)
+        for c, t in enumerate(tracks(Gltf(out), 0)):
+            assertClosesLoop(self, t, sign[c])
 
     def test_loop_on_without_closing_key_needs_a_period(self):
         src = self.data("loop_open.gltf")
@@ -486,7 +503,7 @@ class Loops(Env):
         o = by_target(Gltf(out), 0)
         for key, t in o.items():
             self.assertAlmostEqual(t.times[-1], 2.0, places=6)
-            self.assertEqual(float_bits(t.v[0]), float_bits(t.v[-1]), key)
+            assertClosesLoop(self, t, None, key)
         # The same motion with its closing key, looped: the two bakes agree.
         out2 = self.out("c.glb")
         bake(self, closed, out2, "--interp", "catmull-rom", "--loop", "on", "-q")
@@ -716,15 +733,16 @@ class Reporting(Env):
         st, ot = tracks(s, 0), tracks(o, 0)
         for c, a, b in zip(report["animations"][0]["channels"], st, ot):
             a.interp = "LINEAR"  # the chosen curve: the keys joined linearly
+            # Two piecewise-linear curves are furthest apart at a key of one of them: probing every
+            # key of both gives the exact largest difference (rotations: to slerp's curvature).
+            probes = sorted(set(b.times) | {t for t in a.times if b.times[0] <= t <= b.times[-1]})
             worst = 0.0
-            for k in range(len(b.times) - 1):
-                for j in range(1, 5):
-                    t = b.times[k] + (b.times[k + 1] - b.times[k]) * j / 5
-                    p, q = a.sample(t), b.sample(t)
-                    worst = max(worst, rotation_degrees(p, q) if a.rotation else
-                                (max(abs(x - y) for x, y in zip(p, q)) if a.path == "weights" else
-                                 math.sqrt(sum((x - y) ** 2 for x, y in zip(p, q)))))
-            self.assertAlmostEqual(c["max_deviation"], worst, delta=0.02 * max(worst, 1e-3) + 1e-4, msg=c)
+            for t in probes:
+                p, q = a.sample(t), b.sample(t)
+                worst = max(worst, rotation_degrees(p, q) if a.rotation else
+                            (max(abs(x - y) for x, y in zip(p, q)) if a.path == "weights" else
+                             math.sqrt(sum((x - y) ** 2 for x, y in zip(p, q)))))
+            self.assertAlmostEqual(c["max_deviation"], worst, delta=1e-3 * max(worst, 1e-3) + 1e-5, msg=c)
 
     def test_summary_quiet_and_verbose(self):
         src = self.data("hierarchy.glb")
@@ -801,6 +819,8 @@ class Golden(Env):
                         self.assertEqual(g[k], w[k], (k, w["node"], w["path"]))
                     self.assertAlmostEqual(g["end"], w["end"], places=5)
                     for gv, wv in zip(g["values"], w["values"]):
+                        if w["path"] == "rotation" and sum(a * b for a, b in zip(gv, wv)) < 0:
+                            gv = [-a for a in gv]  # q and -q: the same rotation
                         for a, b in zip(gv, wv):
                             self.assertAlmostEqual(a, b, delta=1e-4, msg=(w["node"], w["path"]))
                 # Byte identity across two runs.

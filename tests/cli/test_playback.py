@@ -544,43 +544,25 @@ class Generated(Checks):
             if r.rc == 0:
                 paths = {i["channel"].path for i in r.channels}
                 self.assertLessEqual({"rotation", "translation", "weights"}, paths, str(r.case))
-
-    @unittest.expectedFailure  # issue 10: BoxAnimated + --loop-period + cubicspline failing ("internal: resampling failed", here on flips.gltf's late-starting late_turner); the lead removes this marker with the fix
     def test_every_option_set_bakes(self):
         self.assertNoProblems("bake", "report", "three")
-
-    @unittest.expectedFailure  # issue 10: --report changing OUT; the lead removes this marker with the fix
     def test_out_is_byte_identical_with_report_v_or_depfile(self):
         self.assertNoProblems("invariance")
-
-    @unittest.expectedFailure  # issue 10: sign flips in rotation outputs (STEP keeps flipped source keys); the lead removes this marker with the fix
     def test_rotation_outputs_are_hemisphere_continuous_step(self):
         self.assertNoProblems("continuity_step")
-
-    @unittest.expectedFailure  # issue 10: sign flips in rotation outputs; the lead removes this marker with the fix
     def test_rotation_outputs_are_hemisphere_continuous_linear(self):
         self.assertNoProblems("continuity_linear")
-
-    @unittest.expectedFailure  # issue 10: sign flips in rotation outputs; the lead removes this marker with the fix
     def test_rotation_outputs_are_hemisphere_continuous_cubicspline(self):
         self.assertNoProblems("continuity_cubicspline")
 
     def test_written_file_plays_the_chosen_curve_at_frames(self):
         self.assertNoProblems("frames")
-
-    @unittest.expectedFailure  # issue 10: report deviation missing keys (9 probes per frame interval miss a source key's jump or corner inside it: --interp step --range, 0.378 vs 0.3515; with --loop-period the corner where late_turner starts, 5.0 deg vs 0.0013); the lead removes this marker with the fix
     def test_written_file_plays_within_the_report_between_frames(self):
         self.assertNoProblems("between")
-
-    @unittest.expectedFailure  # issue 10: report deviation missing keys (a quantized key at a frame is off by more than max_deviation); the lead removes this marker with the fix
     def test_report_deviation_bounds_the_frames_too(self):
         self.assertNoProblems("report_keys")
-
-    @unittest.expectedFailure  # issue 10: sign flips in rotation outputs (CUBICSPLINE played component-wise swings the long way); the lead removes this marker with the fix
     def test_written_file_stays_within_the_curves_spread_across_flips(self):
         self.assertNoProblems("spread_flip")
-
-    @unittest.expectedFailure  # issue 10, found by this test: CUBICSPLINE output gives a track's last key inside the clip (stepper, late_turner) a non-zero out-tangent, so players overshoot past the hold; the lead removes this marker with the fix
     def test_written_file_stays_within_the_curves_spread(self):
         self.assertNoProblems("spread")
 
@@ -589,8 +571,6 @@ class Generated(Checks):
 
     def test_three_plays_the_source_at_frames(self):
         self.assertThree("three_frames")
-
-    @unittest.expectedFailure  # issue 10: report deviation missing keys (as in test_written_file_plays_within_the_report_between_frames); the lead removes this marker with the fix
     def test_three_plays_within_the_report_between_frames(self):
         self.assertThree("three_between")
 
@@ -606,42 +586,26 @@ class Shared(Checks):
     def test_matrix_is_complete(self):
         self.assertEqual(len(self.results()), len(shared_cases()))
         self.assertGreaterEqual(len(self.results()), len(gbtest.shared_assets()))
-
-    @unittest.expectedFailure  # issue 10: BoxAnimated + --loop-period + cubicspline failing; the lead removes this marker with the fix
     def test_every_option_set_bakes(self):
         self.assertNoProblems("bake", "report", "three")
-
-    @unittest.expectedFailure  # issue 10: --report changing OUT; the lead removes this marker with the fix
     def test_out_is_byte_identical_with_report_v_or_depfile(self):
         self.assertNoProblems("invariance")
 
     def test_rotation_outputs_are_hemisphere_continuous_step(self):
         self.assertNoProblems("continuity_step")
-
-    @unittest.expectedFailure  # issue 10: sign flips in rotation outputs (AnimatedTriangle; AnimatedCube, BoxAnimated with --quantize 16); the lead removes this marker with the fix
     def test_rotation_outputs_are_hemisphere_continuous_linear(self):
         self.assertNoProblems("continuity_linear")
-
-    @unittest.expectedFailure  # issue 10: sign flips in rotation outputs (AnimatedTriangle --output cubicspline); the lead removes this marker with the fix
     def test_rotation_outputs_are_hemisphere_continuous_cubicspline(self):
         self.assertNoProblems("continuity_cubicspline")
 
     def test_written_file_plays_the_chosen_curve_at_frames(self):
         self.assertNoProblems("frames")
-
-    @unittest.expectedFailure  # issue 10: report deviation missing keys (probes miss the corners at source keys between frames: Fox 12.21 vs 11.39 deg, CesiumMan, InterpolationTest; BoxAnimated --loop-period 4: 1.2 deg vs 6.4e-6); the lead removes this marker with the fix
     def test_written_file_plays_within_the_report_between_frames(self):
         self.assertNoProblems("between")
-
-    @unittest.expectedFailure  # issue 10: report deviation missing keys (quantized keys at frames); the lead removes this marker with the fix
     def test_report_deviation_bounds_the_frames_too(self):
         self.assertNoProblems("report_keys")
-
-    @unittest.expectedFailure  # issue 10: sign flips in rotation outputs (AnimatedTriangle --output cubicspline at t = 0.985); the lead removes this marker with the fix
     def test_written_file_stays_within_the_curves_spread_across_flips(self):
         self.assertNoProblems("spread_flip")
-
-    @unittest.expectedFailure  # issue 10, found by this test: CUBICSPLINE output gives a track's last key inside the clip (BoxAnimated's rotation, ending at 2.5 of 3.7 s) a non-zero out-tangent, so players overshoot past the hold; the lead removes this marker with the fix
     def test_written_file_stays_within_the_curves_spread(self):
         self.assertNoProblems("spread")
 
@@ -650,8 +614,6 @@ class Shared(Checks):
 
     def test_three_plays_the_source_at_frames(self):
         self.assertThree("three_frames")
-
-    @unittest.expectedFailure  # issue 10: report deviation missing keys (as in test_written_file_plays_within_the_report_between_frames); the lead removes this marker with the fix
     def test_three_plays_within_the_report_between_frames(self):
         self.assertThree("three_between")
 
@@ -686,8 +648,6 @@ class ImageReferences(unittest.TestCase):
         for i in range(len(images)):
             self.assertEqual(o.image_bytes(i), s.image_bytes(i), "%s images[%d]" % (out, i))
         return o
-
-    @unittest.expectedFailure  # issue 10: image references (a .gltf baked into another folder gets ../ URIs that inspect refuses); the lead removes this marker with the fix
     def test_gltf_with_images_beside_it_baked_into_another_folder(self):
         for src in self.sources(with_shared=True):
             if not src.endswith(".gltf"):
@@ -696,8 +656,6 @@ class ImageReferences(unittest.TestCase):
                 out = os.path.join(self.dir, "elsewhere", "deeper", os.path.basename(src))
                 os.makedirs(os.path.dirname(out), exist_ok=True)
                 self.assertReadsBack(src, out)
-
-    @unittest.expectedFailure  # issue 10: image references (a GLB output keeps the source's image files as URIs); the lead removes this marker with the fix
     def test_glb_output_is_self_contained(self):
         for src in self.sources(with_shared=True):
             with self.subTest(src=src):

@@ -38,6 +38,21 @@ std::vector<float> quat_z(const std::vector<double>& degrees) {
   return q;
 }
 
+// The deviation of the written frames (g.times) from curve c, probes per interval.
+double deviation(const interp::Curve& c, const bake::Grid& g, std::span<const float> out, bake::Interpolation output,
+                 int probes) {
+  double dev = -1;
+  bake::DeviationJob d;
+  d.curve = &c;
+  d.key_times = g.times;
+  d.values = out;
+  d.output = output;
+  d.probes = probes;
+  d.result = &dev;
+  EXPECT_TRUE(d.run());
+  return dev;
+}
+
 TEST(Resample, LinearVectorMatchesLerpAndHitsKeysExactly) {
   std::vector<float> t{0, 0.5f, 2};
   std::vector<float> v{0, 0, 0, 1, 2, 3, -1, 0, 4};
@@ -78,10 +93,7 @@ TEST(Resample, LinearBakeOfLinearCurveHasNoDeviation) {
   bake::Grid g = bake::make_grid(0, 2, 30);
   std::vector<float> out(g.samples.size());
   ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::Linear, false, false, out}.run()));
-  double dev = -1;
-  bake::DeviationJob d{&c, g.samples, out, bake::Interpolation::Linear, false, 4, &dev};
-  ASSERT_TRUE(d.run());
-  EXPECT_LT(dev, 1e-5);
+  EXPECT_LT(deviation(c, g, out, bake::Interpolation::Linear, 4), 1e-5);
 }
 
 TEST(Resample, DeviationOfLinearBakeOfSmoothCurveShrinksQuadratically) {
@@ -98,7 +110,7 @@ TEST(Resample, DeviationOfLinearBakeOfSmoothCurveShrinksQuadratically) {
     bake::Grid g = bake::make_grid(0, 2, i == 0 ? 20 : 40);
     std::vector<float> out(g.samples.size());
     ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::Linear, false, false, out}.run()));
-    ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Interpolation::Linear, false, 7, &dev[i]}.run()));
+    dev[i] = deviation(c, g, out, bake::Interpolation::Linear, 7);
   }
   // h = 1/20 and |f''| about 4 (sin(2t)); the spline's pieces bend a little more than the sine
   // they sample, so allow |f''| <= 5: bound h^2 / 8 * 5 = 1.56e-3.
@@ -117,8 +129,7 @@ TEST(Resample, CubicSplineOutputOfHermiteCurveIsExactAtItsKeys) {
     bake::Grid g = bake::key_grid(t, 0, 2);
     std::vector<float> out(g.samples.size() * 3 * 3);
     ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::CubicSpline, true, false, out}.run()));
-    double dev = -1;
-    ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Interpolation::CubicSpline, false, 9, &dev}.run()));
+    double dev = deviation(c, g, out, bake::Interpolation::CubicSpline, 9);
     EXPECT_LT(dev, 1e-5) << interp::mode_name(mode);
     // glTF: the first in-tangent and the last out-tangent are zero.
     for (int k = 0; k < 3; ++k) {
@@ -136,8 +147,7 @@ TEST(Resample, RotationHermiteKeepsKeysExactlyWithRawTangents) {
   bake::Grid g = bake::key_grid(t, 0, 2);
   std::vector<float> out(g.samples.size() * 3 * 4);
   ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::CubicSpline, true, false, out}.run()));
-  double dev = -1;
-  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Interpolation::CubicSpline, false, 9, &dev}.run()));
+  double dev = deviation(c, g, out, bake::Interpolation::CubicSpline, 9);
   EXPECT_LT(dev, 1e-3) << "degrees";
 }
 
@@ -150,8 +160,8 @@ TEST(Resample, CubicSplineOnGridFollowsTheCurveClosely) {
   ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::Linear, false, false, lin}.run()));
   ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::CubicSpline, false, false, cub}.run()));
   double dl = -1, dc = -1;
-  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, lin, bake::Interpolation::Linear, false, 5, &dl}.run()));
-  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, cub, bake::Interpolation::CubicSpline, false, 5, &dc}.run()));
+  dl = deviation(c, g, lin, bake::Interpolation::Linear, 5);
+  dc = deviation(c, g, cub, bake::Interpolation::CubicSpline, 5);
   EXPECT_LT(dc, dl / 5) << "Hermite frames with the curve's derivative beat chords";
 }
 
@@ -163,9 +173,9 @@ TEST(Resample, StepOutputHoldsEachFrame) {
   std::vector<float> out(3);
   ASSERT_TRUE((bake::ResampleJob{&c, g.samples, bake::Interpolation::Step, false, false, out}.run()));
   EXPECT_EQ(out[1], 5.f);
-  double dev = -1;
-  ASSERT_TRUE((bake::DeviationJob{&c, g.samples, out, bake::Interpolation::Step, false, 1, &dev}.run()));
-  EXPECT_NEAR(dev, 2.5, 1e-6) << "held 5 against the line's 7.5 at t = 0.75";
+  double dev = deviation(c, g, out, bake::Interpolation::Step, 1);
+  // Held 5 on [0.5, 1) against the line's 5 .. 10: furthest off just before the key at 1.
+  EXPECT_NEAR(dev, 5.0, 1e-5);
 }
 
 TEST(Resample, ClosedLoopCopiesTheFirstFrameBitForBit) {
