@@ -181,23 +181,39 @@ fs::path absolute_dir(const std::string& dir) {
   return ec ? fs::absolute(dir.empty() ? fs::path(".") : fs::path(dir)).lexically_normal() : p;
 }
 
-// Relative image URIs keep naming the same file when the output lands in another folder.
-void rebase_image_uris(Json& root, const std::string& from_dir, const fs::path& to_dir) {
-  Json* images = child(root, "images");
-  if (!images || !images->is_array()) return;
-  fs::path from = absolute_dir(from_dir);
-  if (from == to_dir) return;
-  for (Json& image : *images) {
-    Json* uri = child(image, "uri");
-    if (!uri || !uri->is_string()) continue;
-    std::string u = uri->get<std::string>(), decoded;
-    if (u.rfind("data:", 0) == 0 || has_scheme(u) || !percent_decode(u, &decoded) || fs::path(decoded).is_absolute())
-      continue;
-    fs::path target = (from / decoded).lexically_normal();
-    *uri = percent_encode_path(target.lexically_relative(to_dir).generic_string());
-  }
+// The whole file at p, or false.
+bool read_whole(const fs::path& p, std::vector<uint8_t>* out) {
+  std::error_code ec;
+  const auto size = fs::file_size(p, ec);
+  if (ec) return false;
+  out->resize(size_t(size));
+  std::FILE* f = std::fopen(p.c_str(), "rb");
+  if (!f) return false;
+  const bool ok = std::fread(out->data(), 1, out->size(), f) == out->size();
+  std::fclose(f);
+  return ok;
 }
 
+// The image type by its magic bytes (glTF allows PNG and JPEG; the texture extensions add WebP,
+// KTX2 and AVIF); nullptr when it is none of them.
+const char* sniff_mime(std::span<const uint8_t> b) {
+  auto starts = [&](std::initializer_list<uint8_t> magic, size_t at = 0) {
+    if (b.size() < at + magic.size()) return false;
+    return std::equal(magic.begin(), magic.end(), b.begin() + at);
+  };
+  if (starts({0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'})) return "image/png";
+  if (starts({0xFF, 0xD8, 0xFF})) return "image/jpeg";
+  if (starts({'R', 'I', 'F', 'F'}) && starts({'W', 'E', 'B', 'P'}, 8)) return "image/webp";
+  if (starts({0xAB, 'K', 'T', 'X', ' ', '2', '0', 0xBB})) return "image/ktx2";
+  if (starts({'f', 't', 'y', 'p', 'a', 'v', 'i', 'f'}, 4)) return "image/avif";
+  return nullptr;
+}
+
+uint64_t fnv1a_bytes(std::span<const uint8_t> v) {
+  uint64_t h = 1469598103934665603ull;
+  for (uint8_t c : v) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
 
 void write_pieces(OutputFile& f, const Layout& layout) {
   size_t at = 0;
@@ -216,10 +232,7 @@ void put_u32(uint8_t* p, uint32_t v) {
 }
 
 uint64_t fnv1a(std::span<const float> v) {
-  uint64_t h = 1469598103934665603ull;
-  const uint8_t* p = reinterpret_cast<const uint8_t*>(v.data());
-  for (size_t i = 0; i < v.size_bytes(); ++i) h = (h ^ p[i]) * 1099511628211ull;
-  return h;
+  return fnv1a_bytes(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(v.data()), v.size_bytes()));
 }
 
 }  // namespace
@@ -540,10 +553,100 @@ Json add_animations(const Document& doc, std::span<const AnimationOut> animation
   return new_anims;
 }
 
-// Step 4, the document: new arrays in (empty ones left out: glTF forbids them), extensions,
+// An image file a .gltf output needs beside it.
+struct ImageCopy {
+  std::string to;
+  std::vector<uint8_t> bytes;
+};
+
+// The bytes of images[i]'s URI (a data URI, or a file beside the source), or false.
+bool image_bytes(const Document& doc, const std::string& uri, std::vector<uint8_t>* out, std::string* mime) {
+  if (is_data_uri(uri)) {
+    const size_t comma = uri.find(',');
+    if (comma == std::string::npos || uri.compare(comma - 7, 7, ";base64") != 0) return false;
+    *mime = uri.substr(5, uri.find_first_of(";,", 5) - 5);
+    return base64_decode(std::string_view(uri).substr(comma + 1), out);
+  }
+  std::string decoded;
+  if (has_scheme(uri) || !percent_decode(uri, &decoded)) return false;
+  const fs::path p = fs::path(decoded).is_absolute() ? fs::path(decoded) : fs::path(doc.base_dir) / decoded;
+  return read_whole(p, out);
+}
+
+// Step 4, images. A GLB (and an embedded .gltf) carries every image in its buffer, so it stands
+// alone; the bytes are the source's, unchanged. A .gltf keeps its images as URIs: beside its
+// source they stay as they are; in another folder each relative image is copied to the same
+// relative place beside the output (a different file already there gets a name with the
+// content's hash), so gltf-bake and every viewer read the output without leaving its folder.
+void place_images(const Document& doc, Json& out, Renumbered* r, Layout* layout, const WriteOptions& options,
+                  const fs::path& out_dir, std::vector<ImageCopy>* copies, std::vector<std::string>* notes) {
+  Json* images = child(out, "images");
+  if (!images || !images->is_array()) return;
+  const fs::path from = absolute_dir(doc.base_dir);
+  std::map<std::string, std::string> copied;  // source URI -> URI in the output
+  for (size_t i = 0; i < images->size(); ++i) {
+    Json& image = (*images)[i];
+    Json* uri = child(image, "uri");
+    if (!uri || !uri->is_string()) continue;
+    const std::string u = uri->get<std::string>(), place = "images[" + std::to_string(i) + "]";
+    std::string decoded;
+    if (options.container != Container::Gltf) {
+      std::vector<uint8_t> bytes;
+      std::string mime = image.value("mimeType", std::string());
+      if (!image_bytes(doc, u, &bytes, &mime)) {
+        notes->push_back(place + ": " + u.substr(0, 64) + " cannot be read; kept as a URI");
+        continue;
+      }
+      if (const char* sniffed = sniff_mime(bytes); sniffed && mime.rfind("image/", 0) != 0) mime = sniffed;
+      if (mime.rfind("image/", 0) != 0) {
+        notes->push_back(place + ": not a PNG, JPEG, WebP, KTX2 or AVIF image; kept as a URI");
+        continue;
+      }
+      layout->owned.push_back(std::move(bytes));
+      Json view = Json::object();
+      view["buffer"] = 0;
+      view["byteOffset"] = layout->add(layout->owned.back().data(), layout->owned.back().size());
+      view["byteLength"] = layout->owned.back().size();
+      r->views.push_back(std::move(view));
+      image.erase("uri");
+      image["bufferView"] = r->views.size() - 1;
+      image["mimeType"] = mime;
+      continue;
+    }
+    if (is_data_uri(u) || has_scheme(u) || !percent_decode(u, &decoded) || fs::path(decoded).is_absolute()) continue;
+    if (from == out_dir) continue;
+    const fs::path rel = fs::path(decoded).lexically_normal();
+    if (rel.empty() || *rel.begin() == "..") {
+      // An external image (read with --allow-external-uris): named from the output's folder.
+      *uri = percent_encode_path((from / rel).lexically_normal().lexically_relative(out_dir).generic_string());
+      continue;
+    }
+    if (auto it = copied.find(u); it != copied.end()) {
+      *uri = it->second;
+      continue;
+    }
+    ImageCopy copy;
+    if (!read_whole(from / rel, &copy.bytes)) {
+      notes->push_back(place + ": " + u + " cannot be read; its URI is kept");
+      continue;
+    }
+    fs::path to = rel;
+    std::vector<uint8_t> there;
+    if (read_whole(out_dir / to, &there) && there != copy.bytes) {
+      char hash[17];
+      std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(fnv1a_bytes(copy.bytes)));
+      to = rel.parent_path() / (rel.stem().string() + "-" + std::string(hash, 8) + rel.extension().string());
+    }
+    copied[u] = *uri = percent_encode_path(to.generic_string());
+    copy.to = (out_dir / to).string();
+    if (!read_whole(copy.to, &there) || there != copy.bytes) copies->push_back(std::move(copy));
+  }
+}
+
+// Step 5, the document: new arrays in (empty ones left out: glTF forbids them), extensions,
 // image URIs that keep resolving from the output's folder, the one buffer, the generator.
 // Returns the .bin file name for a .gltf with its buffer beside it.
-std::string finish_document(const Document& doc, Json& out, Renumbered&& r, Json&& animations, bool quantized,
+std::string finish_document(Json& out, Renumbered&& r, Json&& animations, bool quantized,
                             const Layout& layout, const std::string& path, const WriteOptions& options) {
   if (quantized)
     for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
@@ -563,9 +666,6 @@ std::string finish_document(const Document& doc, Json& out, Renumbered&& r, Json
   set_or_erase("animations", std::move(animations));
 
   const fs::path out_abs = path == "-" ? fs::current_path() : fs::absolute(path);
-  const fs::path out_dir = path == "-" ? absolute_dir(".") : absolute_dir(out_abs.parent_path().string());
-  rebase_image_uris(out, doc.base_dir, out_dir);
-
   std::string bin_name;
   Json buffer = Json::object();
   if (Json* old = child(out, "buffers"); old && old->is_array() && !old->empty())
@@ -590,7 +690,7 @@ std::string finish_document(const Document& doc, Json& out, Renumbered&& r, Json
   return bin_name;
 }
 
-// Step 5, the container: a GLB (header, JSON chunk, BIN chunk), or a .gltf with its .bin beside
+// Step 6, the container: a GLB (header, JSON chunk, BIN chunk), or a .gltf with its .bin beside
 // it (the .bin renamed into place first, so the .gltf never names a missing buffer).
 void write_container(const std::string& text, const Layout& layout, const std::string& path, const std::string& bin_name,
                      const WriteOptions& options, WriteResult* result) {
@@ -658,13 +758,23 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
   Renumbered r = renumber(doc, out, accessors, view_list, live, &layout, &result);
   bool quantized = false;
   Json new_animations = add_animations(doc, animations, &r, &layout, &quantized);
-  const std::string bin_name = finish_document(doc, out, std::move(r), std::move(new_animations), quantized, layout, path, options);
+  const fs::path out_dir = absolute_dir(path == "-" ? "." : fs::absolute(path).parent_path().string());
+  std::vector<ImageCopy> copies;
+  place_images(doc, out, &r, &layout, options, out_dir, &copies, &result.notes);
+  const std::string bin_name = finish_document(out, std::move(r), std::move(new_animations), quantized, layout, path, options);
 
   std::string text;
   try {
     text = options.container == Container::Glb ? out.dump() : out.dump(2) + "\n";
   } catch (const std::exception& e) {
     fail(path, "", std::string("cannot serialize the JSON: ") + e.what());
+  }
+  // Images first, so the .gltf never names a file that is not there yet.
+  for (const ImageCopy& c : copies) {
+    std::error_code ec;
+    fs::create_directories(fs::path(c.to).parent_path(), ec);
+    write_file_atomic(c.to, c.bytes);
+    result.files.push_back(c.to);
   }
   write_container(text, layout, path, bin_name, options, &result);
   return result;
