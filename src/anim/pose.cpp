@@ -212,6 +212,39 @@ std::string sample_clip(const Clip& clip, const CurveSettings& settings, std::sp
   return "";
 }
 
+bool rest_bounds(const io::Document& doc, const Rig& rig, glm::dvec3* lo, glm::dvec3* hi) {
+  const Pose rest = rest_pose(rig);
+  const io::Json* meshes = io::member(doc.json, "meshes");
+  const io::Json* accessors = io::member(doc.json, "accessors");
+  bool any = false;
+  auto add = [&](const glm::dvec3& p) {
+    *lo = any ? glm::min(*lo, p) : p;
+    *hi = any ? glm::max(*hi, p) : p;
+    any = true;
+  };
+  for (size_t n = 0; n < rig.nodes.size(); ++n) {
+    const int m = rig.nodes[n].mesh;
+    if (m < 0 || !meshes || !accessors || !accessors->is_array()) continue;
+    const io::Json* prims = io::member((*meshes)[size_t(m)], "primitives");
+    if (!prims || !prims->is_array()) continue;
+    for (const io::Json& prim : *prims) {
+      const io::Json* attrs = io::member(prim, "attributes");
+      const io::Json* pos = attrs ? io::member(*attrs, "POSITION") : nullptr;
+      if (!pos || !pos->is_number_unsigned() || pos->get<uint64_t>() >= accessors->size()) continue;
+      const io::Json& acc = (*accessors)[pos->get<size_t>()];
+      float mn[3], mx[3];
+      if (!read_numbers(acc, "min", mn, 3) || !read_numbers(acc, "max", mx, 3)) continue;
+      const glm::dmat4 w(rest.world[n]);
+      for (int corner = 0; corner < 8; ++corner)
+        add(glm::dvec3(w * glm::dvec4(corner & 1 ? mx[0] : mn[0], corner & 2 ? mx[1] : mn[1], corner & 4 ? mx[2] : mn[2], 1)));
+    }
+  }
+  if (any) return true;
+  for (size_t n = 0; n < rig.nodes.size(); ++n) add(glm::dvec3(rest.world[n][3]));
+  if (!any) *lo = *hi = glm::dvec3(0);
+  return false;
+}
+
 Pose rest_pose(const Rig& rig) {
   Pose pose;
   pose.local.resize(rig.nodes.size());

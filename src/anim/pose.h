@@ -85,4 +85,9 @@ Pose rest_pose(const Rig& rig);
 // World and joint matrices from pose.local (and the rig's fixed matrices).
 void update_world(const Rig& rig, Pose* pose);
 
+// The scene's size at rest: the world-space box of every mesh's POSITION min/max (accessor
+// bounds, which glTF requires), each transformed by the world matrix of every node that
+// instantiates the mesh. False when no mesh has bounds; then the box of the nodes' origins.
+bool rest_bounds(const io::Document& doc, const Rig& rig, glm::dvec3* lo, glm::dvec3* hi);
+
 }  // namespace anim

@@ -8,7 +8,9 @@
 #include <cstring>
 #include <map>
 
+#include "anim/pose.h"
 #include "anim/read.h"
+#include "bake/reduce.h"
 #include "io/error.h"
 #include "io/text.h"
 
@@ -36,10 +38,12 @@ struct Choice {
 
 // Where and how one track is written: its key times (shared grid or its own) and interpolation.
 struct Placement {
-  const Grid* grid = nullptr;
-  Grid own;  // STEP under auto and keep-keys: the track's own keys
+  const Grid* shared = nullptr;  // the animation's frame grid
+  Grid own;                      // STEP under auto, keep-keys, reduction's candidates
+  bool use_own = false;
   Interpolation output = Interpolation::Linear;
   std::string note;
+  const Grid& grid() const { return use_own ? own : *shared; }
 };
 
 // A channel written as it was keeps its sampler (one copy however many channels share it).
@@ -86,10 +90,11 @@ Plan plan_animation(const anim::ClipOutline& clip, const Settings& s, const std:
 
 Choice choose(const anim::Track& track, const Settings& s) {
   Choice c;
+  const bool reducing = s.max_error.has_value();
   c.explicit_mode = anim::chosen_mode(s.curves, track.path).has_value();
   c.step_as_is = !c.explicit_mode && track.interpolation == Interpolation::Step;
   // Not a function of s.measure: asking for a report never changes a byte of the output.
-  c.direct = !c.explicit_mode && !s.keep_keys && s.curves.loop != anim::CurveSettings::Loop::On &&
+  c.direct = !c.explicit_mode && !s.keep_keys && !reducing && s.curves.loop != anim::CurveSettings::Loop::On &&
              (c.step_as_is || s.output != Interpolation::CubicSpline);
   c.mode = anim::resolve_mode(track, s.curves);
   return c;
@@ -114,7 +119,7 @@ Placement place(const anim::Track& track, const interp::Curve& curve, const Choi
                 const Settings& s, double c_end) {
   Placement p;
   p.output = s.output;
-  p.grid = &plan.grid;
+  p.shared = &plan.grid;
   if (c.step_as_is || s.keep_keys) {
     std::vector<float> key_times;
     if (c.step_as_is) {
@@ -132,9 +137,16 @@ Placement place(const anim::Track& track, const interp::Curve& curve, const Choi
     const double ks = s.has_range ? plan.start : double(key_times.front());
     const double ke = s.has_range ? plan.end : std::max(double(key_times.back()), c_end);
     p.own = key_grid(key_times, ks, ke, plan.shift);
-    p.grid = &p.own;
+    p.use_own = true;
   }
-  if (p.output == Interpolation::CubicSpline && p.grid->times.size() < 2) {
+  if (s.max_error && *s.max_error > 0 && !c.step_as_is) {
+    // Reduction's candidates: the frame grid and the track's own key times (its corners). A
+    // lossless reduction (--max-error 0) keeps to the grid: it leaves out only frames the
+    // written interpolation reproduces bit for bit.
+    p.own = merge_grids(plan.grid, key_grid(track.times, plan.start, plan.end, plan.shift));
+    p.use_own = true;
+  }
+  if (p.output == Interpolation::CubicSpline && p.grid().times.size() < 2) {
     p.output = Interpolation::Linear;
     p.note = "one key: written LINEAR (CUBICSPLINE needs two)";
   }
@@ -144,7 +156,7 @@ Placement place(const anim::Track& track, const interp::Curve& curve, const Choi
 // The track's values at the placement's samples, as glTF sampler output.
 std::vector<float> resample(const anim::Track& track, const interp::Curve& curve, const Choice& c, const Placement& p,
                             bool looped, double c_start, double c_end, const std::string& file, const std::string& cplace) {
-  const Grid& g = *p.grid;
+  const Grid& g = p.grid();
   const size_t w = size_t(track.width), n = g.samples.size();
   const bool close_loop = looped && n > 1 && g.samples.front() == c_start && g.samples.back() == c_end;
   std::vector<float> values;
@@ -173,28 +185,32 @@ std::vector<float> resample(const anim::Track& track, const interp::Curve& curve
   return values;
 }
 
-// Rotations and weights as KHR_mesh_quantization normalized integers when asked and possible:
-// values are rounded in place to what the integers decode to, so report and writer agree.
-io::Storage quantize(const anim::Track& track, Interpolation output, int bits, std::vector<float>* values,
-                     std::string* note) {
+// Rotations and weights as KHR_mesh_quantization normalized integers when asked and possible;
+// the values' range decides signed or not.
+io::Storage storage_for(const anim::Track& track, Interpolation output, int bits, std::span<const float> values,
+                        std::string* note) {
   const bool rotation = track.path == anim::Path::Rotation, weights = track.path == anim::Path::Weights;
   if (!bits || !(rotation || weights) || output == Interpolation::CubicSpline) return io::Storage::Float;
-  const bool unit = std::all_of(values->begin(), values->end(), [](float v) { return v >= 0 && v <= 1; });
-  const bool signed_unit = std::all_of(values->begin(), values->end(), [](float v) { return v >= -1 && v <= 1; });
+  const bool unit = std::all_of(values.begin(), values.end(), [](float v) { return v >= 0 && v <= 1; });
+  const bool signed_unit = std::all_of(values.begin(), values.end(), [](float v) { return v >= -1 && v <= 1; });
   if (!rotation && !signed_unit) {
     *note = "weights outside [-1, 1]: kept as float";
     return io::Storage::Float;
   }
   const bool is_signed = rotation || !unit;
-  quantize_in_place(*values, bits, is_signed);
   return bits == 16 ? (is_signed ? io::Storage::Short : io::Storage::UnsignedShort)
                     : (is_signed ? io::Storage::Byte : io::Storage::UnsignedByte);
 }
 
+int storage_bits(io::Storage st) {
+  return st == io::Storage::Float ? 0 : st == io::Storage::Short || st == io::Storage::UnsignedShort ? 16 : 8;
+}
+bool storage_signed(io::Storage st) { return st == io::Storage::Short || st == io::Storage::Byte; }
+
 // How far a player of the written keys is from the chosen curve (the faithful path's curve is
 // built here only for this, so measuring never changes what is written).
 double measure(const anim::Track& track, const interp::Curve& built, const Choice& c, const Settings& s,
-               const Placement& p, const Plan& plan, std::span<const float> values) {
+               std::span<const float> times, Interpolation output, const Plan& plan, std::span<const float> values) {
   interp::Curve own;
   if (c.direct && !anim::build_track_curve(track, s.curves, &own).empty()) return -1;
   const interp::Curve& curve = c.direct ? own : built;
@@ -202,9 +218,9 @@ double measure(const anim::Track& track, const interp::Curve& built, const Choic
   double deviation = -1;
   DeviationJob dev;
   dev.curve = &curve;
-  dev.key_times = p.grid->times;
+  dev.key_times = times;
   dev.values = values;
-  dev.output = p.output;
+  dev.output = output;
   dev.shift = plan.shift;
   dev.extra = source_keys;
   dev.weights = track.path == anim::Path::Weights;
@@ -212,73 +228,97 @@ double measure(const anim::Track& track, const interp::Curve& built, const Choic
   return dev.run() ? deviation : -1;
 }
 
-// One track through the steps: choose, curve, place, resample, quantize, measure, report.
-void bake_track(const anim::Track& track, const Plan& plan, const Settings& s, const std::string& file,
-                const std::string& cplace, AnimationBake* ab, Result* r) {
-  const Choice c = choose(track, s);
+// One track made ready to write: its curve, where its keys go, their values (not yet quantized)
+// and its report entry so far.
+struct Prepared {
+  anim::Track track;
+  Choice choice;
   interp::Curve curve;
-  build_curve(track, c, s, file, cplace, &curve);
-  const bool looped = c.direct ? anim::loops(track, s.curves) : curve.loop;
-  const double c_start = c.direct ? double(track.times.front()) : interp::curve_start(curve);
-  const double c_end = c.direct ? double(track.times.back()) : interp::curve_end(curve);
-  Placement p = place(track, curve, c, plan, s, c_end);
+  Placement place;
+  bool looped = false;
+  double c_start = 0, c_end = 0;
+  std::vector<float> values;
+  io::Storage storage = io::Storage::Float;
+  ChannelReport report;
+};
 
-  ChannelReport cr;
-  cr.channel = track.channel;
-  cr.node = track.node;
-  cr.path = anim::path_name(track.path);
-  cr.mode = interp::mode_name(c.mode);
-  if (track.path == anim::Path::Rotation && c.mode == interp::Mode::Linear) cr.mode = "slerp";
-  cr.source_interpolation = io::interpolation_name(track.interpolation);
-  cr.source_keys = track.key_count();
-  cr.looped = looped;
-  cr.deviation_unit = track.path == anim::Path::Rotation ? "degrees" : "units";
+// Choose, curve, place, resample: everything up to the values at the placement's times.
+void prepare(anim::Track&& track, const Plan& plan, const Settings& s, const std::string& file, const std::string& cplace,
+             Prepared* out) {
+  Prepared& b = *out;
+  b.track = std::move(track);
+  b.choice = choose(b.track, s);
+  build_curve(b.track, b.choice, s, file, cplace, &b.curve);
+  b.looped = b.choice.direct ? anim::loops(b.track, s.curves) : b.curve.loop;
+  b.c_start = b.choice.direct ? double(b.track.times.front()) : interp::curve_start(b.curve);
+  b.c_end = b.choice.direct ? double(b.track.times.back()) : interp::curve_end(b.curve);
+  b.place = place(b.track, b.curve, b.choice, plan, s, b.c_end);
+  b.values = resample(b.track, b.curve, b.choice, b.place, b.looped, b.c_start, b.c_end, file, cplace);
+  b.storage = storage_for(b.track, b.place.output, s.quantize_bits, b.values, &b.place.note);
 
-  r->storage.push_back(resample(track, curve, c, p, looped, c_start, c_end, file, cplace));
-  std::vector<float>& values = r->storage.back();
-  const io::Storage storage = quantize(track, p.output, s.quantize_bits, &values, &p.note);
+  ChannelReport& cr = b.report;
+  cr.channel = b.track.channel;
+  cr.node = b.track.node;
+  cr.path = anim::path_name(b.track.path);
+  cr.mode = interp::mode_name(b.choice.mode);
+  if (b.track.path == anim::Path::Rotation && b.choice.mode == interp::Mode::Linear) cr.mode = "slerp";
+  cr.source_interpolation = io::interpolation_name(b.track.interpolation);
+  cr.source_keys = b.track.key_count();
+  cr.looped = b.looped;
+  cr.deviation_unit = b.track.path == anim::Path::Rotation ? "degrees" : "units";
+}
+
+// Quantize, align, measure, report and hand the sampler to the writer. times and values are
+// what is written (after reduction a subset of the placement's; values already quantized when
+// `rounded`).
+void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, bool rounded, const Plan& plan,
+          const Settings& s, AnimationBake* ab, Result* r) {
+  const anim::Track& track = b.track;
+  ChannelReport& cr = b.report;
+  if (!rounded && b.storage != io::Storage::Float) quantize_in_place(values, storage_bits(b.storage), storage_signed(b.storage));
   // Continuity wins over a source key's sign: negation is exact and the same rotation.
-  const bool closes_negated = track.path == anim::Path::Rotation && align_rotations(values, p.output);
-  if (s.measure) cr.max_deviation = measure(track, curve, c, s, p, plan, values);
+  const bool closes_negated = track.path == anim::Path::Rotation && align_rotations(values, b.place.output);
+  if (s.measure) cr.max_deviation = measure(track, b.curve, b.choice, s, times, b.place.output, plan, values);
 
-  const size_t w = size_t(track.width), n_out = p.grid->times.size();
-  const bool cubic = p.output == Interpolation::CubicSpline;
+  const size_t w = size_t(track.width), n_out = times.size();
+  const bool cubic = b.place.output == Interpolation::CubicSpline;
   const float* first = cubic ? &values[w] : &values[0];
   const float* last = cubic ? &values[(3 * (n_out - 1) + 1) * w] : &values[(n_out - 1) * w];
   cr.loop_closed = n_out > 1 && (closes_negated || std::memcmp(first, last, sizeof(float) * w) == 0);
-  if (closes_negated && looped) cr.loop_sign = -1;
+  if (closes_negated && b.looped) cr.loop_sign = -1;
   cr.output_keys = n_out;
-  cr.output_interpolation = io::interpolation_name(p.output);
-  cr.note = p.note;
+  cr.output_interpolation = io::interpolation_name(b.place.output);
+  cr.note = b.place.note;
   if (cr.loop_sign < 0)
     cr.note += std::string(cr.note.empty() ? "" : "; ") +
                "the loop closes on the other hemisphere: the last key is the first one negated, the same rotation";
 
   io::SamplerOut so;
-  so.interpolation = p.output;
-  if (p.grid == &plan.grid) {
-    so.times = plan.grid_times;
+  so.interpolation = b.place.output;
+  if (times.size() == plan.grid_times.size() && std::equal(times.begin(), times.end(), plan.grid_times.begin())) {
+    so.times = plan.grid_times;  // the animation's shared timeline, written once
   } else {
-    r->storage.emplace_back(p.own.times);
+    r->storage.push_back(std::move(times));
     so.times = r->storage.back();
   }
-  so.values = values;
+  r->storage.push_back(std::move(values));
+  so.values = r->storage.back();
   so.width = track.path == anim::Path::Weights ? 1 : track.width;
-  so.storage = storage;
+  so.storage = b.storage;
   ab->out.channels.push_back({track.channel, int(ab->out.samplers.size())});
   ab->out.samplers.push_back(so);
   ab->report.channels.push_back(std::move(cr));
 }
 
-// Reads channel c; bakes it, keeps it as it was, or records why it cannot be read.
-void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Plan& plan, const Settings& s,
-                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors) {
+// Reads channel c. Returns true with *track filled when it is to be baked; otherwise it was kept
+// as it was, or its problems were recorded.
+bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Settings& s, anim::Targets* targets,
+                  anim::Track* track, AnimationBake* ab, Result* r, std::vector<std::string>* errors) {
   const std::string file = io::display_name(d);
   const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
   const anim::ChannelOutline& co = clip.channels[size_t(c)];
   std::vector<anim::Problem> problems;
-  anim::Track track;
-  const bool read = anim::read_track(d, clip.index, c, targets, &track, &problems);
+  const bool read = anim::read_track(d, clip.index, c, targets, track, &problems);
   bool failed = false;
   std::string warning;
   for (const anim::Problem& p : problems) {
@@ -286,23 +326,115 @@ void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
     failed = failed || p.error;
     if (!p.error) warning = p.message;
   }
-  if (failed) return;
+  if (failed) return false;
   if (!read) {
     // Not an error but nothing to reinterpret (e.g. no target node): keep it as it was.
     keep_channel(co, c, warning.empty() ? "not readable as a track" : warning, co.path, cplace, file, ab, errors);
-    return;
+    return false;
   }
-  if (track.is_pointer()) {
+  if (track->is_pointer()) {
     keep_channel(co, c, "KHR_animation_pointer channels are kept as they were (not reinterpreted yet)", "pointer", cplace,
                  file, ab, errors);
     ChannelReport& cr = ab->report.channels.back();
     cr.node = -1;
-    cr.pointer = track.pointer;
-    cr.source_keys = cr.output_keys = track.key_count();
+    cr.pointer = track->pointer;
+    cr.source_keys = cr.output_keys = track->key_count();
     if (s.has_range) cr.note += "; not trimmed by --range";
-    return;
+    return false;
   }
-  bake_track(track, plan, s, file, cplace, ab, r);
+  return true;
+}
+
+// The plain bake of one channel: read, prepare, emit, drop.
+void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Plan& plan, const Settings& s,
+                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors) {
+  anim::Track track;
+  if (!read_channel(d, clip, c, s, targets, &track, ab, r, errors)) return;
+  const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
+  Prepared b;
+  prepare(std::move(track), plan, s, io::display_name(d), cplace, &b);
+  std::vector<float> times = b.place.grid().times;
+  std::vector<float> values = std::move(b.values);
+  emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
+}
+
+// The reduced bake of one animation: every channel prepared on its candidates, reduced together
+// against the world-space bound (bake/reduce.h), then emitted with the keys kept.
+void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, const Plan& plan, const Settings& s,
+                      const anim::Rig& rig, const ReduceSettings& rs, AnimationBake* ab, Result* r,
+                      std::vector<std::string>* errors, size_t* done, size_t total) {
+  anim::Targets targets;
+  std::deque<Prepared> prepared;  // deque: ReduceChannel points into it
+  for (size_t c = 0; c < clip.channels.size(); ++c) {
+    anim::Track track;
+    if (read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors)) {
+      const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
+      prepare(std::move(track), plan, s, io::display_name(d), cplace, &prepared.emplace_back());
+    }
+    if (s.progress) s.progress(++*done, total);
+  }
+  std::vector<ReduceChannel> channels(prepared.size());
+  for (size_t i = 0; i < prepared.size(); ++i) {
+    const Prepared& b = prepared[i];
+    ReduceChannel& rc = channels[i];
+    rc.track = &b.track;
+    rc.curve = &b.curve;
+    rc.output = b.place.output;
+    rc.samples = b.place.grid().samples;
+    rc.times = b.place.grid().times;
+    rc.values = b.values;
+    rc.quantize_bits = storage_bits(b.storage);
+    rc.quantize_signed = storage_signed(b.storage);
+  }
+  ReduceResult result;
+  ReduceJob job{&rig, rs, channels, &result};
+  if (std::string why = job.validate(); !why.empty() || !job.run())
+    io::fail(io::display_name(d), anim::animation_place(clip.index, clip.name), "internal: reduction failed: " + why);
+  ab->report.max_world_error = result.max_error;
+  ab->report.worst_node = result.worst_node;
+  ab->report.bound_held = result.held;
+  for (size_t i = 0; i < prepared.size(); ++i) {
+    Prepared& b = prepared[i];
+    ReduceChannel& rc = channels[i];
+    if (rc.dropped) {
+      ChannelReport cr = b.report;
+      cr.output_keys = 0;
+      cr.output_interpolation = "";
+      cr.world_error = rc.error;
+      cr.note = "dropped: holds the node's rest value within the bound (--drop-constant)";
+      ab->report.channels.push_back(std::move(cr));
+      continue;
+    }
+    std::vector<float> times;
+    for (uint32_t k : rc.kept) times.push_back(b.place.grid().times[k]);
+    b.report.world_error = rc.error;
+    emit(b, std::move(times), std::move(rc.written), true, plan, s, ab, r);
+  }
+  // Channels in their source order (those kept as they were came first).
+  std::stable_sort(ab->report.channels.begin(), ab->report.channels.end(),
+                   [](const ChannelReport& a, const ChannelReport& b) { return a.channel < b.channel; });
+  std::stable_sort(ab->out.channels.begin(), ab->out.channels.end(),
+                   [](const io::ChannelOut& a, const io::ChannelOut& b) { return a.source_channel < b.source_channel; });
+}
+
+// The bound in scene units and the virtual points' distance L (1 % of the rest-pose scene size).
+ReduceSettings reduce_settings(const io::Document& d, const anim::Rig& rig, const Settings& s, std::vector<std::string>* notes) {
+  glm::dvec3 lo, hi;
+  const bool meshes = anim::rest_bounds(d, rig, &lo, &hi);
+  double size = glm::length(hi - lo);
+  if (!(size > 0)) {
+    if (s.max_error_percent)
+      throw io::UsageError(io::display_name(d) + ": --max-error " + io::number(*s.max_error) +
+                           "%: the scene has no size at rest (no mesh bounds, nodes in one place); give a distance");
+    size = 1;
+  }
+  if (!meshes) notes->push_back("no mesh has POSITION bounds: the scene size is the box of the node origins");
+  ReduceSettings rs;
+  rs.max_error = s.max_error_percent ? *s.max_error / 100 * size : *s.max_error;
+  rs.max_error_weights = s.max_error_weights;
+  rs.point_distance = 0.01 * size;
+  rs.drop_constant = s.drop_constant;
+  return rs;
 }
 
 }  // namespace
@@ -319,6 +451,13 @@ std::string BakeJob::validate() const {
   }
   if (s.curves.loop_period < 0 || !std::isfinite(s.curves.loop_period)) return "--loop-period must be positive";
   if (s.quantize_bits != 0 && s.quantize_bits != 8 && s.quantize_bits != 16) return "--quantize takes 8 or 16 bits";
+  if (s.max_error) {
+    if (!(*s.max_error >= 0) || !std::isfinite(*s.max_error)) return "--max-error must be a distance >= 0 (or a percentage, e.g. 0.01%)";
+    if (!(s.max_error_weights >= 0) || !std::isfinite(s.max_error_weights)) return "--max-error-weights must be >= 0";
+    if (s.keep_keys) return "--keep-keys and --max-error exclude each other: keep-keys writes every key, --max-error the fewest";
+  } else if (s.drop_constant) {
+    return "--drop-constant goes with --max-error (it drops channels that hold the rest value within the bound)";
+  }
   return "";
 }
 
@@ -346,6 +485,13 @@ void BakeJob::run() const {
     total_channels += clips[size_t(a)].channels.size();
   }
 
+  // Reduction composes the hierarchy: the rig and the bound are the document's, once.
+  anim::Rig rig;
+  ReduceSettings rs;
+  if (s.max_error) {
+    rig = anim::read_rig(d);
+    rs = reduce_settings(d, rig, s, &r.report.notes);
+  }
   std::vector<std::string> errors;
   for (const anim::ClipOutline& clip : clips) {
     AnimationBake ab;
@@ -367,10 +513,21 @@ void BakeJob::run() const {
       ab.report.end = plan.end;
       ab.report.time_shift = plan.shift;
       ab.report.frames = plan.grid.times.size();
-      anim::Targets targets;  // duplicates are found across the animation's channels
-      for (size_t c = 0; c < clip.channels.size(); ++c) {
-        bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors);
-        if (s.progress) s.progress(++done_channels, total_channels);
+      if (s.max_error) {
+        rs.shift = plan.shift;
+        ab.report.max_error_bound = rs.max_error;
+        reduce_animation(d, clip, plan, s, rig, rs, &ab, &r, &errors, &done_channels, total_channels);
+        if (!ab.report.bound_held)
+          r.warnings.push_back(aplace + ": the bound of " + io::number(rs.max_error, 4) +
+                               " cannot be held with keys on this grid (node " + std::to_string(ab.report.worst_node) +
+                               " is " + io::number(ab.report.max_world_error, 4) +
+                               " off with every candidate kept): raise --fps or use --output cubicspline");
+      } else {
+        anim::Targets targets;  // duplicates are found across the animation's channels
+        for (size_t c = 0; c < clip.channels.size(); ++c) {
+          bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors);
+          if (s.progress) s.progress(++done_channels, total_channels);
+        }
       }
     }
     r.report.animations.push_back(std::move(ab.report));

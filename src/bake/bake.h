@@ -4,6 +4,7 @@
 // BakeJob, validate(), run(). run() reads the document only through anim/ (outlines and Tracks).
 #include <deque>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -28,6 +29,11 @@ struct Settings {
   std::vector<std::string> animations;  // names or indices to bake; empty: all
   int quantize_bits = 0;            // 0, 8 or 16: rotations and weights as normalized integers
   bool measure = false;             // compute max_deviation per channel (report, -v)
+  // Key reduction (bake/reduce.h): the fewest keys within a world-space bound. Unset: a plain grid.
+  std::optional<double> max_error;   // scene units, or a percentage of the rest-pose scene size
+  bool max_error_percent = false;
+  double max_error_weights = 1e-4;   // absolute, for morph weights
+  bool drop_constant = false;        // with max_error: leave out channels that hold the rest value
   std::function<void(size_t done, size_t total)> progress;  // called after each channel
 };
 

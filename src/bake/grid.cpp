@@ -62,6 +62,26 @@ Grid make_grid(double start, double end, double fps, double shift) {
   return g;
 }
 
+Grid merge_grids(const Grid& a, const Grid& b) {
+  Grid g;
+  g.times.reserve(a.times.size() + b.times.size());
+  g.samples.reserve(a.times.size() + b.times.size());
+  size_t i = 0, j = 0;
+  while (i < a.times.size() || j < b.times.size()) {
+    const bool take_b = i == a.times.size() || (j < b.times.size() && b.times[j] <= a.times[i]);
+    const float t = take_b ? b.times[j] : a.times[i];
+    const double sample = take_b ? b.samples[j] : a.samples[i];
+    if (!g.times.empty() && !(t > g.times.back())) {
+      if (take_b) g.samples.back() = sample;  // same written time: the key's exact time
+    } else {
+      g.times.push_back(t);
+      g.samples.push_back(sample);
+    }
+    (take_b ? j : i)++;
+  }
+  return g;
+}
+
 Grid key_grid(const std::vector<float>& keys, double start, double end, double shift) {
   Grid g;
   if (!(start <= end)) return g;

@@ -30,4 +30,8 @@ std::string check_frame_count(double start, double end, double fps);
 // trimmed range): written and sampled like make_grid's frames.
 Grid key_grid(const std::vector<float>& keys, double start, double end, double shift = 0);
 
+// Both grids' frames in one (key reduction's candidates: the frame grid and a track's own key
+// times). Where a frame and a key are written as the same float, the key's sample time wins.
+Grid merge_grids(const Grid& frames, const Grid& keys);
+
 }  // namespace bake

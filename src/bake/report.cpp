@@ -36,6 +36,12 @@ std::string report_json(const Report& r) {
       ja["end"] = a.end;
       ja["time_shift"] = a.time_shift;
       ja["frames"] = a.frames;
+      if (a.max_error_bound >= 0) {
+        ja["max_error_bound"] = round_sig(a.max_error_bound);
+        ja["max_world_error"] = round_sig(a.max_world_error);
+        ja["max_world_error_node"] = a.worst_node;
+        ja["bound_held"] = a.bound_held;
+      }
     }
     Json chans = Json::array();
     for (const ChannelReport& c : a.channels) {
@@ -53,6 +59,7 @@ std::string report_json(const Report& r) {
       jc["looped"] = c.looped;
       jc["loop_closed"] = c.loop_closed;
       if (c.loop_sign < 0) jc["loop_sign"] = c.loop_sign;
+      if (c.world_error >= 0) jc["world_error"] = round_sig(c.world_error);
       if (c.max_deviation >= 0) {
         jc["max_deviation"] = round_sig(c.max_deviation);
         jc["deviation_unit"] = c.deviation_unit;

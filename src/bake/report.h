@@ -19,6 +19,7 @@ struct ChannelReport {
   bool kept = false;         // written as it was (not reinterpreted); note says why
   std::string note;
   double max_deviation = -1;  // largest deviation of the playback from the curve; < 0: not measured
+  double world_error = -1;    // with --max-error: the node's largest world-space error, measured on the written keys
   const char* deviation_unit = "";  // "degrees" (rotation) or "units"
 };
 
@@ -29,6 +30,10 @@ struct AnimationReport {
   double start = 0, end = 0;  // the baked range on the source timeline
   double time_shift = 0;      // subtracted from written times (trimmed clips start at 0)
   size_t frames = 0;
+  double max_error_bound = -1;  // with --max-error: the bound in scene units
+  double max_world_error = -1;  // ... the largest world-space error measured, and where
+  int worst_node = -1;
+  bool bound_held = true;
   std::vector<ChannelReport> channels;
 };
 

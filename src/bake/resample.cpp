@@ -206,6 +206,30 @@ bool align_rotations(std::span<float> values, Interpolation output) {
   return negated && !equal;
 }
 
+bool player_curve(std::span<const float> times, std::span<const float> values, int width, interp::Kind kind,
+                  Interpolation output, interp::Curve* out) {
+  const size_t n = times.size(), w = size_t(width);
+  interp::Keys keys;
+  keys.times = times;
+  keys.width = width;
+  keys.kind = kind;
+  interp::Mode mode = output == Interpolation::Step ? interp::Mode::Step : interp::Mode::Linear;
+  std::vector<float> split;  // build_curve copies what it keeps
+  if (output == Interpolation::CubicSpline) {
+    mode = interp::Mode::CubicSpline;
+    split.resize(3 * n * w);  // in-tangents, values, out-tangents, each n * w
+    for (size_t k = 0; k < n; ++k)
+      for (size_t part = 0; part < 3; ++part)
+        std::memcpy(&split[(part * n + k) * w], &values[(3 * k + part) * w], sizeof(float) * w);
+    keys.in_tangents = std::span<const float>(split.data(), n * w);
+    keys.values = std::span<const float>(split.data() + n * w, n * w);
+    keys.out_tangents = std::span<const float>(split.data() + 2 * n * w, n * w);
+  } else {
+    keys.values = values;
+  }
+  return interp::build_curve(keys, mode, interp::Options{}, out).empty();
+}
+
 bool DeviationJob::validate() const {
   if (!curve || !result || probes < 0 || key_times.empty()) return false;
   const size_t per = size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
@@ -218,29 +242,6 @@ bool DeviationJob::validate() const {
 }
 
 namespace {
-
-// The written sampler as a glTF player plays it: interp's curve of the keys in that interpolation.
-bool player_curve(const DeviationJob& j, std::vector<float>* split, interp::Curve* out) {
-  const size_t n = j.key_times.size(), w = size_t(j.curve->width);
-  interp::Keys keys;
-  keys.times = j.key_times;
-  keys.width = int(w);
-  keys.kind = j.curve->kind;
-  interp::Mode mode = j.output == Interpolation::Step ? interp::Mode::Step : interp::Mode::Linear;
-  if (j.output == Interpolation::CubicSpline) {
-    mode = interp::Mode::CubicSpline;
-    split->resize(3 * n * w);  // in-tangents, values, out-tangents, each n * w
-    for (size_t k = 0; k < n; ++k)
-      for (size_t part = 0; part < 3; ++part)
-        std::memcpy(&(*split)[(part * n + k) * w], &j.values[(3 * k + part) * w], sizeof(float) * w);
-    keys.in_tangents = std::span<const float>(split->data(), n * w);
-    keys.values = std::span<const float>(split->data() + n * w, n * w);
-    keys.out_tangents = std::span<const float>(split->data() + 2 * n * w, n * w);
-  } else {
-    keys.values = j.values;
-  }
-  return interp::build_curve(keys, mode, interp::Options{}, out).empty();
-}
 
 // Probe times on the written timeline: keys, interior points, STEP's left limits, extra times.
 std::vector<double> probe_times(const DeviationJob& j) {
@@ -268,9 +269,8 @@ std::vector<double> probe_times(const DeviationJob& j) {
 bool DeviationJob::run() const {
   if (!validate()) return false;
   const size_t w = size_t(curve->width);
-  std::vector<float> split;
   interp::Curve player;
-  if (!player_curve(*this, &split, &player)) return false;
+  if (!player_curve(key_times, values, curve->width, curve->kind, output, &player)) return false;
   const std::vector<double> written = probe_times(*this);
   std::vector<double> source(written.size());
   for (size_t i = 0; i < written.size(); ++i) source[i] = written[i] + shift;

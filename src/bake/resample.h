@@ -54,6 +54,12 @@ bool exact_at_keys(const interp::Curve& curve, Interpolation output);
 // on the other hemisphere).
 bool align_rotations(std::span<float> values, Interpolation output);
 
+// The glTF player of written keys (STEP, LINEAR with slerp, CUBICSPLINE as written, glTF
+// Appendix C): interp's curve of those keys in that interpolation. values as written: per key
+// width floats, CUBICSPLINE in-tangent, value, out-tangent.
+bool player_curve(std::span<const float> times, std::span<const float> values, int width, interp::Kind kind,
+                  Interpolation output, interp::Curve* out);
+
 // The largest difference between the chosen curve and what a glTF player shows of the written
 // sampler: probed at every written key, at `probes` points inside every interval, just before
 // each key for STEP (where a held value is furthest off), and at `extra` times (the source's own

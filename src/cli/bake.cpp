@@ -27,6 +27,9 @@ struct Flags {
   std::string output = "linear";
   bool keep_keys = false, keep_times = false, embed = false, allow_external = false;
   int quantize = 0;
+  std::string max_error;
+  double max_error_weights = -1;  // unset: 1e-4, or 0 with --max-error 0
+  bool drop_constant = false;
   std::string report, depfile;
   bool quiet = false, verbose = false;
 };
@@ -86,6 +89,25 @@ bake::Settings settings_from(const Flags& f) {
   s.keep_times = f.keep_times;
   s.animations = f.animations;
   s.quantize_bits = f.quantize;
+  if (!f.max_error.empty()) {
+    std::string text = f.max_error;
+    s.max_error_percent = !text.empty() && text.back() == '%';
+    if (s.max_error_percent) text.pop_back();
+    size_t used = 0;
+    double v = -1;
+    try {
+      v = std::stod(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != text.size() || !(v >= 0) || !std::isfinite(v))
+      throw UsageError("--max-error " + f.max_error + ": expected a distance in scene units (0.001) or a percentage of the scene size (0.01%)");
+    s.max_error = v;
+    s.max_error_weights = f.max_error_weights >= 0 ? f.max_error_weights : v == 0 ? 0 : 1e-4;
+  } else if (f.max_error_weights >= 0) {
+    throw UsageError("--max-error-weights goes with --max-error");
+  }
+  s.drop_constant = f.drop_constant;
   s.measure = !f.report.empty() || f.verbose;
   if (f.out.empty()) throw UsageError("-o OUT is required");
   std::string ext = f.out == "-" ? ".glb" : std::filesystem::path(f.out).extension().string();
@@ -189,6 +211,15 @@ void add_bake(CLI::App& app, int* exit_code) {
   cmd->add_option("--quantize", f->quantize,
                   "Store LINEAR/STEP rotations and weights as normalized 16- or 8-bit integers (KHR_mesh_quantization)")
       ->type_name("BITS")->group("Output");
+  cmd->add_option("--max-error", f->max_error,
+                  "Write the fewest keys whose playback keeps every node's world-space virtual points within D of the "
+                  "chosen curve: D in scene units, or P% of the rest-pose scene size; 0 = lossless")
+      ->type_name("D|P%")->group("Reduction");
+  cmd->add_option("--max-error-weights", f->max_error_weights, "With --max-error: the bound for morph weights (default 1e-4)")
+      ->type_name("W")->group("Reduction");
+  cmd->add_flag("--drop-constant", f->drop_constant,
+                "With --max-error: leave out channels that hold the node's rest value within the bound")
+      ->group("Reduction");
   cmd->add_flag("--embed", f->embed, "With .gltf output: embed the binary data as a data URI instead of a .bin beside it")
       ->group("Output");
   cmd->add_flag("--allow-external-uris", f->allow_external,
