@@ -13,6 +13,7 @@
 #include "bake/reduce.h"
 #include "io/error.h"
 #include "io/text.h"
+#include "math/quat.h"
 
 namespace bake {
 
@@ -310,6 +311,38 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   ab->report.channels.push_back(std::move(cr));
 }
 
+// How far a LINEAR grid of a piecewise-linear curve plays from it: two such curves are furthest
+// apart at a key of one of them, and at the grid's frames they agree, so the source's own key
+// times give the exact figure in one pass (degrees for rotations, units otherwise).
+double grid_miss(const anim::Track& track, const Plan& plan, std::span<const float> times, std::span<const float> values) {
+  const size_t w = size_t(track.width), n = times.size();
+  const bool rotation = track.path == anim::Path::Rotation;
+  double worst = 0;
+  size_t f = 0;  // cursor: times[f] <= key time < times[f + 1]
+  for (size_t k = 0; k < track.key_count(); ++k) {
+    const double t = double(track.times[k]) - plan.shift;
+    if (t <= times.front() || t >= times[n - 1]) continue;
+    while (f + 1 < n && times[f + 1] <= t) ++f;
+    const double s = (t - times[f]) / (double(times[f + 1]) - times[f]);
+    const float* a = &values[f * w];
+    const float* b = &values[(f + 1) * w];
+    const float* v = track.value(k);
+    double d = 0;
+    if (rotation) {
+      const glm::dquat qa = math::dquat_from_gltf(a), qb = math::dquat_from_gltf(b);
+      d = math::rotation_angle_degrees(glm::slerp(qa, glm::dot(qa, qb) < 0 ? -qb : qb, s), math::dquat_from_gltf(v));
+    } else {
+      for (size_t c = 0; c < w; ++c) {
+        const double e = double(a[c]) + s * (double(b[c]) - a[c]) - v[c];
+        d = track.path == anim::Path::Weights ? std::max(d, std::fabs(e)) : d + e * e;
+      }
+      if (track.path != anim::Path::Weights) d = std::sqrt(d);
+    }
+    worst = std::max(worst, d);
+  }
+  return worst;
+}
+
 // Reads channel c. Returns true with *track filled when it is to be baked; otherwise it was kept
 // as it was, or its problems were recorded.
 bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Settings& s, anim::Targets* targets,
@@ -355,6 +388,10 @@ void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   prepare(std::move(track), plan, s, io::display_name(d), cplace, &b);
   std::vector<float> times = b.place.grid().times;
   std::vector<float> values = std::move(b.values);
+  // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
+  if (b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear && !b.place.use_own &&
+      (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) && times.size() > 1)
+    b.report.grid_miss = grid_miss(b.track, plan, times, values);
   emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
 }
 
@@ -396,6 +433,7 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
   for (size_t i = 0; i < prepared.size(); ++i) {
     Prepared& b = prepared[i];
     ReduceChannel& rc = channels[i];
+    b.report.candidates = rc.samples.size();
     if (rc.dropped) {
       ChannelReport cr = b.report;
       cr.output_keys = 0;
@@ -435,6 +473,38 @@ ReduceSettings reduce_settings(const io::Document& d, const anim::Rig& rig, cons
   rs.point_distance = 0.01 * size;
   rs.drop_constant = s.drop_constant;
   return rs;
+}
+
+// The plain grid's warning: the channel whose frames play furthest from a LINEAR source's keys
+// (relative to what a person would notice: 0.1 degree, 0.01 % of the scene size, 1e-4 of a
+// scale or weight), the figure, and the remedies.
+void warn_grid_misses(const io::Document& d, const Settings& s, Result* r) {
+  const AnimationReport* worst_a = nullptr;
+  const ChannelReport* worst = nullptr;
+  double worst_ratio = 1, scene = -1;
+  size_t over = 0;
+  for (const AnimationReport& a : r->report.animations)
+    for (const ChannelReport& c : a.channels) {
+      if (!(c.grid_miss > 0)) continue;
+      if (scene < 0) {
+        glm::dvec3 lo, hi;
+        anim::rest_bounds(d, anim::read_rig(d), &lo, &hi);
+        scene = std::max(glm::length(hi - lo), 1e-9);
+      }
+      const double limit = c.path == "rotation" ? 0.1 : c.path == "translation" ? 1e-4 * scene : 1e-4;
+      const double ratio = c.grid_miss / limit;
+      if (ratio <= 1) continue;
+      ++over;
+      if (ratio > worst_ratio) worst_ratio = ratio, worst = &c, worst_a = &a;
+    }
+  if (!worst) return;
+  std::string msg = "the " + io::number(s.fps, 6) + " fps grid cuts the source's corners: " +
+                    anim::animation_place(worst_a->index, worst_a->name) + " channels[" + std::to_string(worst->channel) +
+                    "] (node " + std::to_string(worst->node) + " " + worst->path + ") plays " + io::number(worst->grid_miss, 3) +
+                    (worst->path == "rotation" ? " deg" : " units") + " away from its keys between frames";
+  if (over > 1) msg += " (" + std::to_string(over) + " channels are off by more than 0.1 deg or 0.01 % of the scene)";
+  msg += "; bake with --max-error 0.01% (keys where the curve needs them), or at a rate whose grid holds the source's keys";
+  r->warnings.push_back(msg);
 }
 
 }  // namespace
@@ -534,6 +604,7 @@ void BakeJob::run() const {
     if (!ab.out.channels.empty()) r.animations.push_back(std::move(ab.out));
   }
   if (!errors.empty()) throw io::Error(anim::error_list(errors));
+  warn_grid_misses(d, s, &r);
 }
 
 }  // namespace bake

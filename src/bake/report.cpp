@@ -56,6 +56,7 @@ std::string report_json(const Report& r) {
       jc["output_interpolation"] = c.output_interpolation;
       jc["source_keys"] = c.source_keys;
       jc["output_keys"] = c.output_keys;
+      if (c.candidates) jc["candidates"] = c.candidates;
       jc["looped"] = c.looped;
       jc["loop_closed"] = c.loop_closed;
       if (c.loop_sign < 0) jc["loop_sign"] = c.loop_sign;
@@ -77,10 +78,17 @@ std::string report_json(const Report& r) {
 
 std::string report_summary(const Report& r, bool verbose) {
   std::string s;
-  size_t baked = 0, kept = 0, in_keys = 0, out_keys = 0;
-  double worst_units = -1, worst_degrees = -1;
-  for (const AnimationReport& a : r.animations)
+  size_t baked = 0, kept = 0, in_keys = 0, out_keys = 0, candidates = 0;
+  double worst_units = -1, worst_degrees = -1, bound = -1, world = -1;
+  bool held = true;
+  for (const AnimationReport& a : r.animations) {
+    if (a.max_error_bound >= 0) {
+      bound = std::max(bound, a.max_error_bound);
+      world = std::max(world, a.max_world_error);
+      held = held && a.bound_held;
+    }
     for (const ChannelReport& c : a.channels) {
+      candidates += c.candidates;
       (c.kept ? kept : baked)++;
       in_keys += c.source_keys;
       out_keys += c.output_keys;
@@ -89,11 +97,15 @@ std::string report_summary(const Report& r, bool verbose) {
         w = std::max(w, c.max_deviation);
       }
     }
+  }
   s += r.output + ": " + std::to_string(baked) + " channel" + (baked == 1 ? "" : "s") + " baked";
   if (r.fps > 0 && r.output_interpolation != "keys") s += " at " + io::number(r.fps, 6) + " fps";
   s += " (" + r.output_interpolation + ")";
   if (kept) s += ", " + std::to_string(kept) + " kept as they were";
   s += "; " + std::to_string(in_keys) + " keys in, " + std::to_string(out_keys) + " out";
+  if (bound >= 0)
+    s += " (reduced from " + std::to_string(candidates) + " candidates; largest world error " + io::number(world, 3) +
+         (held ? ", within " : ", the bound of ") + io::number(bound, 3) + (held ? "" : " not held: see the warning") + ")";
   if (worst_units >= 0) s += "; max deviation " + io::number(worst_units, 3) + " units";
   if (worst_degrees >= 0) s += (worst_units >= 0 ? ", " : "; max deviation ") + io::number(worst_degrees, 3) + " deg";
   s += "\n";

@@ -13,13 +13,15 @@ struct ChannelReport {
   std::string mode;     // curve mode used ("linear", "catmull-rom", ...); empty when kept
   std::string source_interpolation, output_interpolation;
   size_t source_keys = 0, output_keys = 0;
+  size_t candidates = 0;      // with --max-error: the keys reduction chose from (frames and source key times)
   bool looped = false;       // the curve wraps (tangents across the seam)
   bool loop_closed = false;  // the last written key equals the first bit for bit (rotations: or its negation)
   int loop_sign = 1;         // -1: a rotation loop closed on the other hemisphere (last = -first)
   bool kept = false;         // written as it was (not reinterpreted); note says why
   std::string note;
   double max_deviation = -1;  // largest deviation of the playback from the curve; < 0: not measured
-  double world_error = -1;    // with --max-error: the node's largest world-space error, measured on the written keys
+  double world_error = -1;
+  double grid_miss = -1;      // LINEAR source on a LINEAR grid: how far the frames play from its keys    // with --max-error: the node's largest world-space error, measured on the written keys
   const char* deviation_unit = "";  // "degrees" (rotation) or "units"
 };
 
