@@ -13,6 +13,7 @@
 
 #include "io/error.h"
 #include "io/json_util.h"
+#include "io/meshopt.h"
 #include "io/output.h"
 #include "io/uri.h"
 
@@ -103,7 +104,7 @@ const Json* animations_of(const Document& doc) {
 int component_type(Storage s) {
   switch (s) {
     case Storage::Float: return kFloat;
-    case Storage::Short: return kShort;
+    case Storage::Short: case Storage::QuatFilter: return kShort;
     case Storage::UnsignedShort: return kUnsignedShort;
     case Storage::Byte: return kByte;
     case Storage::UnsignedByte: return kUnsignedByte;
@@ -114,7 +115,7 @@ int component_type(Storage s) {
 size_t component_size(Storage s) {
   switch (s) {
     case Storage::Float: return 4;
-    case Storage::Short: case Storage::UnsignedShort: return 2;
+    case Storage::Short: case Storage::UnsignedShort: case Storage::QuatFilter: return 2;
     case Storage::Byte: case Storage::UnsignedByte: return 1;
   }
   return 4;
@@ -137,7 +138,7 @@ std::vector<uint8_t> quantize(std::span<const float> v, Storage s) {
   for (size_t i = 0; i < v.size(); ++i) {
     float f = v[i];
     switch (s) {
-      case Storage::Short: {
+      case Storage::Short: case Storage::QuatFilter: {
         int16_t q = int16_t(std::lround(std::clamp(f, -1.f, 1.f) * 32767.f));
         std::memcpy(&out[2 * i], &q, 2);
         break;
@@ -265,7 +266,7 @@ std::string depfile_rule(const std::string& target, std::span<const std::string>
   return line;
 }
 
-std::string validate(const Document& doc, std::span<const AnimationOut> animations, const WriteOptions&) {
+std::string validate(const Document& doc, std::span<const AnimationOut> animations, const WriteOptions& options) {
   const Json* source = animations_of(doc);
   size_t source_count = source ? source->size() : 0;
   for (size_t a = 0; a < animations.size(); ++a) {
@@ -307,7 +308,9 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
       if (non_finite) return sp + ": output value is not finite";
       if (smp.storage != Storage::Float) {
         if (cubic) return sp + ": normalized integer storage needs LINEAR or STEP keys";
-        bool is_signed = smp.storage == Storage::Short || smp.storage == Storage::Byte;
+        if (smp.storage == Storage::QuatFilter && (!options.compress_meshopt || smp.width != 4))
+          return sp + ": the quaternion filter needs compressed output and quaternions";
+        bool is_signed = smp.storage == Storage::Short || smp.storage == Storage::Byte || smp.storage == Storage::QuatFilter;
         for (float v : smp.values)
           if (v > 1.f || v < (is_signed ? -1.f : 0.f)) return sp + ": value outside the normalized range";
       }
@@ -403,15 +406,52 @@ std::vector<char> views_only_for_inverse_binds(Json& out, const Json& accessors,
 struct Renumbered {
   Json accessors = Json::array(), views = Json::array();
   std::vector<int64_t> accessor_map, view_map;
+  bool compress = false;      // new views through EXT_meshopt_compression
+  size_t fallback_size = 0;   // bytes of the fallback buffer (buffer 1) that compressed views stand for
+  std::vector<std::string> compressed_with;  // the extensions compressed views carry
 
-  // A new tightly packed view and accessor over bytes laid out in the buffer (animation
-  // accessors may not have a stride); returns the accessor's index.
+  // The uncompressed view's place in the fallback buffer, which holds no data.
+  size_t fallback(size_t bytes) {
+    const size_t at = align4(fallback_size);
+    fallback_size = at + bytes;
+    return at;
+  }
+
+  // A new tightly packed view (animation accessors may not have a stride): in the buffer, or
+  // compressed with its elements of `stride` bytes (QUATERNION filter for filtered quaternions).
+  Json new_view(Layout& layout, const uint8_t* data, size_t bytes, size_t stride, bool quaternion_filter) {
+    Json view = Json::object();
+    if (!compress || bytes == 0 || stride == 0 || stride % 4 != 0 || stride > 256 || bytes % stride != 0) {
+      view["buffer"] = 0;
+      view["byteOffset"] = layout.add(data, bytes);
+      view["byteLength"] = bytes;
+      return view;
+    }
+    layout.owned.push_back(encode_meshopt_attributes(std::span<const uint8_t>(data, bytes), bytes / stride, stride));
+    Json ext = Json::object();
+    ext["buffer"] = 0;
+    ext["byteOffset"] = layout.add(layout.owned.back().data(), layout.owned.back().size());
+    ext["byteLength"] = layout.owned.back().size();
+    ext["byteStride"] = stride;
+    ext["count"] = bytes / stride;
+    ext["mode"] = "ATTRIBUTES";
+    if (quaternion_filter) ext["filter"] = "QUATERNION";
+    view["buffer"] = 1;
+    view["byteOffset"] = fallback(bytes);
+    view["byteLength"] = bytes;
+    view["extensions"] = Json::object({{"EXT_meshopt_compression", std::move(ext)}});
+    if (std::find(compressed_with.begin(), compressed_with.end(), "EXT_meshopt_compression") == compressed_with.end())
+      compressed_with.push_back("EXT_meshopt_compression");
+    return view;
+  }
+
+  // A new view and accessor over the bytes; returns the accessor's index. Elements are
+  // compressed at their own size when that is a multiple of 4, else as 4-byte words.
   int64_t add_accessor(Layout& layout, const uint8_t* data, size_t bytes, size_t count, int components, Storage storage,
                        const Json* min, const Json* max) {
-    Json view = Json::object();
-    view["buffer"] = 0;
-    view["byteOffset"] = layout.add(data, bytes);
-    view["byteLength"] = bytes;
+    const size_t element = size_t(components) * component_size(storage);
+    const size_t stride = element % 4 == 0 ? element : bytes % 4 == 0 ? 4 : 0;
+    Json view = new_view(layout, data, bytes, stride, storage == Storage::QuatFilter);
     const int64_t view_index = int64_t(views.size());
     views.push_back(std::move(view));
     Json acc = Json::object();
@@ -427,12 +467,37 @@ struct Renumbered {
   }
 };
 
+// A compressed input view stays compressed: its compressed bytes move into the one buffer, the
+// view itself into the fallback buffer (which holds no data). False for a plain view.
+bool keep_compressed(const Document& doc, size_t b, Json* view, Layout* layout, Renumbered* r) {
+  Json* exts = child(*view, "extensions");
+  for (const char* name : {"EXT_meshopt_compression", "KHR_meshopt_compression"}) {
+    Json* ext = exts ? child(*exts, name) : nullptr;
+    if (!ext) continue;
+    MeshoptView mv;
+    const std::string place = "bufferViews[" + std::to_string(b) + "].extensions." + name;
+    if (std::string why = parse_meshopt_view(*ext, &mv); !why.empty()) fail(display_name(doc), place, why);
+    if (mv.buffer >= doc.buffers.size() || mv.offset > doc.buffers[mv.buffer].size() ||
+        mv.length > doc.buffers[mv.buffer].size() - mv.offset)
+      fail(display_name(doc), place, "lies outside its buffer");
+    (*ext)["buffer"] = 0;
+    (*ext)["byteOffset"] = layout->add(doc.buffers[mv.buffer].data() + mv.offset, mv.length);
+    (*view)["buffer"] = 1;
+    (*view)["byteOffset"] = r->fallback(view->value("byteLength", size_t(0)));
+    if (std::find(r->compressed_with.begin(), r->compressed_with.end(), name) == r->compressed_with.end())
+      r->compressed_with.push_back(name);
+    return true;
+  }
+  return false;
+}
+
 // Step 2, renumbering: kept views (their bytes laid out in the one buffer) and kept accessors get
 // new indices, and every reference outside animations follows.
 Renumbered renumber(const Document& doc, Json& out, const Json& accessors, const Json& views, const Liveness& live,
-                    Layout* layout, WriteResult* result) {
+                    Layout* layout, bool compress, WriteResult* result) {
   const size_t n_acc = accessors.size(), n_view = views.size();
   Renumbered r;
+  r.compress = compress;
   r.accessor_map.assign(n_acc, -1);
   r.view_map.assign(n_view, -1);
   const std::vector<char> ibm_only = views_only_for_inverse_binds(out, accessors, live);
@@ -442,8 +507,11 @@ Renumbered renumber(const Document& doc, Json& out, const Json& accessors, const
       continue;
     }
     Json view = views[b];
-    if (view.contains("extensions") && view["extensions"].contains("EXT_meshopt_compression"))
-      fail(display_name(doc), "bufferViews[" + std::to_string(b) + "]", "EXT_meshopt_compression is not supported by the writer yet");
+    if (keep_compressed(doc, b, &view, layout, &r)) {
+      r.view_map[b] = int64_t(r.views.size());
+      r.views.push_back(std::move(view));
+      continue;
+    }
     size_t buffer = view.value("buffer", size_t(0));
     size_t offset = view.value("byteOffset", size_t(0));
     size_t length = view.value("byteLength", size_t(0));
@@ -527,14 +595,30 @@ Json add_animations(const Document& doc, std::span<const AnimationOut> animation
       const int64_t input = input_accessor(s.times);
       const uint8_t* data = reinterpret_cast<const uint8_t*>(s.values.data());
       size_t bytes = s.values.size_bytes();
-      if (s.storage != Storage::Float) {
-        layout->owned.push_back(quantize(s.values, s.storage));
+      Storage storage = s.storage;
+      if (storage == Storage::QuatFilter) {
+        // The values are what the filter decodes to; encoding them again must give them back.
+        std::vector<float> again(s.values.begin(), s.values.end());
+        std::vector<int16_t> shorts;
+        quaternion_filter_round_trip(again, 16, &shorts);
+        if (std::memcmp(again.data(), s.values.data(), s.values.size_bytes()) == 0) {
+          layout->owned.emplace_back(reinterpret_cast<const uint8_t*>(shorts.data()),
+                                     reinterpret_cast<const uint8_t*>(shorts.data() + shorts.size()));
+          data = layout->owned.back().data();
+          bytes = layout->owned.back().size();
+          *quantized = true;
+        } else {
+          storage = Storage::Short;  // plain normalized shorts of the same values
+        }
+      }
+      if (storage != Storage::Float && storage != Storage::QuatFilter) {
+        layout->owned.push_back(quantize(s.values, storage));
         data = layout->owned.back().data();
         bytes = layout->owned.back().size();
         *quantized = true;
       }
       const int64_t output =
-          r->add_accessor(*layout, data, bytes, s.values.size() / size_t(s.width), s.width, s.storage, nullptr, nullptr);
+          r->add_accessor(*layout, data, bytes, s.values.size() / size_t(s.width), s.width, storage, nullptr, nullptr);
       Json smp = Json::object();
       smp["input"] = input;
       smp["interpolation"] = interpolation_name(s.interpolation);
@@ -685,6 +769,19 @@ std::string finish_document(Json& out, Renumbered&& r, Json&& animations, bool q
   } else {
     out.erase("buffers");
   }
+  if (r.fallback_size > 0) {
+    // The buffer compressed views stand for; it holds no data, so the extension is required.
+    Json fallback = {{"byteLength", r.fallback_size}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}};
+    out["buffers"].push_back(std::move(fallback));
+    std::vector<std::string> names = r.compressed_with;
+    if (std::find(names.begin(), names.end(), "EXT_meshopt_compression") == names.end()) names.push_back("EXT_meshopt_compression");
+    for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+      Json& list = out[key];
+      if (!list.is_array()) list = Json::array();
+      for (const std::string& n : names)
+        if (std::find(list.begin(), list.end(), Json(n)) == list.end()) list.push_back(n);
+    }
+  }
   if (!out.contains("asset") || !out["asset"].is_object()) out["asset"] = Json::object({{"version", "2.0"}});
   out["asset"]["generator"] = options.generator;
   return bin_name;
@@ -755,7 +852,7 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
 
   const Liveness live = find_live(doc, out, animations, accessors, view_list, &result.notes);
   Layout layout;
-  Renumbered r = renumber(doc, out, accessors, view_list, live, &layout, &result);
+  Renumbered r = renumber(doc, out, accessors, view_list, live, &layout, options.compress_meshopt, &result);
   bool quantized = false;
   Json new_animations = add_animations(doc, animations, &r, &layout, &quantized);
   const fs::path out_dir = absolute_dir(path == "-" ? "." : fs::absolute(path).parent_path().string());

@@ -17,7 +17,10 @@ namespace io {
 
 // How new output keys are stored. Normalized integers follow KHR_mesh_quantization's decode rules
 // (signed: max(c / 32767, -1); unsigned: c / 65535) and are only allowed for LINEAR and STEP keys.
-enum class Storage { Float, Short, UnsignedShort, Byte, UnsignedByte };
+// QuatFilter: unit quaternions written through EXT_meshopt_compression's QUATERNION filter (16-bit,
+// SHORT normalized as decoded); values are what the filter decodes to
+// (io::quaternion_filter_round_trip), and only compressed output may use it.
+enum class Storage { Float, Short, UnsignedShort, Byte, UnsignedByte, QuatFilter };
 
 // One sampler of a rewritten animation.
 struct SamplerOut {
@@ -44,6 +47,9 @@ enum class Container { Glb, Gltf, GltfEmbedded };
 
 struct WriteOptions {
   Container container = Container::Glb;
+  // New animation data (key times and values) as EXT_meshopt_compression bufferViews (ATTRIBUTES
+  // mode) with a fallback buffer that holds no data, so the extension becomes required.
+  bool compress_meshopt = false;
   std::string generator;  // asset.generator, e.g. "gltf-bake 0.1.0"
 };
 
