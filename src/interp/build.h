@@ -36,9 +36,9 @@ void pad_times(Curve* c);  // pad_times from the knots: one segment beyond (open
 // Segment j runs from key j to key j + 1. segment_data returns its prepared doubles, preparing and
 // caching them on first use: 1 / duration, then by form
 //   Slerp              q0 (4), q_perp (4), omega                       (kSlerpStride)
-//   Hermite(Normalized) power basis [power][component], 4 * width
-//   Bezier             see bezier_segment
-//   Euler              kEulerStride, see euler.cpp
+//   Hermite(Normalized) power basis [power][component], 4 * width (not cubicspline: its
+//                       coefficients come from its keys per batch, see sample.cpp)
+//   Bezier, Euler      P, then the exact data (P = 0) or P fitted pieces (fit.cpp)
 const double* prepare_segment(const Curve& c, size_t j);
 inline const double* segment_data(const Curve& c, size_t j) {
   const int64_t at = c.cache_at[j];
@@ -51,6 +51,22 @@ bool is_hermite(Mode m);
 // Power-basis coefficients in s of segment j of a Hermite mode or cubicspline curve, [power]
 // [component] (4 * width doubles); angles: the euler angle curve of mode `curve`.
 void hermite_segment(const Curve& c, Mode curve, size_t j, double* coefs);
+// Hermite (glTF 2.0 Appendix C): (2s^3-3s^2+1) v0 + (s^3-2s^2+s) h m0 + (-2s^3+3s^2) v1
+// + (s^3-s^2) h m1, collected by powers of s (coefficient k at a[k * w]).
+inline void hermite_powers(double v0, double v1, double h, double m0, double m1, double* a, int w) {
+  a[0] = v0;
+  a[w] = h * m0;
+  a[2 * w] = 3 * (v1 - v0) - 2 * h * m0 - h * m1;
+  a[3 * w] = 2 * (v0 - v1) + h * m0 + h * m1;
+}
+// glTF CUBICSPLINE segment j: b_j (out of key j) and a_{j+1} (in of key j + 1), per second.
+inline void cubicspline_segment(const Curve& c, size_t j, int w, double* a) {
+  const double h = c.knots[j + 1] - c.knots[j];
+  const float* v0 = c.keys.data() + j * w;
+  const float* m0 = c.out_tangents.data() + j * w;
+  const float* m1 = c.in_tangents.data() + (j + 1) * w;
+  for (int k = 0; k < w; ++k) hermite_powers(v0[k], v0[w + k], h, m0[k], m1[k], a + k, w);
+}
 // Evaluates power-basis coefficients of one segment (stride (degree + 1) * width) at s.
 void eval_power(const double* coefs, int degree, int width, double s, double* out);
 
@@ -100,11 +116,11 @@ inline void sin_cos(double x, double omega, double* s, double* c) {
 // pieces of kFitPiece doubles (see fitted_value): polynomials of degree 6 in
 // x = (s - s_lo) / (s_hi - s_lo) - 1/2, normalized, within kFitTolerance per component of the
 // exact curve. A segment is evaluated per sample when Options::sample_rate says it will see fewer
-// than kFitWorth samples (a fit costs about that many evaluations); otherwise it is fitted.
+// than kFitWorth samples; otherwise it is fitted.
 constexpr int kFitDegree = 6;
 constexpr double kFitTolerance = 1e-7;
 constexpr double kFitCenter = 0.5;
-constexpr double kFitWorth = 12;
+constexpr double kFitWorth = 24;  // a fit costs about 20 (gentle) to 50 (fast segments) exact samples
 constexpr int kFitPiece = 2 + 12 + 8;  // s_lo, 1 / length, a0..a2 (double), a3..a6 (float)
 bool fit_per_sample(const Curve& c, size_t j);  // evaluate segment j per sample rather than fit it
 // The exact curve at u in [0, 1] and, when derivative is given and the curve has them, d/du.
@@ -171,7 +187,7 @@ inline void store_fitted(const double m[28], double* piece) {
 // ---- Euler curves (euler.cpp) ----
 // Unwrapped angles of every key into c->angles (padded, 3 each), from the normalized authored
 // keys; the first and last key of c->keys take the sign of the curve there.
-std::string build_euler(Curve* c);
+void build_euler(Curve* c);
 constexpr int kEulerStride = 12 + 6 + 1;  // angle coefs [power][axis], cos and sin at s = 0, bound
 void euler_segment(const Curve& c, size_t j, std::vector<double>* out);  // appends segment j's data
 // The rotation (x, y, z, w) at s of the exact data, and its derivative in s when d is given.

@@ -41,26 +41,7 @@ std::string fmt(double x) {
   return buf;
 }
 
-// One pass with no early exit (so it vectorizes): finite times that increase, finite values and
-// tangents, no zero quaternion. NaN fails every comparison.
-unsigned not_finite(std::span<const float> v) {
-  uint32_t bad = 0;  // the exponent of inf and NaN is all ones
-  for (float x : v) bad |= (std::bit_cast<uint32_t>(x) & 0x7F800000u) == 0x7F800000u;
-  return bad;
-}
-
-bool keys_look_valid(const Keys& k) {
-  unsigned bad = not_finite(k.times) | not_finite(k.values) | not_finite(k.in_tangents) | not_finite(k.out_tangents);
-  for (size_t i = 1; i < k.times.size(); ++i) bad |= !(k.times[i] > k.times[i - 1]);
-  if (k.kind == Kind::Rotation)
-    for (size_t i = 0; i + 4 <= k.values.size(); i += 4) {
-      const float* q = k.values.data() + i;
-      bad |= (q[0] == 0) & (q[1] == 0) & (q[2] == 0) & (q[3] == 0);
-    }
-  return !bad;
-}
-
-std::string check_keys(const Keys& k) {
+std::string check_shape(const Keys& k) {
   const size_t n = k.times.size();
   if (k.width < 1) return "width must be at least 1";
   if (k.kind == Kind::Rotation && k.width != 4) return "rotation keys must have width 4";
@@ -71,8 +52,12 @@ std::string check_keys(const Keys& k) {
   if (k.in_tangents.size() != k.out_tangents.size() ||
       (!k.in_tangents.empty() && k.in_tangents.size() != k.values.size()))
     return "tangents must be empty or one in- and one out-tangent per value";
-  if (keys_look_valid(k)) return "";
-  // Something is wrong: find the first problem to name it.
+  return "";
+}
+
+// The first bad key, named (the copies below found that there is one).
+std::string first_bad_key(const Keys& k) {
+  const size_t n = k.times.size();
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(k.times[i])) return "key " + std::to_string(i) + " has a non-finite time";
     if (i > 0 && !(k.times[i] > k.times[i - 1]))
@@ -88,7 +73,45 @@ std::string check_keys(const Keys& k) {
       if (q[0] == 0 && q[1] == 0 && q[2] == 0 && q[3] == 0)
         return "rotation key " + std::to_string(i) + " is the zero quaternion";
     }
-  return "";
+  return "key check failed";
+}
+
+// Whether every float is finite (the exponent of inf and NaN is all ones), with no early exit
+// so that it vectorizes.
+bool all_finite(const float* v, size_t n) {
+  uint32_t bad = 0;
+  for (size_t i = 0; i < n; ++i) bad |= (std::bit_cast<uint32_t>(v[i]) & 0x7F800000u) == 0x7F800000u;
+  return !bad;
+}
+
+// Appends src to *dst (capacity reserved for `extra` more) and checks it, block by block so each
+// block is checked while it sits in the cache; dst null: check only.
+bool copy_finite(std::span<const float> src, std::vector<float>* dst, size_t extra) {
+  if (!dst) return all_finite(src.data(), src.size());
+  constexpr size_t kBlock = 2048;
+  dst->reserve(src.size() + extra);
+  bool ok = true;
+  for (size_t i = 0; i < src.size(); i += kBlock) {
+    const size_t n = std::min(kBlock, src.size() - i);
+    dst->insert(dst->end(), src.begin() + i, src.begin() + i + n);
+    ok &= all_finite(dst->data() + i, n);
+  }
+  return ok;
+}
+
+// Key times into knots (room for a closing key): true when finite and increasing.
+bool copy_times(std::span<const float> t, std::vector<double>* knots) {
+  knots->reserve(t.size() + 1);
+  knots->assign(t.begin(), t.end());
+  uint32_t bad = !all_finite(t.data(), t.size());
+  for (size_t i = 1; i < t.size(); ++i) bad |= !(t[i] > t[i - 1]);
+  return !bad;
+}
+
+bool no_zero_quaternion(std::span<const float> v) {
+  uint32_t bad = 0;
+  for (size_t i = 0; i + 4 <= v.size(); i += 4) bad |= (v[i] == 0) & (v[i + 1] == 0) & (v[i + 2] == 0) & (v[i + 3] == 0);
+  return !bad;
 }
 
 std::string check_options(Mode mode, Kind kind, bool tangents, const Options& o) {
@@ -143,113 +166,90 @@ std::span<const Mode> all_modes() { return kAllModes; }
 
 bool mode_is_rotation_only(Mode m) { return m == Mode::Slerp || m == Mode::BezierSphere || m == Mode::Euler; }
 
-std::string build_curve(const Keys& keys, Mode mode, const Options& o, Curve* out) {
-  *out = Curve{};
-  if (std::string e = check_keys(keys); !e.empty()) return e;
-  const bool tangents = !keys.in_tangents.empty();
-  if (std::string e = check_options(mode, keys.kind, tangents, o); !e.empty()) return e;
+namespace {
 
-  const int w = keys.width;
-  const int n = int(keys.times.size());
-  const bool rot = keys.kind == Kind::Rotation;
-  Curve& c = *out;
-  c.mode = mode;
-  c.kind = keys.kind;
-  c.width = w;
-  c.loop = o.loop;
-  c.options = o;
-
-  // A loop closes itself when the last key repeats the first (for rotations its negation is
-  // the same rotation) and no longer period is asked for; otherwise the period adds the closing
-  // key. A period that matches the key range up to float rounding of the times is that range
-  // (a closing key a rounding error after the last would make a degenerate segment).
+// Whether a loop needs a closing key at t_first + period, or why it cannot loop. A loop closes
+// itself when the last key repeats the first (for rotations its negation is the same rotation)
+// and no longer period is asked for; otherwise the period adds the closing key. A period that
+// matches the key range up to float rounding of the times is that range (a closing key a
+// rounding error after the last would make a degenerate segment).
+std::string closing_key(const Keys& keys, const Options& o, bool* append) {
+  *append = false;
+  const int n = int(keys.times.size()), w = keys.width;
   const float* first = keys.values.data();
   const float* last = keys.values.data() + size_t(n - 1) * w;
-  const bool repeats = n >= 2 && (same_bits(first, last, w) || (rot && negated_bits(first, last, w)));
+  const bool repeats =
+      n >= 2 && (same_bits(first, last, w) || (keys.kind == Kind::Rotation && negated_bits(first, last, w)));
   const double t_first = keys.times[0], t_last = keys.times[n - 1];
   // Four float ulps of the last time: rounding of a stored time, relative to the times themselves
   // (a fixed fraction of t refused valid periods of short tracks far from t = 0).
   const float t_last_f = float(std::abs(t_last));
   const double slack = 4.0 * (double(std::nextafter(t_last_f, INFINITY)) - double(t_last_f));
   const bool longer = o.period > 0 && t_first + o.period > t_last + slack;
-  bool append = false;
   if (o.loop && o.period > 0 && t_first + o.period < t_last - slack)
     return "loop period " + fmt(o.period) + " s is shorter than the key range " + fmt(t_last - t_first) + " s";
   if (o.loop && (n >= 2 || o.period > 0) && !(repeats && !longer)) {  // one key, no period: constant
     if (!(o.period > 0)) return "loop needs a period when the last key differs from the first";
     if (!longer)
       return "loop period " + fmt(o.period) + " s must exceed the key range " + fmt(t_last - t_first) + " s";
-    append = true;
+    *append = true;
   }
-  const int m = n + (append ? 1 : 0);
+  return "";
+}
 
-  // The keys (closing key included): knots in double, values as authored; what the curve outputs
-  // exactly at key times.
-  c.knots.assign(keys.times.begin(), keys.times.end());
-  c.keys.reserve(size_t(m) * w);
-  c.keys.assign(keys.values.begin(), keys.values.end());
-  if (append) {
-    c.knots.push_back(t_first + o.period);
-    c.keys.insert(c.keys.end(), first, first + w);
+// The keys: knots in double, values as authored (what the curve outputs exactly at key times),
+// cubicspline's tangents, with room for a loop's closing key; false when a key is bad.
+bool copy_keys(const Keys& keys, Mode mode, Curve* c) {
+  const size_t w = size_t(keys.width);
+  const bool cubic = mode == Mode::CubicSpline;
+  bool ok = copy_times(keys.times, &c->knots);
+  ok &= copy_finite(keys.values, &c->keys, w);
+  ok &= copy_finite(keys.in_tangents, cubic ? &c->in_tangents : nullptr, w);
+  ok &= copy_finite(keys.out_tangents, cubic ? &c->out_tangents : nullptr, w);
+  if (keys.kind == Kind::Rotation) ok &= no_zero_quaternion(keys.values);
+  return ok;
+}
+
+// A loop's closing key at t_first + period holds the first key (and its tangents).
+void append_closing_key(double period, Curve* c) {
+  const size_t w = size_t(c->width);
+  c->knots.push_back(c->knots[0] + period);
+  c->keys.insert(c->keys.end(), c->keys.begin(), c->keys.begin() + w);
+  if (!c->in_tangents.empty()) {
+    c->in_tangents.insert(c->in_tangents.end(), c->in_tangents.begin(), c->in_tangents.begin() + w);
+    c->out_tangents.insert(c->out_tangents.end(), c->out_tangents.begin(), c->out_tangents.begin() + w);
   }
+}
 
-  auto finish = [&]() {
-    const float* k0 = c.keys.data();
-    const float* kn = c.keys.data() + c.keys.size() - w;
-    c.loop_sign = (c.loop && !same_bits(k0, kn, w)) ? -1.0f : 1.0f;
-    return std::string();
-  };
-
-  // One key, step, and cubicspline take the keys as authored.
-  if (m == 1 || mode == Mode::Step) {
-    c.form = Form::Step;
-    return finish();
-  }
-  if (mode == Mode::CubicSpline) {
-    // glTF CUBICSPLINE: segment j uses b_j (out of key j) and a_{j+1} (in of key j + 1), per
-    // second, components as authored; rotations are normalized after evaluation. The closing key
-    // of a loop takes the first key's tangents.
-    c.in_tangents.assign(keys.in_tangents.begin(), keys.in_tangents.end());
-    c.out_tangents.assign(keys.out_tangents.begin(), keys.out_tangents.end());
-    if (append) {
-      c.in_tangents.insert(c.in_tangents.end(), keys.in_tangents.begin(), keys.in_tangents.begin() + w);
-      c.out_tangents.insert(c.out_tangents.end(), keys.out_tangents.begin(), keys.out_tangents.begin() + w);
+// Flips each key onto the hemisphere of the one before it (normalized, as evaluated), so slerp
+// and the component-wise cubics take the short way and the output is continuous. Scaling does
+// not change the sign of a dot product, so the raw keys decide it, unless it is so close to 0
+// that rounding could (then the normalized keys decide, as they are evaluated).
+void align_hemispheres(Curve* c) {
+  const int m = key_count(*c);
+  float* key = c->keys.data();
+  for (int k = 1; k < m; ++k) {
+    float* q = key + size_t(k) * 4;
+    const float* p = q - 4;
+    const double dot = double(q[0]) * p[0] + double(q[1]) * p[1] + double(q[2]) * p[2] + double(q[3]) * p[3];
+    const double scale = (double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]) +
+                         (double(p[0]) * p[0] + double(p[1]) * p[1] + double(p[2]) * p[2] + double(p[3]) * p[3]);
+    const bool flip = std::abs(dot) > 1e-12 * scale ? dot < 0 : glm::dot(unit_key(*c, k), unit_key(*c, k - 1)) < 0;
+    if (flip) {
+      if (c->flipped.empty()) c->flipped.assign(size_t(m), 0);
+      c->flipped[size_t(k)] = 1;
+      for (int i = 0; i < 4; ++i) q[i] = -q[i];
     }
-    c.form = rot ? Form::HermiteNormalized : Form::Hermite;
-    return finish();
   }
+}
 
-  const bool open = !o.loop;
-  c.zero_first = c.zero_last = open && o.ends == Ends::ZeroSlope;
-  pad_times(&c);
-  if (rot && mode == Mode::Euler) {
-    c.form = o.euler_curve == Mode::Step ? Form::Step : Form::Euler;
-    if (std::string e = build_euler(&c); !e.empty()) return e;
-    if (c.form == Form::Euler) c.cache_at.assign(size_t(m - 1), -1);
-    return finish();
-  }
-  if (rot) {
-    // Flip each key onto the hemisphere of the one before it (normalized, as evaluated), so slerp
-    // and the component-wise cubics take the short way and the output is continuous. Scaling
-    // does not change the sign of a dot product, so the raw keys decide it, unless it is so
-    // close to 0 that rounding could (then the normalized keys decide, as they are evaluated).
-    float* key = c.keys.data();
-    for (int k = 1; k < m; ++k) {
-      float* q = key + size_t(k) * 4;
-      const float* p = q - 4;
-      const double dot = double(q[0]) * p[0] + double(q[1]) * p[1] + double(q[2]) * p[2] + double(q[3]) * p[3];
-      const double scale = (double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]) +
-                           (double(p[0]) * p[0] + double(p[1]) * p[1] + double(p[2]) * p[2] + double(p[3]) * p[3]);
-      const bool flip = std::abs(dot) > 1e-12 * scale ? dot < 0 : glm::dot(unit_key(c, k), unit_key(c, k - 1)) < 0;
-      if (flip) {
-        if (c.flipped.empty()) c.flipped.assign(size_t(m), 0);
-        c.flipped[size_t(k)] = 1;
-        for (int i = 0; i < 4; ++i) q[i] = -q[i];
-      }
-    }
-    const glm::dvec4 q1 = unit_key(c, 0), q2 = unit_key(c, 1), qm1 = unit_key(c, m - 2), qm = unit_key(c, m - 1);
+// The virtual keys beyond the ends (open: extrapolated; loop: across the seam).
+void pad_keys(Curve* c) {
+  const int m = key_count(*c), w = c->width;
+  if (c->kind == Kind::Rotation) {
+    const glm::dvec4 q1 = unit_key(*c, 0), q2 = unit_key(*c, 1), qm1 = unit_key(*c, m - 2), qm = unit_key(*c, m - 1);
     glm::dvec4 before, after;
-    if (open) {
+    if (!c->loop) {
       before = double_arc(q2, q1);
       after = double_arc(qm1, qm);
     } else {
@@ -257,26 +257,75 @@ std::string build_curve(const Keys& keys, Mode mode, const Options& o, Curve* ou
       before = sign * qm1;
       after = sign * q2;
     }
-    c.pads = {before.x, before.y, before.z, before.w, after.x, after.y, after.z, after.w};
-  } else {
-    std::vector<double> v(4 * size_t(w));
-    for (int i = 0; i < w; ++i) {
-      v[i] = c.keys[i];
-      v[w + i] = c.keys[size_t(w) + i];
-      v[2 * w + i] = c.keys[size_t(m - 2) * w + i];
-      v[3 * w + i] = c.keys[size_t(m - 1) * w + i];
-    }
-    c.pads.assign(2 * size_t(w), 0.0);
-    if (open) pad_linear(&v[0], &v[w], &v[2 * w], &v[3 * w], w, &c.pads[0], &c.pads[w]);
-    else pad_cyclic(&v[w], &v[2 * w], w, 1.0, nullptr, &c.pads[0], &c.pads[w]);
+    c->pads = {before.x, before.y, before.z, before.w, after.x, after.y, after.z, after.w};
+    return;
   }
+  std::vector<double> v(4 * size_t(w));
+  for (int i = 0; i < w; ++i) {
+    v[i] = c->keys[i];
+    v[w + i] = c->keys[size_t(w) + i];
+    v[2 * w + i] = c->keys[size_t(m - 2) * w + i];
+    v[3 * w + i] = c->keys[size_t(m - 1) * w + i];
+  }
+  c->pads.assign(2 * size_t(w), 0.0);
+  if (!c->loop) pad_linear(&v[0], &v[w], &v[2 * w], &v[3 * w], w, &c->pads[0], &c->pads[w]);
+  else pad_cyclic(&v[w], &v[2 * w], w, 1.0, nullptr, &c->pads[0], &c->pads[w]);
+}
 
-  if (mode == Mode::Linear || mode == Mode::Slerp) c.form = rot ? Form::Slerp : Form::Lerp;
-  else if (is_hermite(mode)) c.form = rot ? Form::HermiteNormalized : Form::Hermite;
-  else if (mode == Mode::BezierSphere) c.form = Form::Bezier;
-  else return std::string("mode ") + mode_name(mode) + " is not handled";
-  if (c.form != Form::Lerp) c.cache_at.assign(size_t(m - 1), -1);
-  return finish();
+// The form that evaluates mode on keys of this kind.
+Form form_of(Mode mode, bool rot, const Options& o) {
+  switch (mode) {
+    case Mode::Step: return Form::Step;
+    case Mode::Linear: case Mode::Slerp: return rot ? Form::Slerp : Form::Lerp;
+    case Mode::CubicSpline: return rot ? Form::HermiteNormalized : Form::Hermite;
+    case Mode::BezierSphere: return Form::Bezier;
+    case Mode::Euler: return o.euler_curve == Mode::Step ? Form::Step : Form::Euler;
+    default: return rot ? Form::HermiteNormalized : Form::Hermite;  // the Hermite modes
+  }
+}
+
+}  // namespace
+
+std::string build_curve(const Keys& keys, Mode mode, const Options& o, Curve* out) {
+  *out = Curve{};
+  if (std::string e = check_shape(keys); !e.empty()) return e;
+  Curve& c = *out;
+  c.width = keys.width;
+  if (!copy_keys(keys, mode, &c)) {
+    *out = Curve{};
+    return first_bad_key(keys);
+  }
+  bool append = false;
+  std::string e = check_options(mode, keys.kind, !keys.in_tangents.empty(), o);
+  if (e.empty()) e = closing_key(keys, o, &append);
+  if (!e.empty()) {
+    *out = Curve{};
+    return e;
+  }
+  c.mode = mode;
+  c.kind = keys.kind;
+  c.loop = o.loop;
+  c.options = o;
+  if (append) append_closing_key(o.period, &c);
+  const int m = key_count(c);
+  const bool rot = keys.kind == Kind::Rotation;
+  // One key, step and cubicspline take the keys as authored; the other modes need neighbours.
+  c.form = m == 1 ? Form::Step : form_of(mode, rot, o);
+  if (m > 1 && mode != Mode::Step && mode != Mode::CubicSpline) {
+    c.zero_first = c.zero_last = !o.loop && o.ends == Ends::ZeroSlope;
+    pad_times(&c);
+    if (mode == Mode::Euler) {
+      if (c.form == Form::Euler) build_euler(&c);
+    } else {
+      if (rot && !(c.form == Form::Slerp && o.keep_key_signs)) align_hemispheres(&c);
+      pad_keys(&c);
+    }
+  }
+  if (c.form != Form::Step && c.form != Form::Lerp && mode != Mode::CubicSpline) c.cache_at.assign(size_t(m - 1), -1);
+  const float* k0 = c.keys.data();
+  const float* kn = c.keys.data() + c.keys.size() - c.width;
+  c.loop_sign = (c.loop && !same_bits(k0, kn, c.width)) ? -1.0f : 1.0f;
+  return "";
 }
 
 double curve_start(const Curve& c) { return c.knots.empty() ? 0.0 : c.knots.front(); }

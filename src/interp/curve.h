@@ -12,7 +12,7 @@
 //  - A time exactly on a key gives that key's value bit for bit. For rotations the curve is kept
 //    hemisphere-continuous, so a key may come out as its exact negation (the same rotation) when
 //    continuity with the keys before it requires the flip (never for step and cubicspline, whose
-//    keys come out as authored).
+//    keys come out as authored, nor for linear with Options::keep_key_signs).
 //  - Open curves clamp outside the key range (glTF), derivative 0 there.
 //  - Looped curves repeat outside [curve_start, curve_end]: value(t + period) = value(t), times
 //    loop_sign for rotations (-1 when the loop's quaternions close on the other hemisphere).
@@ -75,6 +75,12 @@ struct Options {
   // curve sampled over and over). Either way the curve is within 1e-7 of the construction, and
   // the same options always give the same bits.
   double sample_rate = 0;
+  // Rotations under linear, as glTF plays LINEAR (Appendix C): each segment slerps from its first
+  // key as authored along the shorter arc, so every key comes out as authored, bit for bit, and
+  // the quaternions change hemisphere where the keys do (the rotations stay continuous). Off:
+  // keys are first flipped onto one hemisphere, so the quaternions are continuous too, which
+  // derivatives across keys need (for CUBICSPLINE output). Other modes ignore it.
+  bool keep_key_signs = false;
 };
 
 // One channel's keys, glTF layout: values are key_count * width floats (key k's components at

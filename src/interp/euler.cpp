@@ -102,7 +102,7 @@ inline void compose(const math::EulerOrder& order, const double c[3], const doub
 
 }  // namespace
 
-std::string build_euler(Curve* c) {
+void build_euler(Curve* c) {
   const int n = key_count(*c);
   const bool closed = c->loop;
   const math::EulerOrder& order = c->options.euler_order;
@@ -146,7 +146,6 @@ std::string build_euler(Curve* c) {
     if (glm::dot(qe, unit_key(*c, k)) < 0)
       for (int i = 0; i < 4; ++i) c->keys[size_t(k) * 4 + i] = -c->keys[size_t(k) * 4 + i];
   }
-  return "";
 }
 
 // The exact curve's data of segment j (kEulerStride doubles).

@@ -104,29 +104,13 @@ Tangent key_tangent(Mode mode, const Options& o, double tp, double t, double tn,
   }
 }
 
-// Hermite (glTF 2.0 Appendix C): (2s^3-3s^2+1) v0 + (s^3-2s^2+s) h m0 + (-2s^3+3s^2) v1
-// + (s^3-s^2) h m1, collected by powers of s.
-inline void hermite_powers(double v0, double v1, double h, double m0, double m1, double* a, int w) {
-  a[0] = v0;
-  a[w] = h * m0;
-  a[2 * w] = 3 * (v1 - v0) - 2 * h * m0 - h * m1;
-  a[3 * w] = 2 * (v0 - v1) + h * m0 + h * m1;
-}
-
 }  // namespace
 
 void hermite_segment(const Curve& c, Mode curve, size_t j, double* a) {
   const int n = key_count(c);
   const int i = int(j) + 1;  // padded index of key j
   const double t0 = c.knots[j], t1 = c.knots[j + 1], h = t1 - t0;
-  if (c.mode == Mode::CubicSpline) {
-    const int w = c.width;
-    const float* v0 = c.keys.data() + j * w;
-    const float* m0 = c.out_tangents.data() + j * w;
-    const float* m1 = c.in_tangents.data() + (j + 1) * w;
-    for (int k = 0; k < w; ++k) hermite_powers(v0[k], v0[w + k], h, m0[k], m1[k], a + k, w);
-    return;
-  }
+  if (c.mode == Mode::CubicSpline) return cubicspline_segment(c, j, c.width, a);
   const double tp = padded_time(c, i - 1), tn = padded_time(c, i + 2);
   const bool zero0 = c.zero_first && j == 0, zero1 = c.zero_last && int(j) + 2 == n;
   auto one = [&](int k, int w, double vp, double v0, double v1, double vn) {

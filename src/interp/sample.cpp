@@ -77,20 +77,17 @@ template <bool Deriv>
   }
 }
 
-// Value of the segment at s into v and, when Deriv, its per-second derivative into d. Bezier
-// segments: the construction when not fitted, else the piece that holds s.
+// Value of the segment at s into v and, when Deriv, its per-second derivative into d. Bezier and
+// euler segments: the exact curve when not fitted, else the fitted piece that holds s.
 template <Form F, int WT, bool Deriv>
 inline void eval_piece(const Curve& c, const Seg& g, double s, int W, float* v, float* d) {
   if constexpr (F == Form::Step) {
     std::memcpy(v, g.key, sizeof(float) * W);
     if constexpr (Deriv) std::fill(d, d + W, 0.0f);
   } else if constexpr (F == Form::Lerp) {
-    const float* k0 = g.key;
-    const float* k1 = g.key + W;
-    for (int comp = 0; comp < W; ++comp) {  // seed: v = (1 - s) v_j + s v_{j+1}
-      const double a0 = k0[comp], a1 = double(k1[comp]) - a0;
-      v[comp] = float(a0 + a1 * s);
-      if constexpr (Deriv) d[comp] = float(a1 * g.inv);
+    for (int comp = 0; comp < W; ++comp) {  // seed: v = (1 - s) v_j + s v_{j+1} = v_j + s (v_{j+1} - v_j)
+      v[comp] = float(g.a[comp] + g.a[W + comp] * s);
+      if constexpr (Deriv) d[comp] = float(g.a[W + comp] * g.inv);
     }
   } else if constexpr (F == Form::Slerp) {
     const double* a = g.a;
@@ -130,18 +127,26 @@ inline void eval_piece(const Curve& c, const Seg& g, double s, int W, float* v, 
   }
 }
 
-// Segment j's data for a run of samples; cubicspline's coefficients come from its keys each time
-// (scratch), the other prepared forms from the cache.
-template <Form F>
+// Segment j's data for a run of samples: lerp's and cubicspline's coefficients come from the keys
+// for each run (into scratch), the prepared forms' from the cache.
+template <Form F, int WT>
 inline Seg segment(const Curve& c, size_t j, int W, double* scratch) {
+  if constexpr (WT > 0) W = WT;
   Seg g{nullptr, c.keys.data() + j * size_t(W), 0.0};
   if constexpr (F == Form::Step || F == Form::Lerp) {
     g.inv = 1.0 / (c.knots[j + 1] - c.knots[j]);
+    if constexpr (F == Form::Lerp) {
+      for (int comp = 0; comp < W; ++comp) {
+        scratch[comp] = g.key[comp];
+        scratch[W + comp] = double(g.key[W + comp]) - scratch[comp];
+      }
+      g.a = scratch;
+    }
     return g;
   }
   if constexpr (F == Form::Hermite || F == Form::HermiteNormalized) {
     if (c.mode == Mode::CubicSpline) {
-      hermite_segment(c, c.mode, j, scratch);
+      cubicspline_segment(c, j, W, scratch);
       g.a = scratch;
       g.inv = 1.0 / (c.knots[j + 1] - c.knots[j]);
       return g;
@@ -228,7 +233,7 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
     const double u = times[i] - shift;
     if (u >= lo && u < hi) {
       while (u >= knots[p + 1]) ++p;
-      i = run_segment<F, WT, Deriv>(c, segment<F>(c, p, W, scratch), p, times, i, n, shift, W, values, derivs);
+      i = run_segment<F, WT, Deriv>(c, segment<F, WT>(c, p, W, scratch), p, times, i, n, shift, W, values, derivs);
       continue;
     }
     float* v = values + i * W;
@@ -239,7 +244,7 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
     } else {
       // At the last key: its value and the incoming derivative; beyond it the curve is flat.
       if constexpr (Deriv) {
-        if (u == hi && segments > 0) eval_piece<F, WT, true>(c, segment<F>(c, segments - 1, W, scratch), 1.0, W, v, d);
+        if (u == hi && segments > 0) eval_piece<F, WT, true>(c, segment<F, WT>(c, segments - 1, W, scratch), 1.0, W, v, d);
         else std::fill(d, d + W, 0.0f);
       }
       std::memcpy(v, last_key, sizeof(float) * W);

@@ -29,7 +29,10 @@ glm::dvec4 slerp_arc(const glm::dvec4& a, const glm::dvec4& b, double u) {
 glm::dvec4 double_arc(const glm::dvec4& p, const glm::dvec4& q) { return 2 * glm::dot(p, q) * q - p; }
 
 void slerp_segment(const Curve& c, size_t j, double* a) {
-  const glm::dvec4 q0 = unit_key(c, int(j)), q1 = unit_key(c, int(j) + 1);
+  const glm::dvec4 q0 = unit_key(c, int(j));
+  glm::dvec4 q1 = unit_key(c, int(j) + 1);
+  // Keys kept as authored: the shorter arc from this segment's first key (glTF Appendix C).
+  if (c.options.keep_key_signs && glm::dot(q0, q1) < 0) q1 = -q1;
   // slerp as a rotation in the plane of q0 and q1: cos(s W) q0 + sin(s W) q_perp, where q_perp
   // is the unit vector of that plane orthogonal to q0 (Gram-Schmidt, fine for tiny W too).
   const double omega = arc_angle(q0, q1);

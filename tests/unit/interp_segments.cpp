@@ -136,7 +136,7 @@ TEST(InterpSegments, BezierSeriesIsTheSeedsConstructionToRounding) {
     }
 }
 
-// Per sample (a sample rate that sees each 0.2 to 1 s segment under 12 times) bezier-sphere is the
+// Per sample (a sample rate that sees each 0.2 to 1 s segment under 24 times) bezier-sphere is the
 // construction rounded to float; fitted (no rate), within the fit's 1e-7.
 TEST(InterpSegments, BezierPerSampleAndFittedBothMatchTheConstruction) {
   for (double h : {1.0, 1.0 / 3})
@@ -197,6 +197,33 @@ TEST(InterpSegments, EulerPerSampleIsItsAngleCurve) {
   }
 }
 
+// Big turns inside one segment (a half angle over 90 degrees: the library's sin and cos rather
+// than the series from the segment's start), per sample and fitted.
+TEST(InterpSegments, EulerTurnsOfMoreThanHalfACircleInOneSegment) {
+  const std::vector<double> deg = {0, 170, 340, 510, 600};
+  const std::vector<float> times = {0, 1, 2, 3, 4};
+  std::vector<double> rad;
+  Track t;
+  t.kind = Kind::Rotation;
+  t.width = 4;
+  t.times = times;
+  for (double d : deg) {
+    rad.push_back(d * M_PI / 180);
+    const glm::dvec4 q = axis_angle({0, 1, 0}, rad.back());
+    for (int c = 0; c < 4; ++c) t.values.push_back(float(q[c]));
+  }
+  for (double rate : {1.0, 0.0}) {
+    Options o;
+    o.sample_rate = rate;
+    o.euler_curve = Mode::CatmullRom;
+    ASSERT_TRUE(math::parse_euler_order("yxz", &o.euler_order));
+    const interp::Curve c = build(t, Mode::Euler, o);
+    for (double x = 0; x <= 4; x += 0.03125)
+      EXPECT_LT(rot_dist(q4(at(c, x)), axis_angle({0, 1, 0}, ref_catmull_rom(times, rad, x))), rate > 0 ? 6e-8 : 1.5e-7)
+          << "rate " << rate << " t " << x;
+  }
+}
+
 // Which segments are fitted follows the rate: a segment that will see fewer samples than a fit
 // costs is evaluated per sample, a long one is fitted, and the curve stays one curve across the
 // boundary: keys exact, the direction of turning continuous (bezier-sphere's speed jumps where
@@ -207,7 +234,7 @@ TEST(InterpSegments, SampleRateChoosesPerSegment) {
   t.times = {0, 0.1f, 0.2f, 5.2f, 5.3f, 10.3f};
   for (Mode m : {Mode::BezierSphere, Mode::Euler}) {
     Options o;
-    o.sample_rate = 10;  // 1 sample in 0.1 s, 50 in 5 s
+    o.sample_rate = 10;  // 1 sample in 0.1 s, 50 in 5 s: fitted only from 24
     o.euler_curve = Mode::CatmullRom;
     interp::Curve c = build(t, m, o);
     expect_keys_exact(t, m, o);
@@ -223,4 +250,27 @@ TEST(InterpSegments, SampleRateChoosesPerSegment) {
       else EXPECT_LT(glm::length(l - r), 1e-4 * std::max(1.0, glm::length(r))) << "key " << k;
     }
   }
+}
+
+// glTF LINEAR playback of rotations (Options::keep_key_signs): keys come out as authored, bit for
+// bit, and each segment is the shorter-arc slerp from its first key (Appendix C); the same
+// rotations as the hemisphere-aligned curve.
+TEST(InterpSegments, LinearKeepingKeySignsIsGltfPlayback) {
+  const Track t = rotation_track(14, 51, 1.4);  // random signs
+  Options o;
+  o.keep_key_signs = true;
+  const interp::Curve c = build(t, Mode::Linear, o), aligned = build(t, Mode::Linear);
+  const std::vector<float> keys = sample(c, std::vector<double>(t.times.begin(), t.times.end()));
+  EXPECT_TRUE(same_bytes(keys, t.values));
+  double worst = 0, worst_aligned = 0;
+  for (size_t j = 0; j + 1 < t.count(); ++j)
+    for (double u : {0.1, 0.35, 0.5, 0.8, 0.99}) {
+      const double x = t.times[j] + u * (double(t.times[j + 1]) - t.times[j]);
+      const glm::dvec4 want = ref_slerp(q4(t.values, j), q4(t.values, j + 1), u, true);
+      const glm::dvec4 got = q4(at(c, x));
+      worst = std::max(worst, glm::length(got - want));  // the same quaternion, not only the rotation
+      worst_aligned = std::max(worst_aligned, rot_dist(got, q4(at(aligned, x))));
+    }
+  EXPECT_LT(worst, 2e-7);
+  EXPECT_LT(worst_aligned, 1e-7);
 }

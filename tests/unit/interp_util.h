@@ -176,6 +176,19 @@ inline std::vector<glm::dvec4> padded_keys(const Track& t) {
   return q;
 }
 
+// Catmull-Rom on scalars written from the formula, with linearly extrapolated end keys.
+inline double ref_catmull_rom(const std::vector<float>& t, const std::vector<double>& v, double x) {
+  const size_t n = t.size();
+  size_t j = 0;
+  while (j + 2 < n && x >= t[j + 1]) ++j;
+  auto key_t = [&](long k) { return k < 0 ? 2.0 * t[0] - t[1] : k >= long(n) ? 2.0 * t[n - 1] - t[n - 2] : double(t[k]); };
+  auto key_v = [&](long k) { return k < 0 ? 2 * v[0] - v[1] : k >= long(n) ? 2 * v[n - 1] - v[n - 2] : v[k]; };
+  auto m = [&](long k) { return (key_v(k + 1) - key_v(k - 1)) / (key_t(k + 1) - key_t(k - 1)); };
+  const double h = key_t(j + 1) - key_t(j), s = (x - key_t(j)) / h;
+  return (2 * s * s * s - 3 * s * s + 1) * key_v(j) + (s * s * s - 2 * s * s + s) * h * m(j) +
+         (-2 * s * s * s + 3 * s * s) * key_v(j + 1) + (s * s * s - s * s) * h * m(j + 1);
+}
+
 inline std::vector<Mode> vector_modes() {
   return {Mode::Step, Mode::Linear, Mode::FiniteDifference, Mode::Cardinal, Mode::CatmullRom,
           Mode::KochanekBartels};
