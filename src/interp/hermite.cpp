@@ -73,65 +73,90 @@ void pad_times(Curve* c) {
 
 namespace {
 
-// Per-second tangents at a key (value v at time t) from its neighbours: incoming and outgoing.
-struct Tangent {
-  double in, out;
+// The keys j - 1 .. j + 2 around segment j, as evaluated (width doubles each), and their times.
+struct Neighbours {
+  double t[4];
+  const double* v[4];
 };
-Tangent key_tangent(Mode mode, const Options& o, double tp, double t, double tn, double vp, double v, double vn) {
+
+// Per-second tangents of one flavour at the two keys of a segment, from their neighbours:
+// out at key j (keys j - 1, j, j + 1) and in at key j + 1 (keys j, j + 1, j + 2).
+struct Slopes {
+  double hp, hn, h2;  // t - t_prev, t_next - t, t_next - t_prev
+  explicit Slopes(double tp, double t, double tn) : hp(t - tp), hn(tn - t), h2(tn - tp) {}
+};
+
+template <Mode M>
+void hermite_rows(const Options& o, const Neighbours& k, bool zero0, bool zero1, int w, double* a) {
+  const Slopes s0(k.t[0], k.t[1], k.t[2]), s1(k.t[1], k.t[2], k.t[3]);
+  const double h = k.t[2] - k.t[1];
   const double T = o.tension, C = o.continuity, B = o.bias;
-  const double hp = t - tp, hn = tn - t, h2 = tn - tp;
-  const double d_prev = (v - vp) / hp, d_next = (vn - v) / hn;
-  switch (mode) {
-    case Mode::FiniteDifference: {  // seed: m_k = d_next / 2 + d_prev / 2
-      const double m = (d_prev + d_next) / 2;
-      return {m, m};
-    }
-    case Mode::Cardinal:
-    case Mode::CatmullRom: {  // seed: m_k = (1 - c) (v_{k+1} - v_{k-1}) / (t_{k+1} - t_{k-1})
-      const double c_card = mode == Mode::Cardinal ? o.tension : 0.0;
-      const double m = (1 - c_card) * (vn - vp) / h2;
-      return {m, m};
-    }
-    case Mode::KochanekBartels: {
-      // Kochanek and Bartels 1984 (seed-notes.md): weights of the incoming and outgoing slopes.
-      const double out_prev = (1 - T) * (1 + B) * (1 + C) / 2, out_next = (1 - T) * (1 - B) * (1 - C) / 2;
-      const double in_prev = (1 - T) * (1 + B) * (1 - C) / 2, in_next = (1 - T) * (1 - B) * (1 + C) / 2;
-      return {in_prev * d_prev + in_next * d_next, out_prev * d_prev + out_next * d_next};
-    }
-    default:
-      assert(false);
-      return {0, 0};
+  // Kochanek and Bartels 1984 (seed-notes.md): weights of the incoming and outgoing slopes.
+  const double out_prev = (1 - T) * (1 + B) * (1 + C) / 2, out_next = (1 - T) * (1 - B) * (1 - C) / 2;
+  const double in_prev = (1 - T) * (1 + B) * (1 - C) / 2, in_next = (1 - T) * (1 - B) * (1 + C) / 2;
+  const double c_card = M == Mode::Cardinal ? o.tension : 0.0;
+  // The tangent (out when `out`, else in) at a key of value v between vp and vn.
+  auto tangent = [&](const Slopes& sl, double vp, double v, double vn, bool out) {
+    const double d_prev = (v - vp) / sl.hp, d_next = (vn - v) / sl.hn;
+    if constexpr (M == Mode::FiniteDifference) return (d_prev + d_next) / 2;  // seed: m_k = d_next / 2 + d_prev / 2
+    // seed: m_k = (1 - c) (v_{k+1} - v_{k-1}) / (t_{k+1} - t_{k-1})
+    if constexpr (M == Mode::Cardinal || M == Mode::CatmullRom) return (1 - c_card) * (vn - vp) / sl.h2;
+    if constexpr (M == Mode::KochanekBartels)
+      return out ? out_prev * d_prev + out_next * d_next : in_prev * d_prev + in_next * d_next;
+  };
+  for (int c = 0; c < w; ++c) {
+    const double vp = k.v[0][c], v0 = k.v[1][c], v1 = k.v[2][c], vn = k.v[3][c];
+    const double m0 = zero0 ? 0.0 : tangent(s0, vp, v0, v1, true);
+    const double m1 = zero1 ? 0.0 : tangent(s1, v0, v1, vn, false);
+    hermite_powers(v0, v1, h, m0, m1, a + c, w);
   }
+}
+
+// Padded key i as evaluated, w doubles (into buf when it has to be converted).
+const double* row(const Curve& c, int i, int w, double* buf) {
+  if (!c.angles.empty()) return c.angles.data() + size_t(i) * 3;
+  const int n = key_count(c);
+  if (i <= 0) return c.pads.data();
+  if (i > n) return c.pads.data() + w;
+  if (c.kind == Kind::Rotation) {
+    const glm::dvec4 q = unit_key(c, i - 1);
+    for (int k = 0; k < 4; ++k) buf[k] = q[k];
+    return buf;
+  }
+  const float* key = c.keys.data() + size_t(i - 1) * w;
+  for (int k = 0; k < w; ++k) buf[k] = key[k];
+  return buf;
 }
 
 }  // namespace
 
 void hermite_segment(const Curve& c, Mode curve, size_t j, double* a) {
-  const int n = key_count(c);
-  const int i = int(j) + 1;  // padded index of key j
-  const double t0 = c.knots[j], t1 = c.knots[j + 1], h = t1 - t0;
   if (c.mode == Mode::CubicSpline) return cubicspline_segment(c, j, c.width, a);
-  const double tp = padded_time(c, i - 1), tn = padded_time(c, i + 2);
-  const bool zero0 = c.zero_first && j == 0, zero1 = c.zero_last && int(j) + 2 == n;
-  auto one = [&](int k, int w, double vp, double v0, double v1, double vn) {
-    if (curve == Mode::Linear) {  // seed: v = (1 - s) v_j + s v_{j+1}
-      a[k] = v0;
-      a[w + k] = v1 - v0;
-      a[2 * w + k] = a[3 * w + k] = 0;
-      return;
-    }
-    const double m0 = zero0 ? 0.0 : key_tangent(curve, c.options, tp, t0, t1, vp, v0, v1).out;
-    const double m1 = zero1 ? 0.0 : key_tangent(curve, c.options, t0, t1, tn, v0, v1, vn).in;
-    hermite_powers(v0, v1, h, m0, m1, a + k, w);
-  };
-  if (c.kind == Kind::Rotation && c.angles.empty()) {
-    const glm::dvec4 q[4] = {padded_quat(c, i - 1), padded_quat(c, i), padded_quat(c, i + 1), padded_quat(c, i + 2)};
-    for (int k = 0; k < 4; ++k) one(k, 4, q[0][k], q[1][k], q[2][k], q[3][k]);
-    return;
-  }
+  const int n = key_count(c), i = int(j) + 1;  // padded index of key j
   const int w = c.angles.empty() ? c.width : 3;
-  for (int k = 0; k < w; ++k)
-    one(k, w, padded_value(c, i - 1, k), padded_value(c, i, k), padded_value(c, i + 1, k), padded_value(c, i + 2, k));
+  double local[4 * 16];
+  std::vector<double> heap(w > 16 ? 4 * size_t(w) : 0);
+  double* buf = w > 16 ? heap.data() : local;
+  Neighbours k;
+  for (int r = 0; r < 4; ++r) {
+    k.t[r] = padded_time(c, i - 1 + r);
+    k.v[r] = row(c, i - 1 + r, w, buf + r * w);
+  }
+  const bool zero0 = c.zero_first && j == 0, zero1 = c.zero_last && int(j) + 2 == n;
+  switch (curve) {
+    case Mode::Linear:  // euler's linear angle curves; seed: v = (1 - s) v_j + s v_{j+1}
+      for (int q = 0; q < w; ++q) {
+        a[q] = k.v[1][q];
+        a[w + q] = k.v[2][q] - k.v[1][q];
+        a[2 * w + q] = a[3 * w + q] = 0;
+      }
+      return;
+    case Mode::FiniteDifference: return hermite_rows<Mode::FiniteDifference>(c.options, k, zero0, zero1, w, a);
+    case Mode::Cardinal: return hermite_rows<Mode::Cardinal>(c.options, k, zero0, zero1, w, a);
+    case Mode::CatmullRom: return hermite_rows<Mode::CatmullRom>(c.options, k, zero0, zero1, w, a);
+    case Mode::KochanekBartels: return hermite_rows<Mode::KochanekBartels>(c.options, k, zero0, zero1, w, a);
+    default: assert(false);
+  }
 }
 
 void eval_power(const double* coefs, int degree, int width, double s, double* out) {
