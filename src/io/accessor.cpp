@@ -1,6 +1,7 @@
 // Accessor decoding for animation data: every form the spec allows (float, normalized integers per
 // KHR_mesh_quantization, sparse, byteStride, byteOffset), with all ranges checked in 64-bit
 // arithmetic before a single byte is read or a single float allocated.
+#include <atomic>
 #include <cmath>
 #include <cstring>
 
@@ -112,6 +113,17 @@ void check_fits(const Document& doc, const View& view, uint64_t offset, uint64_t
   }
 }
 
+// Every float handed out counts against the document's budget: a real file reads each accessor
+// once or twice, while a small file whose thousands of accessors cover the same bytes would
+// otherwise decode them thousands of times.
+void spend_floats(const Document& doc, uint64_t bytes, const std::string& place) {
+  if (!spend(doc, bytes))
+    fail(display_name(doc), place, "reading it would bring what this file takes in memory past " +
+                                       std::to_string(doc.budget() >> 20) + " MiB, more than its " +
+                                       std::to_string(doc.input_bytes) +
+                                       " bytes can need (48 MiB + 7 x its size): its accessors read the same data over and over");
+}
+
 }  // namespace
 
 int accessor_components(const Document& doc, int accessor) {
@@ -155,7 +167,7 @@ std::vector<float> decode_accessor(const Document& doc, int accessor, bool check
       stride = view.stride;
     }
     check_fits(doc, view, offset, stride, l.count, elem, place);
-  } else if (!check_only && l.count * l.components > (uint64_t(1) << 24)) {
+  } else if (l.count * l.components > (uint64_t(1) << 24)) {
     // No bytes back these zeros: refuse a claim that would only allocate.
     fail(display_name(doc), place, "count " + std::to_string(l.count) + " without a bufferView is implausibly large");
   }
@@ -185,6 +197,7 @@ std::vector<float> decode_accessor(const Document& doc, int accessor, bool check
   }
 
   if (check_only) return {};
+  spend_floats(doc, l.count * l.components * sizeof(float), place);
   std::vector<float> out(l.count * l.components, 0.0f);
   if (bv) {
     const uint8_t* base = view.bytes.data() + offset;
@@ -222,6 +235,15 @@ std::vector<float> decode_accessor(const Document& doc, int accessor, bool check
 }
 
 }  // namespace
+
+bool spend(const Document& doc, uint64_t bytes) {
+  std::atomic_ref<uint64_t> spent(doc.spent);
+  uint64_t before = spent.load(std::memory_order_relaxed);
+  do {
+    if (bytes > doc.budget() || before > doc.budget() - bytes) return false;
+  } while (!spent.compare_exchange_weak(before, before + bytes, std::memory_order_relaxed));
+  return true;
+}
 
 std::vector<float> read_accessor_floats(const Document& doc, int accessor) { return decode_accessor(doc, accessor, false); }
 

@@ -35,6 +35,14 @@ struct Document {
   std::vector<std::vector<uint8_t>> owned;  // decoded data URIs
   std::vector<std::shared_ptr<const void>> storage;  // keeps file_bytes and external files alive
 
+  // The memory bound (tests/fuzz/README.md): a run may take 64 MiB + 8 x input_bytes, the bytes
+  // of the file and of every external file read. The loader's JSON tree and every float that
+  // read_accessor_floats hands out count in `spent` against budget(), 48 MiB + 7 x input_bytes,
+  // which leaves the rest for the mapped file and the command's own work.
+  uint64_t input_bytes = 0;
+  mutable uint64_t spent = 0;  // changed through spend(), atomically: readers may run in threads
+  uint64_t budget() const { return (uint64_t(48) << 20) + 7 * input_bytes; }
+
   std::vector<std::string> dependencies;  // external files read (buffers, images), for depfiles
   std::vector<std::string> warnings;      // non-fatal problems found while loading
 
@@ -46,6 +54,9 @@ inline std::string display_name(const Document& doc) { return doc.path == "-" ? 
 
 // Reads path ("-" = stdin). Throws io::Error with "FILE: PLACE: problem" on anything malformed.
 Document load(const std::string& path, const LoadOptions& options = {});
+
+// Counts bytes against doc.budget(); false, and nothing counted, when they would pass it.
+bool spend(const Document& doc, uint64_t bytes);
 
 // Accessor decoding, bounds-checked against bufferView and buffer before any read, applying
 // byteStride, byteOffset, normalized integer decoding (KHR_mesh_quantization formulas) and sparse

@@ -2,6 +2,7 @@
 // request, tinygltf's model for meshes. Every size and index is checked before it is used, so a
 // malformed file gets one clear line instead of a crash or a huge allocation.
 #include <tiny_gltf.h>
+#include <stb_image.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -37,6 +38,171 @@ constexpr uint32_t kChunkBin = 0x004E4942;   // "BIN\0"
 uint32_t read_u32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
 }
+
+// The deepest JSON nesting gltf-bake reads. glTF's own schema nests 7 levels (meshes[].primitives[]
+// .extensions.KHR_draco_mesh_compression.attributes), extras written by tools a few dozen. Deeper
+// documents are refused before any parser sees them: copying, comparing and dumping an nlohmann
+// document recurse once per level, and so does tinygltf's ParseJsonAsValue, so 100k levels
+// overflow the stack (and 1M levels cost 100-190 MiB before that).
+constexpr int kMaxJsonDepth = 512;
+
+// One pass over the text, the way a JSON tokenizer sees it: brackets count outside strings, and a
+// string ends at the first quote not escaped by an odd run of backslashes. Returns the offset of
+// the bracket that goes past kMaxJsonDepth, or size. On text that is not JSON the count may be
+// off; the parser then reports the syntax error.
+size_t too_deep(const char* text, size_t size) {
+  int depth = 0;
+  for (size_t i = 0; i < size; ++i) {
+    const char c = text[i];
+    if (c == '"') {
+      for (size_t from = i + 1;;) {
+        const void* q = std::memchr(text + from, '"', size - from);
+        if (!q) return size;  // an unterminated string: a syntax error
+        const size_t at = size_t(static_cast<const char*>(q) - text);
+        size_t backslashes = 0;
+        while (at - backslashes - 1 > i && text[at - backslashes - 1] == '\\') ++backslashes;
+        from = at + 1;
+        if (backslashes % 2 == 0) {
+          i = at;
+          break;
+        }
+      }
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth) return i;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return size;
+}
+
+// 1-based line and column of a byte offset.
+std::pair<size_t, size_t> line_column(const char* text, size_t byte) {
+  size_t line = 1, col = 1;
+  for (size_t i = 0; i < byte; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return {line, col};
+}
+
+// Builds the ordered_json tree from nlohmann's SAX events, as its own DOM parser does, with two
+// differences. An object's members are gathered first and become its ordered_map in one go at its
+// end: nlohmann's ordered_map searches every earlier key before adding one (100k keys in one
+// object, 1 MB of text, took 19 s), and grows by copying its members deeply (a const key cannot
+// be moved), which briefly doubled large subtrees. Duplicate keys are found once, at the end, and
+// refused. And the bytes the tree allocates count against the document's budget as it grows, so
+// a text that would take more stops there: a compact glTF's tree is 6-7.5 times its text, one of
+// nothing but empty arrays would be 16 times.
+struct JsonBuilder {
+  Json* root;
+  const Document* doc;
+  struct Open {
+    Json* value;                                        // the container, in its parent
+    std::vector<std::pair<std::string, Json>> members;  // an object's members so far
+  };
+  std::vector<Open> open = {};  // innermost last
+  std::string key_text = {};
+  std::string problem = {}, error = {};
+  size_t error_byte = 0;
+
+  // glibc malloc: 16 bytes of header per block, blocks of at least 32. Containers are shrunk to
+  // their size when they close.
+  static size_t block(size_t n) { return std::max<size_t>(32, (n + 16 + 15) & ~size_t(15)); }
+  static size_t text(size_t length) { return length > 15 ? block(length + 1) : 0; }  // std::string's own buffer
+
+  bool spend(size_t bytes) {
+    if (io::spend(*doc, bytes)) return true;
+    problem = "the document would take more than " + std::to_string(doc->budget() >> 20) + " MiB in memory, more than " +
+              std::to_string(doc->input_bytes) + " bytes of glTF can need (48 MiB + 7 x its size: too many values for its size)";
+    return false;
+  }
+
+  // Adds v to the innermost container; returns where it now lives.
+  Json* add(Json&& v, size_t extra) {
+    if (open.empty()) {
+      *root = std::move(v);
+      return spend(extra) ? root : nullptr;
+    }
+    Open& top = open.back();
+    if (top.value->is_array()) {
+      auto& items = top.value->get_ref<Json::array_t&>();
+      items.push_back(std::move(v));
+      return spend(sizeof(Json) + extra) ? &items.back() : nullptr;
+    }
+    top.members.emplace_back(std::move(key_text), std::move(v));
+    return spend(sizeof(Json::object_t::value_type) + text(top.members.back().first.size()) + extra)
+               ? &top.members.back().second
+               : nullptr;
+  }
+
+  bool value(Json&& v, size_t extra = 0) { return add(std::move(v), extra) != nullptr; }
+  bool open_container(Json&& v) {
+    Json* at = add(std::move(v), block(sizeof(Json::array_t)) + block(0));
+    if (at) open.push_back(Open{at, {}});
+    return at != nullptr;
+  }
+
+  bool null() { return value(Json(nullptr)); }
+  bool boolean(bool v) { return value(Json(v)); }
+  bool number_integer(Json::number_integer_t v) { return value(Json(v)); }
+  bool number_unsigned(Json::number_unsigned_t v) { return value(Json(v)); }
+  bool number_float(Json::number_float_t v, const std::string&) { return value(Json(v)); }
+  bool string(std::string& v) {
+    const size_t bytes = block(sizeof(std::string)) + text(v.size());
+    return value(Json(std::move(v)), bytes);
+  }
+  bool binary(Json::binary_t&) { return false; }  // JSON text has no binary values
+  bool start_object(size_t) { return open_container(Json::object()); }
+  bool start_array(size_t) { return open_container(Json::array()); }
+  bool key(std::string& k) {
+    key_text = std::move(k);
+    return true;
+  }
+  bool end_array() {
+    open.back().value->get_ref<Json::array_t&>().shrink_to_fit();
+    open.pop_back();
+    return true;
+  }
+  bool end_object() {
+    Open& top = open.back();
+    if (const std::string* twice = duplicate_key(top.members)) {
+      problem = "an object has the key \"" + *twice + "\" twice";
+      return false;
+    }
+    auto& map = static_cast<Json::object_t::Container&>(top.value->get_ref<Json::object_t&>());
+    map.reserve(top.members.size());
+    for (auto& [k, v] : top.members) map.emplace_back(std::move(k), std::move(v));
+    open.pop_back();
+    return true;
+  }
+  bool parse_error(size_t byte, const std::string&, const nlohmann::detail::exception& e) {
+    error_byte = byte;
+    error = e.what();
+    return false;
+  }
+
+  // The first key that appears twice, or null: pairwise for small objects, sorted for large.
+  static const std::string* duplicate_key(const std::vector<std::pair<std::string, Json>>& members) {
+    if (members.size() <= 16) {
+      for (size_t i = 0; i < members.size(); ++i)
+        for (size_t j = i + 1; j < members.size(); ++j)
+          if (members[i].first == members[j].first) return &members[i].first;
+      return nullptr;
+    }
+    std::vector<const std::string*> keys;
+    keys.reserve(members.size());
+    for (const auto& m : members) keys.push_back(&m.first);
+    std::sort(keys.begin(), keys.end(), [](const std::string* a, const std::string* b) { return *a < *b; });
+    for (size_t i = 1; i < keys.size(); ++i)
+      if (*keys[i] == *keys[i - 1]) return keys[i];
+    return nullptr;
+  }
+};
 
 std::vector<uint8_t> read_stream(FILE* f, const std::string& shown) {
   std::vector<uint8_t> bytes;
@@ -185,20 +351,21 @@ struct Loader {
   bool has_glb_bin = false;
 
   void parse_json(const char* text, size_t size) {
-    try {
-      doc.json = Json::parse(text, text + size);
-    } catch (const Json::parse_error& e) {
+    if (size_t at = too_deep(text, size); at != size) {
+      auto [line, col] = line_column(text, at);
+      fail(file, "JSON", "nests deeper than " + std::to_string(kMaxJsonDepth) + " levels (at line " + std::to_string(line) +
+                             " column " + std::to_string(col) + "); gltf-bake reads at most " + std::to_string(kMaxJsonDepth));
+    }
+    JsonBuilder builder{&doc.json, &doc};
+    bool ok = Json::sax_parse(text, text + size, &builder, nlohmann::detail::input_format_t::json, true);
+    if (!builder.problem.empty()) fail(file, "JSON", builder.problem);
+    if (!ok) {
       // Turn nlohmann's byte offset into a line and column a user can jump to.
-      size_t byte = std::min<size_t>(e.byte, size), line = 1, col = 1;
-      for (size_t i = 0; i + 1 < byte; ++i) {
-        if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
-      }
-      std::string what = e.what();
+      auto [line, col] = line_column(text, std::clamp<size_t>(builder.error_byte, 1, size + 1) - 1);
+      const std::string& what = builder.error;
       size_t cut = what.find("syntax error");
-      fail(file, "JSON line " + std::to_string(line) + " column " + std::to_string(col),
-           cut == std::string::npos ? what : what.substr(cut));
-    } catch (const Json::exception& e) {
-      fail(file, "JSON", e.what());  // e.g. a number too large for a double
+      if (cut == std::string::npos) fail(file, "JSON", what);  // e.g. a number too large for a double
+      fail(file, "JSON line " + std::to_string(line) + " column " + std::to_string(col), what.substr(cut));
     }
     if (!doc.json.is_object()) fail(file, "JSON", "the top level is not an object");
   }
@@ -268,6 +435,7 @@ struct Loader {
           if (!fs::exists(path, ec)) fail(file, place + ".uri", "\"" + u + "\" not found (looked for " + path + ")");
           doc.storage.emplace_back();
           bytes = read_file(path, file + ": " + place + ".uri \"" + u + "\"", &doc.storage.back(), byte_length);
+          doc.input_bytes += bytes.size();
           doc.dependencies.push_back(path);
           remember_external(u, path, bytes.first(std::min<size_t>(byte_length, bytes.size())), true);
         }
@@ -352,6 +520,82 @@ struct Loader {
     }
   }
 
+  // tinygltf reads a document made from ours, never the file: only what meshes need (buffers,
+  // views, accessors, meshes, materials, textures, images, samplers), without extras and with only
+  // the extensions that render reads. So it parses nothing our checks have not passed, and its
+  // own tree (a std::map per object, a tinygltf::Value per extension, several times the size of
+  // ours) stays the size of the meshes' description. Buffers reach it through the file callbacks
+  // as the bytes already read: no second base64 decode of data URIs.
+  std::string tinygltf_document() {
+    static const char* const kParts[] = {"asset",     "extensionsUsed", "extensionsRequired", "bufferViews", "accessors",
+                                         "meshes",    "materials",      "textures",           "images",      "samplers"};
+    Json out = Json::object();
+    for (const char* part : kParts)
+      if (const Json* v = member(doc.json, part)) out[part] = for_tinygltf(*v);
+    Json buffers = Json::array();
+    for (size_t i = 0; i < doc.buffers.size(); ++i) {
+      const std::string name = "gb-buffer-" + std::to_string(i);
+      external[tinygltf_path(name)] = External{"", doc.buffers[i], true};
+      buffers.push_back({{"byteLength", doc.buffers[i].size()}, {"uri", name}});
+    }
+    out["buffers"] = std::move(buffers);
+    if (!options.images && out.contains("images"))  // kept for their count; nothing is read
+      for (Json& image : out["images"]) image = {{"uri", "gb-no-image"}};
+    return out.dump();
+  }
+
+  // A copy without "extras" and without extensions render does not read (recursion is bounded by
+  // kMaxJsonDepth).
+  static Json for_tinygltf(const Json& j) {
+    static const char* const kExtensions[] = {"KHR_draco_mesh_compression", "KHR_texture_transform", "KHR_materials_unlit"};
+    if (j.is_array()) {
+      Json out = Json::array();
+      for (const Json& v : j) out.push_back(for_tinygltf(v));
+      return out;
+    }
+    if (!j.is_object()) return j;
+    Json out = Json::object();
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (it.key() == "extras") continue;
+      if (it.key() == "extensions" && it.value().is_object()) {
+        Json kept = Json::object();
+        for (const char* name : kExtensions)
+          if (const Json* e = member(it.value(), name)) kept[name] = for_tinygltf(*e);
+        out["extensions"] = std::move(kept);
+        continue;
+      }
+      out[it.key()] = for_tinygltf(it.value());
+    }
+    return out;
+  }
+
+  // Decoded pixels are bounded by what the file holds: at most 64 MiB plus 16 times the input's
+  // bytes over all images (photographs in JPEG take 10-20 times their size decoded; a PNG of one
+  // colour can take 1000 times). An image past that is left out with a warning, as one that
+  // cannot be decoded is, and render draws its material untextured.
+  uint64_t image_budget() const { return (uint64_t(64) << 20) + 16 * doc.input_bytes; }
+  uint64_t image_bytes = 0;
+
+  static bool load_image(tinygltf::Image* image, const int index, std::string* err, std::string* warn, int req_width,
+                         int req_height, const unsigned char* bytes, int size, void* self) {
+    Loader& l = *static_cast<Loader*>(self);
+    int w = 0, h = 0, comp = 0;
+    const std::string place = "images[" + std::to_string(index) + "]";
+    if (!stbi_info_from_memory(bytes, size, &w, &h, &comp)) {
+      l.doc.warnings.push_back(where(l.file, place, "not an image stb_image can decode; drawn without it"));
+      return true;
+    }
+    // tinygltf asks stb_image for 4 channels, of 16 bits when the file has them.
+    const uint64_t decoded = uint64_t(w) * uint64_t(h) * 4 * (stbi_is_16_bit_from_memory(bytes, size) ? 2 : 1);
+    if (decoded > l.image_budget() - l.image_bytes) {
+      l.doc.warnings.push_back(where(l.file, place, std::to_string(w) + "x" + std::to_string(h) + " pixels would take " +
+                                                        std::to_string(decoded >> 20) + " MiB decoded, more than the file's size allows; drawn without it"));
+      return true;
+    }
+    l.image_bytes += decoded;
+    return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size, nullptr);
+  }
+
   void build_model() {
     // tinygltf's own messages name no place: check every accessor our way first.
     if (const Json* accessors = member(doc.json, "accessors"))
@@ -387,6 +631,7 @@ struct Loader {
       }
       try {
         out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        static_cast<Loader*>(self)->doc.input_bytes += out->size();
       } catch (const std::exception& e) {
         if (err) *err = "cannot read " + it->second.path + ": " + e.what();
         return false;
@@ -395,18 +640,15 @@ struct Loader {
     };
     cb.WriteWholeFile = nullptr;
     gltf.SetFsCallbacks(cb);
-    if (!options.images) {
+    if (options.images) {
+      gltf.SetImageLoader(load_image, this);
+    } else {
       gltf.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
                              void*) { return true; }, nullptr);
     }
+    const std::string text = tinygltf_document();
     std::string err, warn;
-    bool ok;
-    if (doc.glb) {
-      ok = gltf.LoadBinaryFromMemory(model.get(), &err, &warn, doc.file_bytes.data(), unsigned(doc.file_bytes.size()), doc.base_dir);
-    } else {
-      ok = gltf.LoadASCIIFromString(model.get(), &err, &warn, reinterpret_cast<const char*>(doc.file_bytes.data()),
-                                    unsigned(doc.file_bytes.size()), doc.base_dir);
-    }
+    bool ok = gltf.LoadASCIIFromString(model.get(), &err, &warn, text.data(), unsigned(text.size()), doc.base_dir);
     if (!ok) {
       while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
       for (auto& c : err) if (c == '\n') c = ';';
@@ -434,6 +676,7 @@ Document load(const std::string& path, const LoadOptions& options) {
   Loader loader{doc, options, path == "-" ? "<stdin>" : path};
   doc.storage.emplace_back();
   doc.file_bytes = read_file(path, loader.file, &doc.storage.back());
+  doc.input_bytes = doc.file_bytes.size();
   if (path == "-") {
     doc.base_dir = fs::current_path().string();
   } else {
