@@ -1,0 +1,36 @@
+#pragma once
+// What every fuzz target shares: a folder of this process's own, the fuzz input written there as a
+// file, command lines run in-process through cli::run, and the export of a case as the files a
+// regression replays (tests/fuzz/README.md).
+//
+// A command line names its files by placeholders, so the same line runs here, in the export and in
+// tests/cli/test_fuzz_regressions.py: {in} the input file, {dir} the folder it is in (outputs go
+// there), {ref} a small valid asset (tests/fuzz/ref.gltf) that diff compares against.
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace fuzz {
+
+using Command = std::vector<std::string>;
+
+// The input as this process's {in} file: in.glb when it starts with the GLB magic, else in.gltf
+// (the loader goes by the magic; the name only reads better). Returns its path.
+std::string write_input(std::string_view bytes);
+
+// Runs each command (placeholders replaced) through cli::run on `file` (the fuzz input, or the
+// part of it after the option bytes), checks each outcome, then empties the folder of what they
+// wrote. With GB_FUZZ_EXPORT=PATH/STEM in the environment it first writes STEM.gltf or STEM.glb
+// (the file), STEM.json (the command lines) and STEM.input (the fuzz input as it came), the
+// files of tests/fuzz/regressions/TARGET/.
+void run_commands(std::string_view input, std::string_view file, const std::vector<Command>& commands);
+
+// For targets that call the library directly (render): the same export, with the command lines
+// the normal binary replays, but nothing run here.
+void export_case(std::string_view input, std::string_view file, const std::vector<Command>& commands);
+
+// Removes everything in this process's folder but ref.gltf.
+void clean();
+
+}  // namespace fuzz
