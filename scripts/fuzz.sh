@@ -38,7 +38,7 @@ for t in "${targets[@]}"; do
       -detect_leaks=0 -dict=tests/fuzz/gltf.dict -artifact_prefix="$artifacts/" -print_final_stats=1 \
       "$corpus" "$seeds/$t" >"$log" 2>&1 &&
     build-fuzz/tests/fuzz/fuzz_"$t" -runs=0 -timeout=5 -rss_limit_mb=512 -detect_leaks=1 \
-      -artifact_prefix="$artifacts/" "$corpus" >>"$log" 2>&1; then
+      -artifact_prefix="$artifacts/" "$corpus" "$seeds/$t" >>"$log" 2>&1; then
     passed=$((passed + 1))
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | head -n 1)
     echo "fuzz: $t: $runs inputs in ${seconds} s, corpus $(ls "$corpus" | wc -l), nothing found"
