@@ -34,10 +34,12 @@ for t in "${targets[@]}"; do
   log=build-fuzz/fuzz-$t.log
   # Leaks are looked for in a second pass over the corpus (each input once): while one leak is known
   # (driver.cpp), checking during the run would scan the heap after every input.
-  if build-fuzz/tests/fuzz/fuzz_"$t" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=512 -seed="$seed" \
+  # The outer timeout is a backstop: libFuzzer's timeout handler allocates inside a signal handler and
+  # can deadlock on ASan's allocator lock when the alarm lands in malloc.
+  if timeout -s KILL $((seconds + 240)) build-fuzz/tests/fuzz/fuzz_"$t" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=512 -seed="$seed" \
       -detect_leaks=0 -dict=tests/fuzz/gltf.dict -artifact_prefix="$artifacts/" -print_final_stats=1 \
       "$corpus" "$seeds/$t" >"$log" 2>&1 &&
-    build-fuzz/tests/fuzz/fuzz_"$t" -runs=0 -timeout=5 -rss_limit_mb=512 -detect_leaks=1 \
+    timeout -s KILL 600 build-fuzz/tests/fuzz/fuzz_"$t" -runs=0 -timeout=5 -rss_limit_mb=512 -detect_leaks=1 \
       -artifact_prefix="$artifacts/" "$corpus" "$seeds/$t" >>"$log" 2>&1; then
     passed=$((passed + 1))
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | head -n 1)
