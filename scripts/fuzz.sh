@@ -37,7 +37,7 @@ for t in "${targets[@]}"; do
   # The outer timeout is a backstop: libFuzzer's timeout handler allocates inside a signal handler and
   # can deadlock on ASan's allocator lock when the alarm lands in malloc.
   if timeout -s KILL $((seconds + 240)) build-fuzz/tests/fuzz/fuzz_"$t" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=512 -seed="$seed" \
-      -detect_leaks=0 -dict=tests/fuzz/gltf.dict -artifact_prefix="$artifacts/" -print_final_stats=1 \
+      -max_len=100000 -detect_leaks=0 -dict=tests/fuzz/gltf.dict -artifact_prefix="$artifacts/" -print_final_stats=1 \
       "$corpus" "$seeds/$t" >"$log" 2>&1 &&
     timeout -s KILL 600 build-fuzz/tests/fuzz/fuzz_"$t" -runs=0 -timeout=5 -rss_limit_mb=512 -detect_leaks=1 \
       -artifact_prefix="$artifacts/" "$corpus" "$seeds/$t" >>"$log" 2>&1; then
