@@ -13,6 +13,7 @@ import base64
 import json
 import os
 import shutil
+import signal
 import struct
 import subprocess
 import tempfile
@@ -32,8 +33,15 @@ def run_measured(args, timeout=120):
     with tempfile.TemporaryDirectory() as d:
         peak_file = os.path.join(d, "peak")
         with open(os.path.join(d, "err"), "w+b") as err:
-            p = subprocess.run([TIME, "-f", "%M", "-o", peak_file, BIN, *args], stdin=subprocess.DEVNULL,
-                               stdout=subprocess.DEVNULL, stderr=err, timeout=timeout)
+            # Its own process group, so that a timeout ends gltf-bake too, not only time.
+            p = subprocess.Popen([TIME, "-f", "%M", "-o", peak_file, BIN, *args], stdin=subprocess.DEVNULL,
+                                 stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
+            try:
+                p.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+                raise
             err.seek(0)
             text = err.read().decode("utf-8", "replace")
         with open(peak_file) as f:
