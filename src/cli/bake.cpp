@@ -1,34 +1,46 @@
-// gltf-bake bake IN -o OUT: reinterpret, loop, trim and resample the animations, write glTF back.
-// Only flag parsing here; the work is bake::BakeJob (src/bake/) and io::write (src/io/write.*).
+// gltf-bake bake IN -o OUT, or IN... --out-dir DIR: reinterpret, loop, trim and resample the
+// animations, write glTF back. Flag parsing, file naming and the all-or-nothing write here; the
+// work is bake::BakeJob (src/bake/) and io::write (src/io/write.*).
 #include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
+#include <optional>
 
+#include "anim/read.h"
 #include "bake/bake.h"
 #include "cli/command.h"
+#include "cli/common.h"
 #include "cli/interp_flags.h"
 #include "io/error.h"
 #include "io/json_util.h"
+#include "io/output.h"
 #include "io/write.h"
+
+namespace fs = std::filesystem;
 
 namespace cli {
 namespace {
 
 struct Flags {
-  std::string in, out;
+  std::vector<std::string> inputs;
+  std::string out, out_dir, out_ext;
+  int jobs = 0;
   double fps = 30;
   InterpFlags interp;
   std::vector<std::string> animations;
   std::string range;
-  std::string output = "linear";
+  std::string interpolation = "linear";  // --output-interpolation
+  std::string old_output;                // --output, its deprecated spelling
   bool keep_keys = false, keep_times = false, embed = false, allow_external = false;
   int quantize = 0;
   std::string report, depfile;
-  bool quiet = false, verbose = false;
+  Verbosity verbosity;
 };
 
 // "1.5:3" -> 1.5, 3 (seconds).
@@ -47,7 +59,7 @@ void parse_range(const std::string& text, double* start, double* end) {
     throw UsageError("--range " + text + ": expected START:END in seconds, e.g. --range 0.5:2");
 }
 
-// A progress line for long jobs on a terminal; nothing when stderr is a pipe or a file.
+// A progress line for a long single-file job on a terminal; nothing when stderr is a pipe or a file.
 struct Progress {
   bool on = false;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now(), last;
@@ -67,15 +79,21 @@ struct Progress {
   }
 };
 
-// The bake settings the flags ask for; every usage error is found here, before anything is read.
+const std::string& output_interpolation(const Flags& f) { return f.old_output.empty() ? f.interpolation : f.old_output; }
+
+// The bake settings the flags ask for, every usage error found before anything is read. New
+// bake flags map here, one line each.
 bake::Settings settings_from(const Flags& f) {
   bake::Settings s;
   s.curves = curve_settings(f.interp);
+  check_fps(f.fps);
   s.fps = f.fps;
-  if (f.output == "linear") s.output = io::Interpolation::Linear;
-  else if (f.output == "step") s.output = io::Interpolation::Step;
-  else if (f.output == "cubicspline") s.output = io::Interpolation::CubicSpline;
-  else throw UsageError("--output " + f.output + ": choose linear, step or cubicspline");
+  if (!f.old_output.empty() && f.interpolation != "linear" && f.interpolation != f.old_output)
+    throw UsageError("--output " + f.old_output + " and --output-interpolation " + f.interpolation + " disagree");
+  const std::string& interp = output_interpolation(f);
+  check_choice(f.old_output.empty() ? "--output-interpolation" : "--output", interp, {"linear", "step", "cubicspline"});
+  s.output = interp == "step" ? io::Interpolation::Step : interp == "cubicspline" ? io::Interpolation::CubicSpline
+                                                                                  : io::Interpolation::Linear;
   s.keep_keys = f.keep_keys;
   if (!f.range.empty()) {
     s.has_range = true;
@@ -86,33 +104,148 @@ bake::Settings settings_from(const Flags& f) {
   s.keep_times = f.keep_times;
   s.animations = f.animations;
   s.quantize_bits = f.quantize;
-  s.measure = !f.report.empty() || f.verbose;
-  if (f.out.empty()) throw UsageError("-o OUT is required");
-  std::string ext = f.out == "-" ? ".glb" : std::filesystem::path(f.out).extension().string();
-  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  if (ext != ".glb" && ext != ".gltf") throw UsageError("-o " + f.out + ": OUT must end in .glb or .gltf (or be - for GLB on stdout)");
-  if (f.embed && ext != ".gltf") throw UsageError("--embed applies to .gltf output only");
-  if (f.out == "-" && f.report == "-") throw UsageError("-o - and --report - both want standard output");
-  if (f.out == "-" && !f.depfile.empty()) throw UsageError("--depfile needs -o FILE (a make target)");
-  if (f.quiet && f.verbose) throw UsageError("-q and -v contradict each other");
+  s.measure = !f.report.empty() || f.verbosity.verbose;
+  // The settings' own checks need no file: run them once here, not once per input.
+  io::Document none;
+  bake::Result scratch;
+  if (std::string problem = bake::BakeJob{&none, s, &scratch}.validate(); !problem.empty()) throw UsageError(problem);
   return s;
 }
 
-void run(const Flags& f, int* exit_code) {
-  bake::Settings s = settings_from(f);
+// One input of the run and every file it writes.
+struct Target {
+  std::string in, out, report, depfile;
+  io::Container container = io::Container::Glb;
+  int turn = -1;  // >= 0: a .gltf in a shared folder, written in input order (see WriteOrder)
+};
 
-  // Channels come and go one at a time with buffers of similar sizes: keep freed memory for the
-  // next one instead of returning it to the kernel and faulting fresh zeroed pages back in.
-  mallopt(M_MMAP_THRESHOLD, 256 << 20);
-  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+void check_out_name(const Flags& f, Target* t) {
+  std::string ext = t->out == "-" ? ".glb" : fs::path(t->out).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".glb" && ext != ".gltf")
+    throw UsageError("-o " + t->out + ": OUT must end in .glb or .gltf (or be - for GLB on stdout)" +
+                     (f.out_dir.empty() ? "" : "; --out-ext glb or gltf names batch outputs"));
+  if (f.embed && ext != ".gltf") throw UsageError("--embed applies to .gltf output only (" + t->out + ")");
+  t->container = io::container_for(t->out, f.embed);
+}
+
+// Where every input goes; every naming mistake is a usage error before anything is read.
+std::vector<Target> plan_files(const Flags& f) {
+  const bool batch = !f.out_dir.empty();
+  const size_t n = f.inputs.size();
+  if (batch && !f.out.empty()) throw UsageError("-o and --out-dir exclude each other (-o names one output)");
+  if (!batch && f.out.empty()) throw UsageError("-o OUT is required (or --out-dir DIR for several inputs)");
+  if (!batch && n > 1) throw UsageError(std::to_string(n) + " inputs need --out-dir DIR (-o names one output)");
+  if (!f.out_ext.empty() && !batch) throw UsageError("--out-ext applies with --out-dir");
+  for (const std::string* side : {&f.report, &f.depfile}) {
+    const char* flag = side == &f.report ? "--report" : "--depfile";
+    if (n > 1 && *side == "-") throw UsageError(std::string(flag) + " - with several inputs: use a path with {}, e.g. {}.json");
+    if (n > 1 && !side->empty() && side->find("{}") == std::string::npos)
+      throw UsageError(std::string(flag) + " " + *side + " with several inputs: every file would write it; put {} (the output's path) in it, e.g. " +
+                       flag + " {}." + (side == &f.report ? "json" : "d"));
+  }
+  std::vector<Target> targets;
+  int turns = 0;
+  for (const std::string& in : f.inputs) {
+    Target t;
+    t.in = in;
+    if (batch && in == "-") throw UsageError("standard input needs -o OUT, not --out-dir");
+    t.out = batch ? out_dir_path(f.out_dir, in, f.out_ext.empty() ? "" : "." + f.out_ext) : f.out;
+    check_out_name(f, &t);
+    if (!f.report.empty()) t.report = expand(f.report, t.out);
+    if (!f.depfile.empty()) t.depfile = expand(f.depfile, t.out);
+    if (t.out == "-" && !t.depfile.empty()) throw UsageError("--depfile needs -o FILE (a make target)");
+    // Files that would land on each other (-o - and --report - both on stdout, --report {}).
+    const std::pair<const std::string*, const char*> named[] = {{&t.out, "-o"}, {&t.report, "--report"}, {&t.depfile, "--depfile"}};
+    for (size_t a = 0; a < 3; ++a)
+      for (size_t b = a + 1; b < 3; ++b)
+        if (!named[a].first->empty() && !named[b].first->empty() && io::same_output(*named[a].first, *named[b].first))
+          throw UsageError(std::string(named[a].second) + " " + *named[a].first + " and " + named[b].second + " " +
+                           *named[b].first + " name the same file");
+    if (batch && io::same_output(in, t.out))
+      throw UsageError("--out-dir " + f.out_dir + " would replace the input " + in + "; choose another folder");
+    for (const Target& o : targets)
+      if (o.out == t.out) throw UsageError(o.in + " and " + in + " would both write " + t.out);
+    // .gltf outputs of a batch share a folder into which their images are copied: one after
+    // another in input order, the choices (a name taken by another image) do not depend on -j.
+    if (batch && n > 1 && t.container == io::Container::Gltf) t.turn = turns++;
+    targets.push_back(std::move(t));
+  }
+  return targets;
+}
+
+// The .gltf outputs of a batch are written in input order: output k waits until every one
+// before it has been written or has failed. Inputs are taken in order, so the earliest
+// unfinished one never waits: no deadlock.
+struct WriteOrder {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<char> done;
+  void wait_for(int k) {
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait(lock, [&] { return std::all_of(done.begin(), done.begin() + k, [](char d) { return d != 0; }); });
+  }
+  void finish(int k) {
+    std::lock_guard<std::mutex> lock(m);
+    done[size_t(k)] = 1;
+    cv.notify_all();
+  }
+};
+
+struct Turn {
+  WriteOrder* order;
+  int k;
+  ~Turn() {
+    if (k >= 0) order->finish(k);
+  }
+};
+
+// The depfile: "OUT: IN DEP..." and, as gcc -MP writes, an empty rule per prerequisite, so a
+// texture deleted or renamed does not stop make with "No rule to make target".
+std::string depfile_text(const Target& t, const io::Document& doc) {
+  std::vector<std::string> deps;
+  if (t.in != "-") deps.push_back(t.in);
+  for (const std::string& d : doc.dependencies)
+    if (std::find(deps.begin(), deps.end(), d) == deps.end()) deps.push_back(d);
+  std::string text = io::depfile_rule(t.out, deps);
+  for (const std::string& d : deps) text += "\n" + io::depfile_rule(d, {});
+  return text;
+}
+
+void warn_ranges(const bake::Settings& s, const io::Document& doc, const bake::Result& result, std::vector<std::string>* out) {
+  if (!s.has_range) return;
+  const std::vector<anim::ClipOutline> clips = anim::outline_animations(doc);
+  for (const bake::AnimationReport& a : result.report.animations)
+    if (a.baked && a.index >= 0 && size_t(a.index) < clips.size() && clips[size_t(a.index)].has_times) {
+      const anim::ClipOutline& c = clips[size_t(a.index)];
+      std::string w = range_warning(io::display_name(doc), a.index, a.name, s.range_start, s.range_end, c.start, c.end);
+      if (!w.empty()) out->push_back(w);
+    }
+}
+
+std::string headline(const Target& t, const io::Document& doc, const io::CommitGroup& written) {
+  const size_t in_files = 1 + doc.dependencies.size(), out_files = written.files.size();
+  return (t.in == "-" ? "<stdin>" : t.in) + " (" + bytes_text(asset_bytes(doc)) +
+         (in_files > 1 ? " in " + std::to_string(in_files) + " files" : "") + ") -> " + (t.out == "-" ? "<stdout>" : t.out) +
+         " (" + bytes_text(written.bytes()) + (out_files > 1 ? " in " + std::to_string(out_files) + " files" : "") + ")";
+}
+
+// One input: load, bake, write OUT (and its .bin and images), the report and the depfile, all
+// renamed into place together at the end or none of them.
+void bake_file(const Flags& f, bake::Settings s, const Target& t, WriteOrder* order, bool alone, FileRun* run) {
+  Turn turn{order, t.turn};
+  // Sidecars first: a folder that does not exist fails here, before anything is read.
+  io::CommitGroup sidecars, outputs;
+  std::optional<io::OutputFile> report, depfile;
+  if (!t.report.empty()) report.emplace(t.report, &sidecars);
+  if (!t.depfile.empty()) depfile.emplace(t.depfile, &sidecars);
 
   io::LoadOptions lo;
   lo.allow_external_uris = f.allow_external;
-  io::Document doc = io::load(f.in, lo);  // decodes Draco streams once to check them; copies them as they are
-
+  io::Document doc = io::load(t.in, lo);  // decodes Draco streams once to check them; copies them as they are
   bake::Result result;
   Progress progress;
-  progress.on = !f.quiet && ::isatty(2);
+  progress.on = alone && !f.verbosity.quiet && ::isatty(2);
   s.progress = [&progress](size_t done, size_t total) { progress(done, total); };
   bake::BakeJob job{&doc, s, &result};
   if (std::string problem = job.validate(); !problem.empty()) throw UsageError(problem);
@@ -123,37 +256,75 @@ void run(const Flags& f, int* exit_code) {
     throw;
   }
   progress.finish();
+  warn_ranges(s, doc, result, &result.warnings);
 
+  if (t.turn >= 0) order->wait_for(t.turn);
   io::WriteOptions wo;
-  wo.container = io::container_for(f.out, f.embed);
+  wo.container = t.container;
   wo.generator = std::string("gltf-bake ") + GLTF_BAKE_VERSION;
-  io::WriteResult written = io::write(doc, result.animations, f.out, wo);
-
-  result.report.input = f.in;
-  result.report.output = f.out == "-" ? "<stdout>" : f.out;
+  io::WriteResult written;
+  {
+    io::DeferCommits defer(&outputs);
+    written = io::write(doc, result.animations, io::output_path(t.out), wo);
+  }
+  result.report.input = t.in;
+  result.report.output = t.out == "-" ? "<stdout>" : t.out;
   for (const std::string& n : written.notes) result.report.notes.push_back(n);
-  if (!f.report.empty()) {
-    std::string json = bake::report_json(result.report);
-    if (f.report == "-") {
-      std::fwrite(json.data(), 1, json.size(), stdout);
-      std::fflush(stdout);
-    } else {
-      io::write_file_atomic(f.report, std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(json.data()), json.size()));
-    }
+  if (report) {
+    const std::string json = bake::report_json(result.report);
+    report->write(json.data(), json.size());
+    report->sync();
+    report->commit();
   }
-  if (!f.depfile.empty()) {
-    std::vector<std::string> deps{f.in};
-    deps.insert(deps.end(), doc.dependencies.begin(), doc.dependencies.end());
-    std::string rule = io::depfile_rule(f.out, deps);
-    io::write_file_atomic(f.depfile, std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(rule.data()), rule.size()));
+  if (depfile) {
+    const std::string rule = depfile_text(t, doc);
+    depfile->write(rule.data(), rule.size());
+    depfile->sync();
+    depfile->commit();
   }
-  if (!f.quiet) {
-    for (const std::string& w : doc.warnings) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
-    for (const std::string& w : result.warnings) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
-    std::string summary = bake::report_summary(result.report, f.verbose);
-    std::fputs(summary.c_str(), stderr);
+  io::CommitGroup* groups[] = {&sidecars, &outputs};  // OUT last: make never sees it beside an old depfile
+  io::commit_all(groups);
+
+  run->bytes_in = asset_bytes(doc);
+  run->bytes_out = outputs.bytes();
+  if (f.verbosity.quiet) return;
+  for (const std::string& w : doc.warnings) run->err += "gltf-bake: warning: " + w + "\n";
+  for (const std::string& w : result.warnings) run->err += "gltf-bake: warning: " + w + "\n";
+  bake::Report shown = result.report;
+  shown.output = headline(t, doc, outputs);  // report_summary heads its first line with Report::output
+  run->err += bake::report_summary(shown, f.verbosity.verbose);
+}
+
+void run(const Flags& f, int* exit_code) {
+  check_verbosity(f.verbosity);
+  const bake::Settings s = settings_from(f);
+  const std::vector<Target> targets = plan_files(f);
+  refuse_terminal(f.out, "binary GLB");
+  if (!f.old_output.empty() && !f.verbosity.quiet)
+    std::fprintf(stderr, "gltf-bake: warning: --output is deprecated (it names the output samplers, not the file): "
+                         "use --output-interpolation; --output goes away in the next release\n");
+  if (!f.out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(f.out_dir, ec);
+    if (ec || !fs::is_directory(f.out_dir)) io::fail(f.out_dir, "", "cannot make the output folder: " + (ec ? ec.message() : "not a folder"));
   }
-  *exit_code = kOk;
+
+  // Channels come and go one at a time with buffers of similar sizes: keep freed memory for the
+  // next one instead of returning it to the kernel and faulting fresh zeroed pages back in.
+  // (Process-wide, set once before any worker starts.)
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+
+  WriteOrder order;
+  order.done.assign(targets.size(), 0);
+  std::vector<std::string> inputs;
+  for (const Target& t : targets) inputs.push_back(t.in);
+  const bool alone = targets.size() == 1;
+  const std::vector<FileRun> runs = run_files(inputs, jobs_for(f.jobs, targets.size()), [&](size_t i, FileRun* r) {
+    bake_file(f, s, targets[i], &order, alone, r);
+  });
+  if (!alone && !f.verbosity.quiet) std::fprintf(stderr, "gltf-bake: %s\n", total_line(inputs, runs, "baked").c_str());
+  *exit_code = worst_code(runs);
 }
 
 void add_bake(CLI::App& app, int* exit_code) {
@@ -166,23 +337,29 @@ void add_bake(CLI::App& app, int* exit_code) {
       "  gltf-bake bake walk.glb -o out.glb --rotation bezier-sphere --interp catmull-rom --fps 60\n"
       "  gltf-bake bake walk.glb -o out.glb --loop on --report -    seamless loop, report on stdout\n"
       "  gltf-bake bake anim.gltf -o cut.gltf --animation Run --range 0.5:1.5\n"
-      "  gltf-bake bake anim.glb -o keys.glb --interp kochanek-bartels --tension 0.3 --keep-keys\n"
-      "Exit codes: 0 written, 1 bad input (OUT untouched), 2 usage error. See docs/cli-bake.md.");
-  cmd->add_option("IN", f->in, "The .gltf or .glb to read ('-' for standard input)")->required();
+      "  gltf-bake bake anim.glb -o cs.glb --interp catmull-rom --output-interpolation cubicspline\n"
+      "  gltf-bake bake in.gltf -o out/in.glb --depfile {}.d        for make and Ninja (deps = gcc)\n"
+      "  gltf-bake bake assets/*.glb --out-dir baked -j 4 --report {}.json\n"
+      "Exit codes: 0 written; 1 bad input (OUT and every sidecar untouched); 2 usage error.\n"
+      "Manual: cli-bake.md in the gltf-bake documentation (share/doc/gltf-bake/docs).");
+  cmd->add_option("IN", f->inputs, "The .gltf or .glb files to read ('-' for standard input); several need --out-dir")
+      ->type_name("IN")->required();
   cmd->add_option("-o,--out", f->out, "Output file: .glb or .gltf by extension; '-' writes GLB to standard output")
-      ->type_name("OUT")->required();
-  cmd->add_option("--fps", f->fps, "Frames per second of the baked grid; the end time is always a frame")
+      ->type_name("OUT");
+  cmd->add_option("--fps", f->fps, "Frames per second of the baked grid, in (0, 1000]; the end time is always a frame")
       ->type_name("FPS")->default_str("30");
   add_interp_flags(cmd, &f->interp);
   cmd->add_option("--animation", f->animations,
                   "Bake only this animation (name, else index; repeatable); the others are written as they were")
       ->type_name("NAME|INDEX")->take_all()->expected(1)->group("Selection");
-  cmd->add_option("--range", f->range, "Trim to START:END seconds (exact values at both cuts); the clip then starts at 0")
+  cmd->add_option("--range", f->range,
+                  "Trim to START:END seconds (exact values at both cuts); the clip then starts at 0. A range past the clip's keys warns")
       ->type_name("START:END")->group("Selection");
   cmd->add_flag("--keep-times", f->keep_times, "With --range: keep the source times instead of starting at 0")->group("Selection");
-  cmd->add_option("--output", f->output,
+  cmd->add_option("--output-interpolation", f->interpolation,
                   "Output samplers on the frame grid: linear, step, or cubicspline (tangents = the curve's derivative)")
       ->type_name("linear|step|cubicspline")->default_str("linear")->group("Output");
+  cmd->add_option("--output", f->old_output, "Deprecated spelling of --output-interpolation")->group("");
   cmd->add_flag("--keep-keys", f->keep_keys,
                 "Write the chosen curve at the source key times only (CUBICSPLINE for Hermite modes): no densification")
       ->group("Output");
@@ -193,17 +370,22 @@ void add_bake(CLI::App& app, int* exit_code) {
       ->group("Output");
   cmd->add_flag("--allow-external-uris", f->allow_external,
                 "Read buffers and images whose URIs are absolute or leave the asset's folder");
+  cmd->add_option("--out-dir", f->out_dir,
+                  "Write each input's output into DIR (made if missing), named as the input; instead of -o")
+      ->type_name("DIR")->group("Batch");
+  cmd->add_option("--out-ext", f->out_ext, "With --out-dir: give the outputs this extension (default: the input's)")
+      ->type_name("glb|gltf")->group("Batch")->check(CLI::IsMember({"glb", "gltf"}));
+  add_jobs(cmd, &f->jobs);
   cmd->add_option("--report", f->report,
-                  "Write a JSON report (per channel: mode, key counts, loop, max deviation between frames); '-' = stdout")
+                  "Write a JSON report (per channel: mode, key counts, loop, max deviation between frames); '-' = stdout; "
+                  "{} = the output's path")
       ->type_name("FILE|-")->group("Reporting");
-  cmd->add_option("--depfile", f->depfile, "Write a make rule: OUT depends on IN and every buffer and image it read")
+  cmd->add_option("--depfile", f->depfile,
+                  "Write a make rule: OUT depends on IN and every buffer and image it read, with an empty rule for each; "
+                  "{} = the output's path")
       ->type_name("FILE")->group("Reporting");
-  cmd->add_flag("-q,--quiet", f->quiet, "No summary, warnings or progress on stderr")->group("Reporting");
-  cmd->add_flag("-v,--verbose", f->verbose, "Per-channel summary on stderr, deviations included")->group("Reporting");
-  cmd->callback([f, exit_code] {
-    if (f->out.empty()) throw UsageError("-o OUT is required");
-    run(*f, exit_code);
-  });
+  add_verbosity(cmd, &f->verbosity, "Per-channel summary on stderr, deviations included");
+  cmd->callback([f, exit_code] { run(*f, exit_code); });
 }
 
 Command bake_command(20, add_bake);

@@ -11,6 +11,7 @@
 #include "anim/read.h"
 #include "bake/grid.h"
 #include "cli/command.h"
+#include "cli/common.h"
 #include "io/error.h"
 #include "io/json_util.h"
 #include "io/text.h"
@@ -29,12 +30,13 @@ struct Side {
   std::map<std::string, int> name_count;  // how often each node name occurs
 };
 
-void load_side(const std::string& path, bool allow_external, Side* s) {
+void load_side(const std::string& path, bool allow_external, bool quiet, Side* s) {
   io::LoadOptions options;
   options.allow_external_uris = allow_external;
   s->doc = io::load(path, options);
   s->anims = anim::read_animations(s->doc);
-  for (const std::string& w : anim::check_problems(s->anims.problems)) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
+  for (const std::string& w : anim::check_problems(s->anims.problems))
+    if (!quiet) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
   s->rig = anim::read_rig(s->doc);
   for (const auto& n : s->rig.nodes) {
     s->node_names.push_back(n.name);
@@ -111,6 +113,7 @@ struct Flags {
   Tolerances tol;
   bool json = false;
   bool allow_external = false;
+  Verbosity verbosity;
 };
 
 // One timeline: both ranges at fps, plus every source key of both, so no key's error hides between frames.
@@ -256,10 +259,28 @@ void print_text(const Json& report) {
   std::printf("%s\n", report["within"].get<bool>() ? "within tolerance" : "outside tolerance");
 }
 
+// -v: one line on stderr with what was compared.
+void print_counts(const Flags& f, const Json& report) {
+  size_t animations = 0, channels = 0, over = 0;
+  for (const Json& a : report["animations"]) {
+    if (a.contains("only_in")) continue;
+    ++animations;
+    for (const Json& c : a["channels"]) {
+      ++channels;
+      if (!c["within"].get<bool>()) ++over;
+    }
+  }
+  std::fprintf(stderr, "gltf-bake: %s vs %s: %zu animation pair%s, %zu channels compared, %zu outside tolerance\n", f.a.c_str(),
+               f.b.c_str(), animations, animations == 1 ? "" : "s", channels, over);
+}
+
 int run_diff(const Flags& f) {
+  check_verbosity(f.verbosity);
+  check_fps(f.fps);
+  check_choice("--space", f.space, {"local", "world"});
   Side A, B;
-  load_side(f.a, f.allow_external, &A);
-  load_side(f.b, f.allow_external, &B);
+  load_side(f.a, f.allow_external, f.verbosity.quiet, &A);
+  load_side(f.b, f.allow_external, f.verbosity.quiet, &B);
   Json report;
   report["a"] = f.a;
   report["b"] = f.b;
@@ -302,19 +323,29 @@ int run_diff(const Flags& f) {
   report["within"] = within;
   if (f.json) std::cout << report.dump(2) << "\n";
   else print_text(report);
+  std::cout.flush();
+  std::fflush(stdout);
+  if (f.verbosity.verbose) print_counts(f, report);
   return within ? 0 : 1;
 }
 
 void add_diff(CLI::App& app, int* exit_code) {
   auto f = std::make_shared<Flags>();
   CLI::App* cmd = app.add_subcommand("diff", "Compare two files' animations; exit 0 within tolerance, 1 outside, 2 on error");
+  cmd->footer(
+      "Examples:\n"
+      "  gltf-bake diff walk.glb walk30.glb                        per channel: largest difference and when\n"
+      "  gltf-bake diff golden.glb new.glb --tolerance-rotation 0.001 --space world\n"
+      "  gltf-bake diff a.glb b.glb --json | jq '.within'\n"
+      "Exit codes, as diff(1) and cmp(1): 0 within tolerance, 1 outside, 2 trouble (bad input or usage).\n"
+      "Manual: cli-sample-diff.md in the gltf-bake documentation (share/doc/gltf-bake/docs).");
   cmd->add_option("A", f->a, "First .gltf/.glb")->required();
   cmd->add_option("B", f->b, "Second .gltf/.glb")->required();
   cmd->add_option("--animation", f->animation, "Compare only this animation (name or index, looked up in both files)");
-  cmd->add_option("--fps", f->fps, "Sampling rate of the common timeline; every source key time is added too")
-      ->default_val(60)->check(CLI::Range(0.001, 100000.0));
+  cmd->add_option("--fps", f->fps, "Sampling rate of the common timeline, in (0, 1000]; every source key time is added too")
+      ->type_name("FPS")->default_str("60");
   cmd->add_option("--space", f->space, "local: per channel; world: also each node's world position")
-      ->default_val("local")->check(CLI::IsMember({"local", "world"}));
+      ->type_name("local|world")->default_str("local");
   cmd->add_option("--tolerance-translation", f->tol.translation, "Largest allowed translation distance (scene units; also world positions)")
       ->default_val(1e-4)->check(CLI::NonNegativeNumber);
   cmd->add_option("--tolerance-rotation", f->tol.rotation, "Largest allowed rotation angle between the two, in degrees")
@@ -324,6 +355,7 @@ void add_diff(CLI::App& app, int* exit_code) {
       ->default_val(1e-4)->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", f->json, "Print the report as JSON");
   cmd->add_flag("--allow-external-uris", f->allow_external, "Read URIs that are absolute or leave the asset's folder");
+  add_verbosity(cmd, &f->verbosity, "A line on stderr counting the animations and channels compared");
   cmd->callback([f, exit_code] { *exit_code = run_diff(*f); });
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "cli/command.h"
+#include "cli/common.h"
 
 namespace cli {
 
@@ -12,7 +13,10 @@ namespace {
 std::optional<interp::Mode> parse_path_mode(const std::string& flag, const std::string& text, bool rotation) {
   if (text == "auto") return std::nullopt;
   interp::Mode m;
-  if (!interp::parse_mode(text, &m)) throw UsageError(flag + " " + text + ": unknown mode; choose one of " + mode_list());
+  if (!interp::parse_mode(text, &m)) {
+    check_choice(flag, text, mode_names());  // throws, with the nearest name
+    throw UsageError(flag + " " + text + ": unknown mode");
+  }
   if (interp::mode_is_rotation_only(m) && !rotation) {
     std::string hint = flag == "--interp" ? " (use --rotation " + text + ", or linear for every path)" : "";
     throw UsageError(flag + " " + text + ": " + text + " applies to rotations only" + hint);
@@ -25,6 +29,12 @@ void check_unit(const char* flag, double v) {
 }
 
 }  // namespace
+
+std::vector<std::string> mode_names() {
+  std::vector<std::string> names{"auto"};
+  for (interp::Mode m : interp::all_modes()) names.push_back(interp::mode_name(m));
+  return names;
+}
 
 std::string mode_list() {
   std::string s = "auto";
@@ -93,16 +103,12 @@ anim::CurveSettings curve_settings(const InterpFlags& f) {
                      ": not an axis order (three of x, y, z, no two neighbours equal: xyz, zyx, xzx, ...; upper case = intrinsic)");
   interp::Mode ec;
   if (!interp::parse_mode(f.euler_curve, &ec) || interp::mode_is_rotation_only(ec) || ec == interp::Mode::CubicSpline)
-    throw UsageError("--euler-curve " + f.euler_curve + ": choose step, linear, finite-difference, cardinal, catmull-rom or kochanek-bartels");
+    check_choice("--euler-curve", f.euler_curve, {"step", "linear", "finite-difference", "cardinal", "catmull-rom", "kochanek-bartels"});
   s.options.euler_curve = ec;
-  if (f.ends == "extrapolate") s.options.ends = interp::Ends::Extrapolate;
-  else if (f.ends == "zero-slope") s.options.ends = interp::Ends::ZeroSlope;
-  else throw UsageError("--ends " + f.ends + ": choose extrapolate or zero-slope");
-
-  if (f.loop == "auto") s.loop = anim::CurveSettings::Loop::Auto;
-  else if (f.loop == "on") s.loop = anim::CurveSettings::Loop::On;
-  else if (f.loop == "off") s.loop = anim::CurveSettings::Loop::Off;
-  else throw UsageError("--loop " + f.loop + ": choose auto, on or off");
+  check_choice("--ends", f.ends, {"extrapolate", "zero-slope"});
+  s.options.ends = f.ends == "zero-slope" ? interp::Ends::ZeroSlope : interp::Ends::Extrapolate;
+  check_choice("--loop", f.loop, {"auto", "on", "off"});
+  s.loop = f.loop == "on" ? anim::CurveSettings::Loop::On : f.loop == "off" ? anim::CurveSettings::Loop::Off : anim::CurveSettings::Loop::Auto;
   if (f.loop_period != 0) {
     if (!(f.loop_period > 0) || !std::isfinite(f.loop_period)) throw UsageError("--loop-period must be a positive number of seconds");
     if (s.loop == anim::CurveSettings::Loop::Off) throw UsageError("--loop-period conflicts with --loop off");

@@ -3,6 +3,7 @@
 // spells, documents and checks them the same way (docs/cli-bake.md describes each).
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -30,7 +31,8 @@ void add_interp_flags(CLI::App* cmd, InterpFlags* flags);
 // apply to its path (bezier-sphere on translation), an unknown Euler order, and the like.
 anim::CurveSettings curve_settings(const InterpFlags& flags);
 
-// "auto, step, linear, ..." for help texts and messages.
+// "auto, step, linear, ..." for help texts and messages, and the same names as a list.
 std::string mode_list();
+std::vector<std::string> mode_names();
 
 }  // namespace cli

@@ -10,6 +10,7 @@
 #include "anim/read.h"
 #include "bake/grid.h"
 #include "cli/command.h"
+#include "cli/common.h"
 #include "cli/interp_flags.h"
 #include "io/error.h"
 #include "io/text.h"
@@ -46,6 +47,7 @@ struct Flags {
   std::string rotation = "quat";
   bool allow_external = false;
   InterpFlags interp;
+  Verbosity verbosity;
 };
 
 enum class RotationFormat { Quat, Matrix, Euler };
@@ -66,7 +68,8 @@ Output parse_rotation(const std::string& text) {
     o.rotation = RotationFormat::Euler;
     return o;
   }
-  throw UsageError("--rotation-format \"" + text + "\": use quat, matrix, or euler:ORDER (xyz extrinsic, XYZ intrinsic, any of the 12 orders)");
+  throw UsageError("--rotation-format " + text + ": choose quat, matrix or euler:ORDER (xyz extrinsic, XYZ intrinsic, any of the 12 orders)" +
+                   did_you_mean(text, {"quat", "matrix", "euler:xyz", "euler:XYZ"}));
 }
 
 std::vector<double> parse_times(const std::string& text) {
@@ -224,6 +227,10 @@ io::Json json_node(int n, const anim::Rig& rig, const NodeValues& v, const std::
 }
 
 void run_sample(const Flags& f) {
+  check_verbosity(f.verbosity);
+  check_fps(f.fps);
+  check_choice("--space", f.space, {"local", "world"});
+  check_choice("--format", f.format, {"csv", "json"});
   Output out = parse_rotation(f.rotation);
   const bool world = f.space == "world";
   anim::CurveSettings settings = curve_settings(f.interp);
@@ -237,7 +244,7 @@ void run_sample(const Flags& f) {
   io::Document doc = io::load(f.file, options);
   const std::string file = io::display_name(doc);
   anim::Animations anims = anim::read_animations(doc);
-  for (const std::string& w : anim::check_problems(anims.problems)) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
+  std::vector<std::string> warnings = anim::check_problems(anims.problems);
   anim::Rig rig = anim::read_rig(doc);
   std::vector<std::string> names;
   for (const anim::Clip& c : anims.clips) names.push_back(c.name);
@@ -245,9 +252,14 @@ void run_sample(const Flags& f) {
 
   io::Json json = {{"file", f.file}, {"space", f.space}, {"rotation_format", f.rotation}, {"animations", io::Json::array()}};
   std::string csv = f.format == "csv" ? csv_header(out) : "";
+  size_t rows = 0;
   for (int ci : clips) {
     const anim::Clip& clip = anims.clips[ci];
+    if (has_range)
+      if (std::string w = range_warning(file, clip.index, clip.name, range_a, range_b, clip.start, clip.end); !w.empty())
+        warnings.push_back(w);
     const std::vector<double> times = sample_times(f, clip, has_range, range_a, range_b, file);
+    rows += times.size() * nodes_to_print(f, rig, clip, file).size();
     const std::vector<int> nodes = nodes_to_print(f, rig, clip, file);
     std::vector<anim::Sampled> sampled;
     // A mode that cannot apply to a channel is the user's choice, not the file's fault.
@@ -269,30 +281,44 @@ void run_sample(const Flags& f) {
     }
     if (f.format == "json") json["animations"].push_back(janim);
   }
+  if (!f.verbosity.quiet)
+    for (const std::string& w : warnings) std::fprintf(stderr, "gltf-bake: warning: %s\n", w.c_str());
   if (f.format == "csv") std::cout << csv;
   else std::cout << json.dump(2) << "\n";
+  std::cout.flush();
+  if (f.verbosity.verbose)
+    std::fprintf(stderr, "gltf-bake: %s: %zu animation%s, %zu poses (node x time) printed\n", file.c_str(), clips.size(),
+                 clips.size() == 1 ? "" : "s", rows);
 }
 
 void add_sample(CLI::App& app, int* exit_code) {
   auto f = std::make_shared<Flags>();
   CLI::App* cmd = app.add_subcommand("sample", "Print node poses at chosen times (CSV or JSON), through the same curves as bake");
+  cmd->footer(
+      "Examples:\n"
+      "  gltf-bake sample walk.glb --fps 10 --nodes Hips           CSV, one row per node and time\n"
+      "  gltf-bake sample walk.glb --times 0.5 --space world --rotation-format euler:XYZ --format json\n"
+      "  gltf-bake sample walk.glb --rotation catmull-rom --fps 60  preview a curve before baking\n"
+      "Exit codes: 0 printed; 1 bad input; 2 usage error (an unknown --animation too).\n"
+      "Manual: cli-sample-diff.md in the gltf-bake documentation (share/doc/gltf-bake/docs).");
   cmd->add_option("IN", f->file, "The .gltf or .glb to sample ('-' for standard input)")->required();
   cmd->add_option("--animation", f->animations, "Animation to sample, by name or index (repeatable; default: all)");
   auto* times = cmd->add_option("--times", f->times_text, "Comma-separated times in seconds, e.g. 0,0.5,1.25");
-  cmd->add_option("--fps", f->fps, "Sample at t = start + k/fps, the end included (default 30)")
-      ->check(CLI::Range(0.001, 100000.0))->excludes(times);
+  cmd->add_option("--fps", f->fps, "Sample at t = start + k/fps, the end included; in (0, 1000], default 30")
+      ->type_name("FPS")->excludes(times);
   cmd->add_option("--range", f->range, "START:END in seconds: sample only inside it");
   cmd->add_option("--nodes", f->nodes, "Nodes to print, by name or index (comma-separated; default: the animated ones)")
       ->delimiter(',');
   cmd->add_option("--space", f->space, "local: each node's own TRS; world: composed down the hierarchy (M = T*R*S)")
-      ->default_val("local")->check(CLI::IsMember({"local", "world"}));
-  cmd->add_option("--format", f->format, "csv or json")->default_val("csv")->check(CLI::IsMember({"csv", "json"}));
+      ->type_name("local|world")->default_str("local");
+  cmd->add_option("--format", f->format, "CSV or JSON on standard output")->type_name("csv|json")->default_str("csv");
   cmd->add_option("--rotation-format", f->rotation,
                   "quat (x,y,z,w as glTF stores it), matrix (the node's column-major 4x4 instead of T/R/S), "
                   "or euler:ORDER in degrees (xyz extrinsic, XYZ intrinsic, any of the 12 orders)")
       ->default_val("quat");
   cmd->add_flag("--allow-external-uris", f->allow_external, "Read URIs that are absolute or leave the asset's folder");
   add_interp_flags(cmd, &f->interp);
+  add_verbosity(cmd, &f->verbosity, "A line on stderr saying how many poses were printed");
   cmd->callback([f, exit_code] {
     run_sample(*f);
     *exit_code = kOk;
