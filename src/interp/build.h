@@ -14,11 +14,10 @@ namespace interp {
 
 // ---- The keys as evaluated (curve.cpp, hermite.cpp) ----
 // Padded key index i: 0 is the virtual key before the first, 1..count the keys, count + 1 the
-// virtual key after the last. Values in double: vectors as stored, rotations normalized (with the
-// hemisphere sign of Curve::keys), euler curves their unwrapped angles.
+// virtual key after the last. Rotations in double, normalized, with the hemisphere sign of
+// Curve::keys (vectors are their float keys; euler curves their unwrapped angles, Curve::angles).
 inline int key_count(const Curve& c) { return int(c.knots.size()); }
 double padded_time(const Curve& c, int i);
-double padded_value(const Curve& c, int i, int component);  // vectors and euler angles
 glm::dvec4 padded_quat(const Curve& c, int i);              // rotations
 glm::dvec4 unit_key(const Curve& c, int k);                 // key k (0-based), normalized
 
@@ -67,8 +66,6 @@ inline void cubicspline_segment(const Curve& c, size_t j, int w, double* a) {
   const float* m1 = c.in_tangents.data() + (j + 1) * w;
   for (int k = 0; k < w; ++k) hermite_powers(v0[k], v0[w + k], h, m0[k], m1[k], a + k, w);
 }
-// Evaluates power-basis coefficients of one segment (stride (degree + 1) * width) at s.
-void eval_power(const double* coefs, int degree, int width, double s, double* out);
 
 // ---- The quaternion sphere (sphere.cpp). Unit quaternions, glm::dvec4 in glTF order (x, y, z, w) ----
 glm::dvec4 slerp_arc(const glm::dvec4& a, const glm::dvec4& b, double u);  // along the arc as given

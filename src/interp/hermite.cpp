@@ -16,13 +16,6 @@ double padded_time(const Curve& c, int i) {
   return i <= 0 ? c.pad_times[0] : i > n ? c.pad_times[1] : c.knots[size_t(i - 1)];
 }
 
-double padded_value(const Curve& c, int i, int comp) {
-  const int n = key_count(c);
-  if (!c.angles.empty()) return c.angles[size_t(i) * 3 + comp];
-  const int w = c.width;
-  return i <= 0 ? c.pads[comp] : i > n ? c.pads[size_t(w) + comp] : double(c.keys[size_t(i - 1) * w + comp]);
-}
-
 glm::dvec4 unit_key(const Curve& c, int k) {
   const float* q = c.keys.data() + size_t(k) * 4;
   if (c.flipped.empty() || !c.flipped[size_t(k)]) return glm::normalize(glm::dvec4(q[0], q[1], q[2], q[3]));
@@ -86,14 +79,18 @@ struct Slopes {
   explicit Slopes(double tp, double t, double tn) : hp(t - tp), hn(tn - t), h2(tn - tp) {}
 };
 
-template <Mode M>
+template <Mode M, int WT>
 void hermite_rows(const Options& o, const Neighbours& k, bool zero0, bool zero1, int w, double* a) {
+  if constexpr (WT > 0) w = WT;
   const Slopes s0(k.t[0], k.t[1], k.t[2]), s1(k.t[1], k.t[2], k.t[3]);
   const double h = k.t[2] - k.t[1];
   const double T = o.tension, C = o.continuity, B = o.bias;
   // Kochanek and Bartels 1984 (seed-notes.md): weights of the incoming and outgoing slopes.
-  const double out_prev = (1 - T) * (1 + B) * (1 + C) / 2, out_next = (1 - T) * (1 - B) * (1 - C) / 2;
-  const double in_prev = (1 - T) * (1 + B) * (1 - C) / 2, in_next = (1 - T) * (1 - B) * (1 + C) / 2;
+  double out_prev = 0, out_next = 0, in_prev = 0, in_next = 0;
+  if constexpr (M == Mode::KochanekBartels) {
+    out_prev = (1 - T) * (1 + B) * (1 + C) / 2, out_next = (1 - T) * (1 - B) * (1 - C) / 2;
+    in_prev = (1 - T) * (1 + B) * (1 - C) / 2, in_next = (1 - T) * (1 - B) * (1 + C) / 2;
+  }
   const double c_card = M == Mode::Cardinal ? o.tension : 0.0;
   // The tangent (out when `out`, else in) at a key of value v between vp and vn.
   auto tangent = [&](const Slopes& sl, double vp, double v, double vn, bool out) {
@@ -113,7 +110,9 @@ void hermite_rows(const Options& o, const Neighbours& k, bool zero0, bool zero1,
 }
 
 // Padded key i as evaluated, w doubles (into buf when it has to be converted).
+template <int WT>
 const double* row(const Curve& c, int i, int w, double* buf) {
+  if constexpr (WT > 0) w = WT;
   if (!c.angles.empty()) return c.angles.data() + size_t(i) * 3;
   const int n = key_count(c);
   if (i <= 0) return c.pads.data();
@@ -128,19 +127,18 @@ const double* row(const Curve& c, int i, int w, double* buf) {
   return buf;
 }
 
-}  // namespace
-
-void hermite_segment(const Curve& c, Mode curve, size_t j, double* a) {
-  if (c.mode == Mode::CubicSpline) return cubicspline_segment(c, j, c.width, a);
+// hermite_segment for width WT (0: any).
+template <int WT>
+void segment_of_width(const Curve& c, Mode curve, size_t j, int w, double* a) {
+  if constexpr (WT > 0) w = WT;
   const int n = key_count(c), i = int(j) + 1;  // padded index of key j
-  const int w = c.angles.empty() ? c.width : 3;
   double local[4 * 16];
   std::vector<double> heap(w > 16 ? 4 * size_t(w) : 0);
   double* buf = w > 16 ? heap.data() : local;
   Neighbours k;
   for (int r = 0; r < 4; ++r) {
     k.t[r] = padded_time(c, i - 1 + r);
-    k.v[r] = row(c, i - 1 + r, w, buf + r * w);
+    k.v[r] = row<WT>(c, i - 1 + r, w, buf + r * w);
   }
   const bool zero0 = c.zero_first && j == 0, zero1 = c.zero_last && int(j) + 2 == n;
   switch (curve) {
@@ -151,19 +149,24 @@ void hermite_segment(const Curve& c, Mode curve, size_t j, double* a) {
         a[2 * w + q] = a[3 * w + q] = 0;
       }
       return;
-    case Mode::FiniteDifference: return hermite_rows<Mode::FiniteDifference>(c.options, k, zero0, zero1, w, a);
-    case Mode::Cardinal: return hermite_rows<Mode::Cardinal>(c.options, k, zero0, zero1, w, a);
-    case Mode::CatmullRom: return hermite_rows<Mode::CatmullRom>(c.options, k, zero0, zero1, w, a);
-    case Mode::KochanekBartels: return hermite_rows<Mode::KochanekBartels>(c.options, k, zero0, zero1, w, a);
+    case Mode::FiniteDifference: return hermite_rows<Mode::FiniteDifference, WT>(c.options, k, zero0, zero1, w, a);
+    case Mode::Cardinal: return hermite_rows<Mode::Cardinal, WT>(c.options, k, zero0, zero1, w, a);
+    case Mode::CatmullRom: return hermite_rows<Mode::CatmullRom, WT>(c.options, k, zero0, zero1, w, a);
+    case Mode::KochanekBartels: return hermite_rows<Mode::KochanekBartels, WT>(c.options, k, zero0, zero1, w, a);
     default: assert(false);
   }
 }
 
-void eval_power(const double* coefs, int degree, int width, double s, double* out) {
-  for (int c = 0; c < width; ++c) {
-    double r = coefs[degree * width + c];
-    for (int d = degree - 1; d >= 0; --d) r = r * s + coefs[d * width + c];
-    out[c] = r;
+}  // namespace
+
+void hermite_segment(const Curve& c, Mode curve, size_t j, double* a) {
+  if (c.mode == Mode::CubicSpline) return cubicspline_segment(c, j, c.width, a);
+  const int w = c.angles.empty() ? c.width : 3;
+  switch (w) {
+    case 1: return segment_of_width<1>(c, curve, j, w, a);
+    case 3: return segment_of_width<3>(c, curve, j, w, a);
+    case 4: return segment_of_width<4>(c, curve, j, w, a);
+    default: return segment_of_width<0>(c, curve, j, w, a);
   }
 }
 

@@ -6,30 +6,33 @@
 namespace interp {
 
 const double* prepare_segment(const Curve& c, size_t j) {
-  const int64_t at = int64_t(c.cache.size());
-  c.cache.push_back(1.0 / (c.knots[j + 1] - c.knots[j]));
-  const size_t base = c.cache.size();
+  const size_t at = c.cache.size();
+  const double inv = 1.0 / (c.knots[j + 1] - c.knots[j]);
   switch (c.form) {
     case Form::Slerp:
-      c.cache.resize(base + kSlerpStride);
-      slerp_segment(c, j, c.cache.data() + base);
+      c.cache.resize(at + 1 + kSlerpStride);
+      slerp_segment(c, j, c.cache.data() + at + 1);
       break;
     case Form::Hermite:
     case Form::HermiteNormalized:
-      c.cache.resize(base + 4 * size_t(c.form == Form::Hermite ? c.width : 4));
-      hermite_segment(c, c.mode, j, c.cache.data() + base);
+      c.cache.resize(at + 1 + 4 * size_t(c.form == Form::Hermite ? c.width : 4));
+      hermite_segment(c, c.mode, j, c.cache.data() + at + 1);
       break;
     case Form::Bezier:
+      c.cache.push_back(0);
       bezier_segment(c, j, &c.cache);
       break;
     case Form::Euler:
+      c.cache.push_back(0);
       euler_segment(c, j, &c.cache);
       break;
     case Form::Step:
     case Form::Lerp:
+      c.cache.push_back(0);
       break;  // never asked: nothing to prepare
   }
-  c.cache_at[j] = at;
+  c.cache[at] = inv;
+  c.cache_at[j] = int64_t(at);
   return c.cache.data() + at;
 }
 
