@@ -62,23 +62,27 @@ std::vector<std::string> rewrite_arguments(const CLI::App& app, int argc, const 
 // The first argument CLI11 did not take, as "unknown option '--fsp' for 'bake'; did you mean
 // '--fps'?"; "" when the leftovers are not options (CLI11's own message says it then).
 std::string unknown_option(CLI::App& app) {
-  CLI::App* where = &app;
-  for (CLI::App* sub : app.get_subcommands()) where = sub;
-  for (const std::string& extra : app.remaining(true)) {
-    if (extra.size() < 2 || extra[0] != '-' || extra == "-") continue;
-    const std::string name = extra.substr(0, extra.find('='));
-    std::string hint = did_you_mean(name, option_names(*where));
-    if (hint.empty() && where == &app) {
-      // An option of a command given before the command's name.
-      for (CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
-        if (nearest(name, option_names(*sub)) == name) {
-          hint = "; it belongs after a command (gltf-bake " + sub->get_name() + " ... " + name + ")";
-          break;
-        }
+  std::vector<CLI::App*> apps{&app};
+  for (CLI::App* sub : app.get_subcommands()) apps.push_back(sub);
+  for (CLI::App* where : apps)
+    for (const std::string& extra : where->remaining(false)) {
+      if (extra.size() < 2 || extra[0] != '-' || extra == "-") continue;
+      const std::string name = extra.substr(0, extra.find('='));
+      std::string hint = did_you_mean(name, option_names(*where));
+      if (where == &app) {
+        // An option of a command, given before the command's name: say where it goes.
+        std::vector<CLI::App*> subs = app.get_subcommands();
+        for (CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) subs.push_back(sub);
+        for (CLI::App* sub : subs)
+          if (nearest(name, option_names(*sub)) == name) {
+            hint = "; it belongs after a command (gltf-bake " + sub->get_name() + " ... " + name + ")";
+            break;
+          }
+      }
+      const std::string cmd = where == &app ? "" : " for '" + where->get_name() + "'";
+      if (hint.empty()) hint = " (see gltf-bake " + (where == &app ? std::string() : where->get_name() + " ") + "--help)";
+      return "unknown option '" + name + "'" + cmd + hint;
     }
-    const std::string cmd = where == &app ? "" : " for '" + where->get_name() + "'";
-    return "unknown option '" + name + "'" + cmd + (hint.empty() ? " (see gltf-bake " + (where == &app ? std::string() : where->get_name() + " ") + "--help)" : hint);
-  }
   return "";
 }
 
@@ -95,11 +99,11 @@ int run(int argc, const char* const* argv) {
   app.set_help_all_flag("--help-all", "Print help for every command");
   app.footer(
       "Examples:\n"
-      "  gltf-bake inspect walk.glb                           what the animations are\n"
-      "  gltf-bake bake walk.glb -o walk30.glb --fps 30       bake at 30 fps\n"
-      "  gltf-bake bake assets/*.glb --out-dir baked -j 4     many files in one process\n"
-      "  gltf-bake render walk.glb -o walk.png                contact sheet\n"
-      "  gltf-bake help bake                                  the same as gltf-bake bake --help\n"
+      "    gltf-bake inspect walk.glb                           what the animations are\n"
+      "    gltf-bake bake walk.glb -o walk30.glb --fps 30       bake at 30 fps\n"
+      "    gltf-bake bake assets/*.glb --out-dir baked -j 4     many files in one process\n"
+      "    gltf-bake render walk.glb -o walk.png                contact sheet\n"
+      "    gltf-bake help bake                                  the same as gltf-bake bake --help\n"
       "Exit codes: 0 success, 1 an input that cannot be read, 2 a usage error (diff: 1 = they differ).");
 
   int exit_code = kOk;
@@ -114,13 +118,14 @@ int run(int argc, const char* const* argv) {
     std::reverse(args.begin(), args.end());
     args.pop_back();  // the program name
     app.parse(std::move(args));
-  } catch (const CLI::ExtrasError& e) {
-    const std::string message = unknown_option(app);
-    if (message.empty()) return app.exit(e) == 0 ? kOk : kUsageError;
-    std::fprintf(stderr, "gltf-bake: %s\n", message.c_str());
-    return kUsageError;
   } catch (const CLI::ParseError& e) {
-    // --help and --version are ParseErrors with exit code 0; everything else is a usage error.
+    // --help and --version are ParseErrors with exit code 0; everything else is a usage error,
+    // an unknown option first (CLI11 checks required arguments before leftovers).
+    if (e.get_exit_code() != 0)
+      if (const std::string message = unknown_option(app); !message.empty()) {
+        std::fprintf(stderr, "gltf-bake: %s\n", message.c_str());
+        return kUsageError;
+      }
     int rc = app.exit(e);
     return rc == 0 ? kOk : kUsageError;
   } catch (const UsageError& e) {

@@ -137,6 +137,7 @@ std::vector<Target> plan_files(const Flags& f) {
   if (!batch && f.out.empty()) throw UsageError("-o OUT is required (or --out-dir DIR for several inputs)");
   if (!batch && n > 1) throw UsageError(std::to_string(n) + " inputs need --out-dir DIR (-o names one output)");
   if (!f.out_ext.empty() && !batch) throw UsageError("--out-ext applies with --out-dir");
+  if (!f.out_ext.empty()) check_choice("--out-ext", f.out_ext, {"glb", "gltf"});
   for (const std::string* side : {&f.report, &f.depfile}) {
     const char* flag = side == &f.report ? "--report" : "--depfile";
     if (n > 1 && *side == "-") throw UsageError(std::string(flag) + " - with several inputs: use a path with {}, e.g. {}.json");
@@ -333,13 +334,13 @@ void add_bake(CLI::App& app, int* exit_code) {
       "bake", "Reinterpret the animations with the curves you choose, loop, trim and bake them at a frame rate; write glTF");
   cmd->footer(
       "Examples:\n"
-      "  gltf-bake bake walk.glb -o walk30.glb                      faithful resample at 30 fps\n"
-      "  gltf-bake bake walk.glb -o out.glb --rotation bezier-sphere --interp catmull-rom --fps 60\n"
-      "  gltf-bake bake walk.glb -o out.glb --loop on --report -    seamless loop, report on stdout\n"
-      "  gltf-bake bake anim.gltf -o cut.gltf --animation Run --range 0.5:1.5\n"
-      "  gltf-bake bake anim.glb -o cs.glb --interp catmull-rom --output-interpolation cubicspline\n"
-      "  gltf-bake bake in.gltf -o out/in.glb --depfile {}.d        for make and Ninja (deps = gcc)\n"
-      "  gltf-bake bake assets/*.glb --out-dir baked -j 4 --report {}.json\n"
+      "    gltf-bake bake walk.glb -o walk30.glb                      faithful resample at 30 fps\n"
+      "    gltf-bake bake walk.glb -o out.glb --rotation bezier-sphere --interp catmull-rom --fps 60\n"
+      "    gltf-bake bake walk.glb -o out.glb --loop on --report -    seamless loop, report on stdout\n"
+      "    gltf-bake bake anim.gltf -o cut.gltf --animation Run --range 0.5:1.5\n"
+      "    gltf-bake bake anim.glb -o cs.glb --interp catmull-rom --output-interpolation cubicspline\n"
+      "    gltf-bake bake in.gltf -o out/in.glb --depfile {}.d        for make and Ninja (deps = gcc)\n"
+      "    gltf-bake bake assets/*.glb --out-dir baked -j 4 --report {}.json\n"
       "Exit codes: 0 written; 1 bad input (OUT and every sidecar untouched); 2 usage error.\n"
       "Manual: cli-bake.md in the gltf-bake documentation (share/doc/gltf-bake/docs).");
   cmd->add_option("IN", f->inputs, "The .gltf or .glb files to read ('-' for standard input); several need --out-dir")
@@ -374,7 +375,7 @@ void add_bake(CLI::App& app, int* exit_code) {
                   "Write each input's output into DIR (made if missing), named as the input; instead of -o")
       ->type_name("DIR")->group("Batch");
   cmd->add_option("--out-ext", f->out_ext, "With --out-dir: give the outputs this extension (default: the input's)")
-      ->type_name("glb|gltf")->group("Batch")->check(CLI::IsMember({"glb", "gltf"}));
+      ->type_name("glb|gltf")->group("Batch");
   add_jobs(cmd, &f->jobs);
   cmd->add_option("--report", f->report,
                   "Write a JSON report (per channel: mode, key counts, loop, max deviation between frames); '-' = stdout; "

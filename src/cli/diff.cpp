@@ -334,9 +334,9 @@ void add_diff(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand("diff", "Compare two files' animations; exit 0 within tolerance, 1 outside, 2 on error");
   cmd->footer(
       "Examples:\n"
-      "  gltf-bake diff walk.glb walk30.glb                        per channel: largest difference and when\n"
-      "  gltf-bake diff golden.glb new.glb --tolerance-rotation 0.001 --space world\n"
-      "  gltf-bake diff a.glb b.glb --json | jq '.within'\n"
+      "    gltf-bake diff walk.glb walk30.glb                        per channel: largest difference and when\n"
+      "    gltf-bake diff golden.glb new.glb --tolerance-rotation 0.001 --space world\n"
+      "    gltf-bake diff a.glb b.glb --json | jq '.within'\n"
       "Exit codes, as diff(1) and cmp(1): 0 within tolerance, 1 outside, 2 trouble (bad input or usage).\n"
       "Manual: cli-sample-diff.md in the gltf-bake documentation (share/doc/gltf-bake/docs).");
   cmd->add_option("A", f->a, "First .gltf/.glb")->required();

@@ -381,9 +381,9 @@ void add_inspect(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand("inspect", "Show an asset's animations: channels, keys, frame rates, loops, sizes, problems");
   cmd->footer(
       "Examples:\n"
-      "  gltf-bake inspect walk.glb                         the table\n"
-      "  gltf-bake inspect walk.glb --json | jq '.animations[].name'\n"
-      "  gltf-bake inspect assets/*.glb --json -j 4 > all.json    several files: a JSON array\n"
+      "    gltf-bake inspect walk.glb                         the table\n"
+      "    gltf-bake inspect walk.glb --json | jq '.animations[].name'\n"
+      "    gltf-bake inspect assets/*.glb --json -j 4 > all.json    several files: a JSON array\n"
       "Exit codes: 0 readable, no animation errors; 1 unreadable or an animation error (also as JSON with --json); 2 usage.\n"
       "Manual: cli-inspect.md in the gltf-bake documentation (share/doc/gltf-bake/docs).");
   cmd->add_option("FILE", flags->files, "The .gltf or .glb files to read ('-' for standard input)")->required();

@@ -348,10 +348,10 @@ void add(CLI::App& app, int* exit_code) {
   CLI::App* c = app.add_subcommand("render", "Render a contact sheet of an animation (PNG, headless through OSMesa)");
   c->footer(
       "Examples:\n"
-      "  gltf-bake render walk.glb -o walk.png                     16 tiles over the first animation\n"
-      "  gltf-bake render walk.glb -o run.png --animation Run --fps 10 --camera 90,10\n"
-      "  gltf-bake render walk.glb -o check.png --compare walk30.glb --interp catmull-rom --frames 8\n"
-      "  gltf-bake render assets/*.glb --out-dir sheets             one sheet per file, sheets/NAME.png\n"
+      "    gltf-bake render walk.glb -o walk.png                     16 tiles over the first animation\n"
+      "    gltf-bake render walk.glb -o run.png --animation Run --fps 10 --camera 90,10\n"
+      "    gltf-bake render walk.glb -o check.png --compare walk30.glb --interp catmull-rom --frames 8\n"
+      "    gltf-bake render assets/*.glb --out-dir sheets             one sheet per file, sheets/NAME.png\n"
       "Exit codes: 0 written; 1 bad input or GL failure (the sheet untouched); 2 usage error.\n"
       "Manual: cli-render.md in the gltf-bake documentation (share/doc/gltf-bake/docs).");
   c->add_option("IN", args->inputs, "Input .gltf or .glb files ('-' for standard input); several need --out-dir")

@@ -68,8 +68,9 @@ Output parse_rotation(const std::string& text) {
     o.rotation = RotationFormat::Euler;
     return o;
   }
-  throw UsageError("--rotation-format " + text + ": choose quat, matrix or euler:ORDER (xyz extrinsic, XYZ intrinsic, any of the 12 orders)" +
-                   did_you_mean(text, {"quat", "matrix", "euler:xyz", "euler:XYZ"}));
+  const std::string near = nearest(text, {"quat", "matrix", "euler:xyz", "euler:XYZ"});
+  throw UsageError("--rotation-format " + text + ": " + (near.empty() ? "" : "did you mean '" + near + "'? ") +
+                   "(choose quat, matrix or euler:ORDER: xyz extrinsic, XYZ intrinsic, any of the 12 orders)");
 }
 
 std::vector<double> parse_times(const std::string& text) {
@@ -296,9 +297,9 @@ void add_sample(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand("sample", "Print node poses at chosen times (CSV or JSON), through the same curves as bake");
   cmd->footer(
       "Examples:\n"
-      "  gltf-bake sample walk.glb --fps 10 --nodes Hips           CSV, one row per node and time\n"
-      "  gltf-bake sample walk.glb --times 0.5 --space world --rotation-format euler:XYZ --format json\n"
-      "  gltf-bake sample walk.glb --rotation catmull-rom --fps 60  preview a curve before baking\n"
+      "    gltf-bake sample walk.glb --fps 10 --nodes Hips           CSV, one row per node and time\n"
+      "    gltf-bake sample walk.glb --times 0.5 --space world --rotation-format euler:XYZ --format json\n"
+      "    gltf-bake sample walk.glb --rotation catmull-rom --fps 60  preview a curve before baking\n"
       "Exit codes: 0 printed; 1 bad input; 2 usage error (an unknown --animation too).\n"
       "Manual: cli-sample-diff.md in the gltf-bake documentation (share/doc/gltf-bake/docs).");
   cmd->add_option("IN", f->file, "The .gltf or .glb to sample ('-' for standard input)")->required();
