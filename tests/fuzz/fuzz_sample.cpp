@@ -11,7 +11,7 @@ const T& pick(const T (&table)[N], unsigned bits) {
 
 using Args = std::vector<std::string>;
 
-const Args kTimes[] = {{}, {"--times", "0,0.5,1.25"}, {"--fps", "7"}, {"--fps", "1000"}, {"--times", "-1,1e9"},
+const Args kTimes[] = {{}, {"--times", "0,0.5,1.25"}, {"--fps", "7"}, {"--fps", "240"}, {"--times", "-1,1e9"},
                        {"--range", "0:1"}, {"--range", "0.5:0.25"}, {"--times", "nan"}};
 const Args kSpace[] = {{}, {"--space", "world"}};
 const Args kFormat[] = {{}, {"--format", "json"}};
@@ -20,7 +20,7 @@ const Args kRotation[] = {{}, {"--rotation-format", "matrix"}, {"--rotation-form
 const Args kInterp[] = {{}, {"--interp", "catmull-rom"}, {"--rotation", "bezier-sphere"}, {"--interp", "step", "--loop", "on"}};
 const Args kNodes[] = {{}, {"--nodes", "0"}, {"--nodes", "0,1"}, {"--nodes", "child"}};
 const Args kAnimation[] = {{}, {"--animation", "0"}};
-const Args kDiff[] = {{}, {"--space", "world"}, {"--json"}, {"--fps", "1000", "--animation", "0"}};
+const Args kDiff[] = {{}, {"--space", "world"}, {"--json"}, {"--fps", "240", "--animation", "0"}};
 
 void add(Args* to, const Args& more) { to->insert(to->end(), more.begin(), more.end()); }
 
