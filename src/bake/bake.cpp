@@ -203,10 +203,16 @@ io::Storage storage_for(const anim::Track& track, Interpolation output, int bits
                     : (is_signed ? io::Storage::Byte : io::Storage::UnsignedByte);
 }
 
-int storage_bits(io::Storage st) {
-  return st == io::Storage::Float ? 0 : st == io::Storage::Short || st == io::Storage::UnsignedShort ? 16 : 8;
+// The filter is only for compressed 16-bit rotations; emit or the reduction falls back to plain
+// shorts where it would break continuity.
+io::Storage with_filter(const anim::Track& track, io::Storage st, const Settings& s) {
+  return s.compress_meshopt && st == io::Storage::Short && track.path == anim::Path::Rotation ? io::Storage::QuatFilter : st;
 }
-bool storage_signed(io::Storage st) { return st == io::Storage::Short || st == io::Storage::Byte; }
+
+int storage_bits(io::Storage st) {
+  return st == io::Storage::Float ? 0 : st == io::Storage::Byte || st == io::Storage::UnsignedByte ? 8 : 16;
+}
+bool storage_signed(io::Storage st) { return st != io::Storage::UnsignedShort && st != io::Storage::UnsignedByte; }
 
 // How far a player of the written keys is from the chosen curve (the faithful path's curve is
 // built here only for this, so measuring never changes what is written).
@@ -255,7 +261,7 @@ void prepare(anim::Track&& track, const Plan& plan, const Settings& s, const std
   b.c_end = b.choice.direct ? double(b.track.times.back()) : interp::curve_end(b.curve);
   b.place = place(b.track, b.curve, b.choice, plan, s, b.c_end);
   b.values = resample(b.track, b.curve, b.choice, b.place, b.looped, b.c_start, b.c_end, file, cplace);
-  b.storage = storage_for(b.track, b.place.output, s.quantize_bits, b.values, &b.place.note);
+  b.storage = with_filter(b.track, storage_for(b.track, b.place.output, s.quantize_bits, b.values, &b.place.note), s);
 
   ChannelReport& cr = b.report;
   cr.channel = b.track.channel;
@@ -276,9 +282,14 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
           const Settings& s, AnimationBake* ab, Result* r) {
   const anim::Track& track = b.track;
   ChannelReport& cr = b.report;
-  if (!rounded && b.storage != io::Storage::Float) quantize_in_place(values, storage_bits(b.storage), storage_signed(b.storage));
-  // Continuity wins over a source key's sign: negation is exact and the same rotation.
-  const bool closes_negated = track.path == anim::Path::Rotation && align_rotations(values, b.place.output);
+  if (!rounded && b.storage == io::Storage::QuatFilter && !quaternion_filter_keys(values, b.place.output))
+    b.storage = io::Storage::Short;
+  if (!rounded && b.storage != io::Storage::Float && b.storage != io::Storage::QuatFilter)
+    quantize_in_place(values, storage_bits(b.storage), storage_signed(b.storage));
+  // Continuity wins over a source key's sign: negation is exact and the same rotation. (The
+  // quaternion filter's keys are continuous already, and its signs are its own.)
+  const bool closes_negated = track.path == anim::Path::Rotation && b.storage != io::Storage::QuatFilter &&
+                              align_rotations(values, b.place.output);
   if (s.measure) cr.max_deviation = measure(track, b.curve, b.choice, s, times, b.place.output, plan, values);
 
   const size_t w = size_t(track.width), n_out = times.size();
@@ -422,6 +433,7 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     rc.values = b.values;
     rc.quantize_bits = storage_bits(b.storage);
     rc.quantize_signed = storage_signed(b.storage);
+    rc.quaternion_filter = b.storage == io::Storage::QuatFilter;
   }
   ReduceResult result;
   ReduceJob job{&rig, rs, channels, &result};
@@ -446,6 +458,7 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     std::vector<float> times;
     for (uint32_t k : rc.kept) times.push_back(b.place.grid().times[k]);
     b.report.world_error = rc.error;
+    if (b.storage == io::Storage::QuatFilter && !rc.filtered) b.storage = io::Storage::Short;
     emit(b, std::move(times), std::move(rc.written), true, plan, s, ab, r);
   }
   // Channels in their source order (those kept as they were came first).

@@ -34,6 +34,7 @@ struct Settings {
   bool max_error_percent = false;
   double max_error_weights = 1e-4;   // absolute, for morph weights
   bool drop_constant = false;        // with max_error: leave out channels that hold the rest value
+  bool compress_meshopt = false;     // the writer compresses: 16-bit rotations go through the quaternion filter
   std::function<void(size_t done, size_t total)> progress;  // called after each channel
 };
 

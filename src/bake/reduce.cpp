@@ -208,6 +208,8 @@ void write_kept(ReduceChannel& c) {
     std::fill_n(c.written.begin(), c.curve->width, 0.f);
     std::fill_n(c.written.end() - c.curve->width, c.curve->width, 0.f);
   }
+  c.filtered = c.quaternion_filter && quaternion_filter_keys(c.written, c.output);
+  if (c.filtered) return;
   if (c.quantize_bits) quantize_in_place(c.written, c.quantize_bits, c.quantize_signed);
   if (c.curve->kind == interp::Kind::Rotation) align_rotations(c.written, c.output);
 }

@@ -31,11 +31,13 @@ struct ReduceChannel {
   std::span<const float> values;    // the candidates' output (CUBICSPLINE: in-tangent, value, out-tangent)
   int quantize_bits = 0;            // 0, or 8 / 16: written as normalized integers (decoded values kept)
   bool quantize_signed = true;
+  bool quaternion_filter = false;   // 16-bit rotations through meshopt's filter where it keeps continuity
 
   // Out.
   std::vector<uint32_t> kept;   // candidate indices that are written, ascending
   std::vector<float> written;   // their output as a player decodes it (quantized, hemisphere-aligned)
   bool dropped = false;         // --drop-constant: the channel holds the rest value; write nothing
+  bool filtered = false;        // written through the quaternion filter (else plain integers)
   double error = -1;            // measured: the node's largest world error (units); weights: largest difference
 };
 

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "anim/curves.h"
+#include "io/meshopt.h"
 #include "math/quat.h"
 
 namespace bake {
@@ -204,6 +205,18 @@ bool align_rotations(std::span<float> values, Interpolation output) {
     equal = equal && first[c] == last[c];
   }
   return negated && !equal;
+}
+
+bool quaternion_filter_keys(std::span<float> values, Interpolation output) {
+  if (output == Interpolation::CubicSpline) return false;
+  std::vector<float> q(values.begin(), values.end());
+  std::vector<int16_t> shorts;
+  io::quaternion_filter_round_trip(q, 16, &shorts);
+  for (size_t k = 4; k + 3 < q.size(); k += 4)
+    if (double(q[k]) * q[k - 4] + double(q[k + 1]) * q[k - 3] + double(q[k + 2]) * q[k - 2] + double(q[k + 3]) * q[k - 1] < 0)
+      return false;
+  std::copy(q.begin(), q.end(), values.begin());
+  return true;
 }
 
 bool player_curve(std::span<const float> times, std::span<const float> values, int width, interp::Kind kind,

@@ -54,6 +54,11 @@ bool exact_at_keys(const interp::Curve& curve, Interpolation output);
 // on the other hemisphere).
 bool align_rotations(std::span<float> values, Interpolation output);
 
+// --compress meshopt with 16-bit rotations: the quaternion filter's decoded keys when they stay
+// hemisphere-continuous (the filter makes each key's largest component positive, which may flip
+// consecutive keys apart); false, with values untouched, when they would not.
+bool quaternion_filter_keys(std::span<float> values, Interpolation output);
+
 // The glTF player of written keys (STEP, LINEAR with slerp, CUBICSPLINE as written, glTF
 // Appendix C): interp's curve of those keys in that interpolation. values as written: per key
 // width floats, CUBICSPLINE in-tangent, value, out-tangent.
