@@ -31,10 +31,6 @@ struct Choice {
   interp::Mode mode = interp::Mode::Linear;
   bool explicit_mode = false;  // the user named a mode for this path
   bool step_as_is = false;     // a STEP sampler under auto: its own keys, exact edges
-  // The faithful path: the sampler's own interpolation played straight from its keys, without
-  // preparing a curve over every key of a long clip. Looping changes nothing inside the key
-  // range for step, linear and authored tangents, and the bake clamps outside it.
-  bool direct = false;
 };
 
 // Where and how one track is written: its key times (shared grid or its own) and interpolation.
@@ -91,22 +87,25 @@ Plan plan_animation(const anim::ClipOutline& clip, const Settings& s, const std:
 
 Choice choose(const anim::Track& track, const Settings& s) {
   Choice c;
-  const bool reducing = s.max_error.has_value();
   c.explicit_mode = anim::chosen_mode(s.curves, track.path).has_value();
   c.step_as_is = !c.explicit_mode && track.interpolation == Interpolation::Step;
-  // Not a function of s.measure: asking for a report never changes a byte of the output.
-  c.direct = !c.explicit_mode && !s.keep_keys && !reducing && s.curves.loop != anim::CurveSettings::Loop::On &&
-             (c.step_as_is || s.output != Interpolation::CubicSpline);
   c.mode = anim::resolve_mode(track, s.curves);
   return c;
 }
 
-// The track's curve, unless the faithful path plays its keys directly. A mode or loop the user
-// asked for that does not fit the track is a usage error; anything else is the file's fault.
+// The track's curve (for auto, the sampler's own interpolation: glTF Appendix C playback). A mode
+// or loop the user asked for that does not fit the track is a usage error; anything else is the
+// file's fault. Nothing here depends on --report: measuring never changes a byte of the output.
 void build_curve(const anim::Track& track, const Choice& c, const Settings& s, const std::string& file,
                  const std::string& cplace, interp::Curve* curve) {
-  if (c.direct) return;
-  const std::string why = anim::build_track_curve(track, s.curves, curve);
+  anim::CurveSettings curves = s.curves;
+  // Frames per second of curve time, so bezier-sphere and euler fit only segments that repay it
+  // (CUBICSPLINE output samples each frame twice: value and left derivative).
+  curves.options.sample_rate = s.keep_keys ? 0 : s.fps * (s.output == Interpolation::CubicSpline ? 2 : 1);
+  // LINEAR and STEP output: rotation keys come out as authored; CUBICSPLINE's tangents across
+  // keys need the keys on one hemisphere. align_rotations makes the written keys continuous.
+  curves.options.keep_key_signs = s.output != Interpolation::CubicSpline;
+  const std::string why = anim::build_track_curve(track, curves, curve);
   if (why.empty()) return;
   const bool loop_on = s.curves.loop == anim::CurveSettings::Loop::On;
   if (!c.explicit_mode && !loop_on) io::fail(file, cplace, why);
@@ -155,24 +154,12 @@ Placement place(const anim::Track& track, const interp::Curve& curve, const Choi
 }
 
 // The track's values at the placement's samples, as glTF sampler output.
-std::vector<float> resample(const anim::Track& track, const interp::Curve& curve, const Choice& c, const Placement& p,
+std::vector<float> resample(const interp::Curve& curve, const Placement& p,
                             bool looped, double c_start, double c_end, const std::string& file, const std::string& cplace) {
   const Grid& g = p.grid();
-  const size_t w = size_t(track.width), n = g.samples.size();
+  const size_t n = g.samples.size();
   const bool close_loop = looped && n > 1 && g.samples.front() == c_start && g.samples.back() == c_end;
   std::vector<float> values;
-  if (c.direct) {
-    KeysJob job;
-    job.keys = {track.times, track.values, track.in_tangents, track.out_tangents, track.width,
-                track.path == anim::Path::Rotation ? interp::Kind::Rotation : interp::Kind::Vector};
-    job.interpolation = track.interpolation;
-    job.times = g.samples;
-    values.resize(n * w);
-    job.values = values;
-    if (!job.run()) io::fail(file, cplace, "internal: resampling failed");
-    if (close_loop) std::memcpy(values.data() + (n - 1) * w, values.data(), sizeof(float) * w);
-    return values;
-  }
   const std::vector<double> samples = anim::held_times(curve, g.samples);
   ResampleJob job;
   job.curve = &curve;
@@ -214,13 +201,9 @@ int storage_bits(io::Storage st) {
 }
 bool storage_signed(io::Storage st) { return st != io::Storage::UnsignedShort && st != io::Storage::UnsignedByte; }
 
-// How far a player of the written keys is from the chosen curve (the faithful path's curve is
-// built here only for this, so measuring never changes what is written).
-double measure(const anim::Track& track, const interp::Curve& built, const Choice& c, const Settings& s,
-               std::span<const float> times, Interpolation output, const Plan& plan, std::span<const float> values) {
-  interp::Curve own;
-  if (c.direct && !anim::build_track_curve(track, s.curves, &own).empty()) return -1;
-  const interp::Curve& curve = c.direct ? own : built;
+// How far a player of the written keys is from the chosen curve.
+double measure(const anim::Track& track, const interp::Curve& curve, std::span<const float> times, Interpolation output,
+               const Plan& plan, std::span<const float> values) {
   const std::vector<double> source_keys(track.times.begin(), track.times.end());
   double deviation = -1;
   DeviationJob dev;
@@ -256,11 +239,11 @@ void prepare(anim::Track&& track, const Plan& plan, const Settings& s, const std
   b.track = std::move(track);
   b.choice = choose(b.track, s);
   build_curve(b.track, b.choice, s, file, cplace, &b.curve);
-  b.looped = b.choice.direct ? anim::loops(b.track, s.curves) : b.curve.loop;
-  b.c_start = b.choice.direct ? double(b.track.times.front()) : interp::curve_start(b.curve);
-  b.c_end = b.choice.direct ? double(b.track.times.back()) : interp::curve_end(b.curve);
+  b.looped = b.curve.loop;
+  b.c_start = interp::curve_start(b.curve);
+  b.c_end = interp::curve_end(b.curve);
   b.place = place(b.track, b.curve, b.choice, plan, s, b.c_end);
-  b.values = resample(b.track, b.curve, b.choice, b.place, b.looped, b.c_start, b.c_end, file, cplace);
+  b.values = resample(b.curve, b.place, b.looped, b.c_start, b.c_end, file, cplace);
   b.storage = with_filter(b.track, storage_for(b.track, b.place.output, s.quantize_bits, b.values, &b.place.note), s);
 
   ChannelReport& cr = b.report;
@@ -290,7 +273,7 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   // quaternion filter's keys are continuous already, and its signs are its own.)
   const bool closes_negated = track.path == anim::Path::Rotation && b.storage != io::Storage::QuatFilter &&
                               align_rotations(values, b.place.output);
-  if (s.measure) cr.max_deviation = measure(track, b.curve, b.choice, s, times, b.place.output, plan, values);
+  if (s.measure) cr.max_deviation = measure(track, b.curve, times, b.place.output, plan, values);
 
   const size_t w = size_t(track.width), n_out = times.size();
   const bool cubic = b.place.output == Interpolation::CubicSpline;

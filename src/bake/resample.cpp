@@ -10,43 +10,6 @@
 
 namespace bake {
 
-namespace {
-
-double dot4(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]; }
-
-void normalize(double* q, int w) {
-  double len = 0;
-  for (int k = 0; k < w; ++k) len += q[k] * q[k];
-  len = std::sqrt(len);
-  if (len > 1e-12) {
-    for (int k = 0; k < w; ++k) q[k] /= len;
-  } else if (w == 4) {
-    // Authored keys q then -q pass the component curve through 0: hold the identity, as interp does.
-    q[0] = q[1] = q[2] = 0;
-    q[3] = 1;
-  }
-}
-
-// glTF Appendix C slerp: shortest path (negate b when the dot is negative).
-void slerp(const float* a, const float* b, double s, double* out) {
-  double qa[4] = {a[0], a[1], a[2], a[3]}, qb[4] = {b[0], b[1], b[2], b[3]};
-  double d = dot4(qa, qb);
-  double sign = d < 0 ? -1 : 1;
-  d = std::fabs(d);
-  double wa, wb;
-  if (d > 1 - 1e-9) {
-    wa = 1 - s;
-    wb = s;
-  } else {
-    double omega = std::acos(d), so = std::sin(omega);
-    wa = std::sin((1 - s) * omega) / so;
-    wb = std::sin(s * omega) / so;
-  }
-  for (int k = 0; k < 4; ++k) out[k] = wa * qa[k] + sign * wb * qb[k];
-  normalize(out, 4);
-}
-
-}  // namespace
 
 size_t ResampleJob::expected_size() const {
   if (!curve) return 0;
@@ -112,69 +75,6 @@ bool ResampleJob::run() const {
     std::memcpy(&values[(3 * i + 0) * w], &d_in[i * w], sizeof(float) * w);
     std::memcpy(&values[(3 * i + 1) * w], &v[i * w], sizeof(float) * w);
     std::memcpy(&values[(3 * i + 2) * w], &d_out[i * w], sizeof(float) * w);
-  }
-  return true;
-}
-
-bool KeysJob::validate() const {
-  const size_t n = keys.times.size(), w = size_t(keys.width);
-  if (n == 0 || w == 0 || keys.values.size() != n * w) return false;
-  if (interpolation == Interpolation::CubicSpline && (keys.in_tangents.size() != n * w || keys.out_tangents.size() != n * w))
-    return false;
-  if (keys.kind == interp::Kind::Rotation && w != 4) return false;
-  for (size_t i = 1; i < times.size(); ++i)
-    if (!(times[i] >= times[i - 1])) return false;
-  return values.size() == times.size() * w;
-}
-
-bool KeysJob::run() const {
-  if (!validate()) return false;
-  const size_t n = keys.times.size(), w = size_t(keys.width);
-  const bool rotation = keys.kind == interp::Kind::Rotation;
-  const float* v = keys.values.data();
-  size_t k = 0;  // cursor: keys.times[k] <= t < keys.times[k + 1]
-  double tmp[4];
-  for (size_t i = 0; i < times.size(); ++i) {
-    const double t = times[i];
-    float* out = values.data() + i * w;
-    if (t <= keys.times[0] || n == 1) {
-      std::memcpy(out, v, sizeof(float) * w);
-      continue;
-    }
-    if (t >= keys.times[n - 1]) {
-      std::memcpy(out, v + (n - 1) * w, sizeof(float) * w);
-      continue;
-    }
-    while (k + 1 < n && keys.times[k + 1] <= t) ++k;
-    const double t0 = keys.times[k], t1 = keys.times[k + 1];
-    if (t == t0 || interpolation == Interpolation::Step) {
-      std::memcpy(out, v + k * w, sizeof(float) * w);
-      continue;
-    }
-    const double h = t1 - t0, s = (t - t0) / h;
-    const float* a = v + k * w;
-    const float* b = v + (k + 1) * w;
-    if (interpolation == Interpolation::Linear) {
-      if (rotation) {
-        slerp(a, b, s, tmp);
-        for (size_t c = 0; c < 4; ++c) out[c] = float(tmp[c]);
-      } else {
-        for (size_t c = 0; c < w; ++c) out[c] = float(double(a[c]) + s * (double(b[c]) - double(a[c])));
-      }
-      continue;
-    }
-    // glTF Appendix C: (2s^3-3s^2+1) v_k + (s^3-2s^2+s) h b_k + (-2s^3+3s^2) v_k+1 + (s^3-s^2) h a_k+1
-    const double s2 = s * s, s3 = s2 * s;
-    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = (s3 - 2 * s2 + s) * h, h01 = -2 * s3 + 3 * s2, h11 = (s3 - s2) * h;
-    const float* bk = keys.out_tangents.data() + k * w;
-    const float* ak1 = keys.in_tangents.data() + (k + 1) * w;
-    if (rotation) {
-      for (size_t c = 0; c < 4; ++c) tmp[c] = h00 * a[c] + h10 * bk[c] + h01 * b[c] + h11 * ak1[c];
-      normalize(tmp, 4);
-      for (size_t c = 0; c < 4; ++c) out[c] = float(tmp[c]);
-    } else {
-      for (size_t c = 0; c < w; ++c) out[c] = float(h00 * a[c] + h10 * bk[c] + h01 * b[c] + h11 * ak1[c]);
-    }
   }
   return true;
 }

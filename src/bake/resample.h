@@ -29,18 +29,6 @@ struct ResampleJob {
   bool run() const;
 };
 
-// glTF 2.0 Appendix C evaluation straight from a sampler's keys, for its own interpolation (the
-// faithful path of auto): no curve is prepared, a cursor walks the keys once. Same rules as the
-// curve of the matching mode: clamps outside the keys, a time on a key gives the key bit for bit,
-// LINEAR rotations are shortest-path slerp, CUBICSPLINE rotations are normalized.
-struct KeysJob {
-  interp::Keys keys;
-  Interpolation interpolation = Interpolation::Linear;  // the sampler's: STEP, LINEAR or CUBICSPLINE
-  std::span<const double> times;          // ascending
-  std::span<float> values;                // out: times * width
-  bool validate() const;
-  bool run() const;
-};
 
 // Whether glTF can play the curve back exactly from its keys with `output` (Hermite pieces as
 // CUBICSPLINE, linear as LINEAR, step as STEP): keep-keys is lossless exactly then.

@@ -188,55 +188,6 @@ TEST(Resample, ClosedLoopCopiesTheFirstFrameBitForBit) {
   EXPECT_EQ(std::memcmp(&out[1], &out[out.size() - 2], sizeof(float)), 0);
 }
 
-TEST(Resample, KeysJobEvaluatesLikeTheSamplersOwnCurve) {
-  // The faithful path evaluates the keys directly; it must agree with the prepared curve of the
-  // same mode (to float rounding), hit keys bit for bit and clamp outside.
-  std::vector<float> t{0.1f, 0.35f, 1.0f, 1.6f};
-  std::vector<float> q = quat_z({10, 80, 200, 260});  // 120 degrees between keys 1 and 2
-  std::vector<float> vec{0, 1, 2, 3, -1, 0.5f, 2, 2, 0, 7, -3, 1};
-  std::vector<float> in_t{0, 0, 0, 1, 2, 0, -1, 0, 3, 0, 0, 0};
-  std::vector<float> out_t{0, 1, 0, 2, -1, 1, 0, 0, 1, 0, 0, 0};
-  std::vector<double> times;
-  for (int i = 0; i <= 90; ++i) times.push_back(i / 50.0);
-  times.push_back(0.35f);
-  std::sort(times.begin(), times.end());
-  struct Case {
-    bake::Interpolation interpolation;
-    interp::Mode mode;
-    bool rotation;
-  } cases[] = {{bake::Interpolation::Linear, interp::Mode::Linear, false}, {bake::Interpolation::Linear, interp::Mode::Linear, true},
-               {bake::Interpolation::Step, interp::Mode::Step, false}, {bake::Interpolation::CubicSpline, interp::Mode::CubicSpline, false}};
-  for (const Case& c : cases) {
-    const int w = c.rotation ? 4 : 3;
-    const std::vector<float>& v = c.rotation ? q : vec;
-    bool cubic = c.interpolation == bake::Interpolation::CubicSpline;
-    interp::Keys keys{t, v, cubic ? std::span<const float>(in_t) : std::span<const float>(),
-                      cubic ? std::span<const float>(out_t) : std::span<const float>(), w,
-                      c.rotation ? interp::Kind::Rotation : interp::Kind::Vector};
-    interp::Curve curve;
-    ASSERT_EQ(interp::build_curve(keys, c.mode, interp::Options{}, &curve), "");
-    std::vector<float> direct(times.size() * w), prepared(times.size() * w);
-    bake::KeysJob job{keys, c.interpolation, times, direct};
-    ASSERT_TRUE(job.run());
-    ASSERT_TRUE((interp::SampleJob{&curve, times, prepared, {}}.run()));
-    for (size_t i = 0; i < times.size(); ++i) {
-      double d = 0, sign = 1;
-      if (c.rotation) {
-        double dot = 0;
-        for (int k = 0; k < 4; ++k) dot += double(direct[i * 4 + k]) * prepared[i * 4 + k];
-        sign = dot < 0 ? -1 : 1;  // the curve keeps hemispheres continuous; the same rotation
-      }
-      for (int k = 0; k < w; ++k) d = std::max(d, std::fabs(direct[i * w + k] - sign * prepared[i * w + k]));
-      EXPECT_LT(d, 2e-6) << "mode " << interp::mode_name(c.mode) << " t=" << times[i];
-    }
-    // t = 0.35 is key 1: bit for bit; t = 0 and t = 1.8 clamp to the end keys.
-    size_t at_key = size_t(std::find(times.begin(), times.end(), double(0.35f)) - times.begin());
-    EXPECT_EQ(std::memcmp(&direct[at_key * w], &v[w], sizeof(float) * w), 0);
-    EXPECT_EQ(std::memcmp(&direct[0], &v[0], sizeof(float) * w), 0);
-    EXPECT_EQ(std::memcmp(&direct[(times.size() - 1) * w], &v[3 * w], sizeof(float) * w), 0);
-  }
-}
-
 TEST(Resample, ValidateRejectsWrongSizes) {
   std::vector<float> t{0, 1}, v{0, 1};
   interp::Curve c = curve_of(t, v, 1, interp::Mode::Linear);
