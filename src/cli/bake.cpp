@@ -122,11 +122,15 @@ struct Target {
 void check_out_name(const Flags& f, Target* t) {
   std::string ext = t->out == "-" ? ".glb" : fs::path(t->out).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  // A device, FIFO, socket or descriptor has no extension to go by: it gets GLB.
+  const bool in_place = t->out != "-" && ext != ".glb" && ext != ".gltf" &&
+                        io::resolve_output(t->out).kind != io::OutputTarget::Kind::Replace;
+  if (in_place) ext = ".glb";
   if (ext != ".glb" && ext != ".gltf")
     throw UsageError("-o " + t->out + ": OUT must end in .glb or .gltf (or be - for GLB on stdout)" +
                      (f.out_dir.empty() ? "" : "; --out-ext glb or gltf names batch outputs"));
   if (f.embed && ext != ".gltf") throw UsageError("--embed applies to .gltf output only (" + t->out + ")");
-  t->container = io::container_for(t->out, f.embed);
+  t->container = in_place ? io::Container::Glb : io::container_for(t->out, f.embed);
 }
 
 // Where every input goes; every naming mistake is a usage error before anything is read.
@@ -301,6 +305,7 @@ void run(const Flags& f, int* exit_code) {
   const bake::Settings s = settings_from(f);
   const std::vector<Target> targets = plan_files(f);
   refuse_terminal(f.out, "binary GLB");
+  const int jobs = jobs_for(f.jobs, targets.size());
   if (!f.old_output.empty() && !f.verbosity.quiet)
     std::fprintf(stderr, "gltf-bake: warning: --output is deprecated (it names the output samplers, not the file): "
                          "use --output-interpolation; --output goes away in the next release\n");
@@ -321,7 +326,7 @@ void run(const Flags& f, int* exit_code) {
   std::vector<std::string> inputs;
   for (const Target& t : targets) inputs.push_back(t.in);
   const bool alone = targets.size() == 1;
-  const std::vector<FileRun> runs = run_files(inputs, jobs_for(f.jobs, targets.size()), [&](size_t i, FileRun* r) {
+  const std::vector<FileRun> runs = run_files(inputs, jobs, [&](size_t i, FileRun* r) {
     bake_file(f, s, targets[i], &order, alone, r);
   });
   if (!alone && !f.verbosity.quiet) std::fprintf(stderr, "gltf-bake: %s\n", total_line(inputs, runs, "baked").c_str());

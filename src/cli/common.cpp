@@ -95,12 +95,12 @@ void check_verbosity(const Verbosity& v) {
 }
 
 void add_jobs(CLI::App* cmd, int* jobs) {
-  cmd->add_option("-j,--jobs", *jobs, "Worker threads for several inputs, 1 to 1024 (default: one per processor it may use)")
+  cmd->add_option("-j,--jobs", *jobs, "Worker threads for several inputs, 1 to 1024; 0 or none: one per processor it may use")
       ->type_name("N")->group("Batch");
 }
 
 int jobs_for(int asked, size_t files) {
-  if (asked < 0 || asked > 1024) throw UsageError("-j " + std::to_string(asked) + ": give 1 to 1024 worker threads");
+  if (asked < 0 || asked > 1024) throw UsageError("-j " + std::to_string(asked) + ": give 1 to 1024 worker threads (0: one per processor)");
   int n = asked;
   if (n == 0) {
     cpu_set_t set;

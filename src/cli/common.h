@@ -36,7 +36,7 @@ struct Verbosity {
 void add_verbosity(CLI::App* cmd, Verbosity* v, const std::string& verbose_help);
 void check_verbosity(const Verbosity& v);
 
-// -j N: worker threads for several inputs; default the processors this process may run on.
+// -j N: worker threads for several inputs; 0 (the default, as xz -T0) the processors this process may run on.
 void add_jobs(CLI::App* cmd, int* jobs);
 int jobs_for(int asked, size_t files);  // asked 0 = default; never more threads than files
 

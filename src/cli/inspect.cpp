@@ -365,9 +365,10 @@ void run(const Flags& f, int* exit_code) {
   check_verbosity(f.verbosity);
   if (std::count(f.files.begin(), f.files.end(), "-") > 1) throw UsageError("standard input can be read once: give '-' once");
   const size_t n = f.files.size();
+  const int jobs = jobs_for(f.jobs, n);
   // Several files: tables one after another, JSON as an array of the objects, in input order.
   if (f.json && n > 1) std::fputs("[\n", stdout);
-  const std::vector<FileRun> runs = run_files(f.files, jobs_for(f.jobs, n), [&](size_t i, FileRun* r) {
+  const std::vector<FileRun> runs = run_files(f.files, jobs, [&](size_t i, FileRun* r) {
     inspect_file(f, f.files[i], n > 1 && i > 0 ? ",\n" : "", n > 1 ? "" : "\n", r);
     if (!f.json && i > 0) r->out = "\n" + r->out;
   });

@@ -145,7 +145,9 @@ std::string output_path(const std::string& path) {
 }
 
 bool same_output(const std::string& a, const std::string& b) {
-  const Identity x = identity_of(resolve_output(a)), y = identity_of(resolve_output(b));
+  const OutputTarget ta = resolve_output(a), tb = resolve_output(b);
+  if (ta.kind == OutputTarget::Kind::Device && ta.file == "/dev/null") return false;  // a sink takes any number
+  const Identity x = identity_of(ta), y = identity_of(tb);
   if (x.known && y.known) return x.dev == y.dev && x.ino == y.ino;
   return !x.known && !y.known && x.path == y.path;
 }

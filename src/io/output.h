@@ -38,7 +38,7 @@ OutputTarget resolve_output(const std::string& path);
 // io::write gets this for OUT, so that a .gltf behind a symlink gets its .bin beside it.
 std::string output_path(const std::string& path);
 
-// True when a and b would write the same file or descriptor.
+// True when a and b would write the same file or descriptor (never for /dev/null).
 bool same_output(const std::string& a, const std::string& b);
 
 // One file being written.
