@@ -133,6 +133,15 @@ void check_out_name(const Flags& f, Target* t) {
   t->container = in_place ? io::Container::Glb : io::container_for(t->out, f.embed);
 }
 
+// Whether writing out would replace the file `in` (false when in is not a file: its own error comes later).
+bool replaces(const std::string& in, const std::string& out) {
+  try {
+    return io::same_output(in, out);
+  } catch (const io::Error&) {
+    return false;
+  }
+}
+
 // Where every input goes; every naming mistake is a usage error before anything is read.
 std::vector<Target> plan_files(const Flags& f) {
   const bool batch = !f.out_dir.empty();
@@ -167,7 +176,7 @@ std::vector<Target> plan_files(const Flags& f) {
         if (!named[a].first->empty() && !named[b].first->empty() && io::same_output(*named[a].first, *named[b].first))
           throw UsageError(std::string(named[a].second) + " " + *named[a].first + " and " + named[b].second + " " +
                            *named[b].first + " name the same file");
-    if (batch && io::same_output(in, t.out))
+    if (batch && replaces(in, t.out))
       throw UsageError("--out-dir " + f.out_dir + " would replace the input " + in + "; choose another folder");
     for (const Target& o : targets)
       if (o.out == t.out) throw UsageError(o.in + " and " + in + " would both write " + t.out);

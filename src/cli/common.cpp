@@ -184,6 +184,8 @@ void run_one(const std::string& input, bool name_it, const std::function<void(si
     failed(kInputError, "out of memory");
   } catch (const std::exception& e) {
     failed(kInputError, std::string("internal error: ") + e.what());
+  } catch (...) {
+    failed(kInputError, "internal error");
   }
 }
 
