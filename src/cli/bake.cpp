@@ -147,11 +147,24 @@ struct Target {
 void check_out_name(const Flags& f, Target* t) {
   std::string ext = t->out == "-" ? ".glb" : fs::path(t->out).extension().string();
   for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  // A device, FIFO, socket or descriptor has no extension to go by: it gets GLB.
+  const bool in_place = t->out != "-" && ext != ".glb" && ext != ".gltf" &&
+                        io::resolve_output(t->out).kind != io::OutputTarget::Kind::Replace;
+  if (in_place) ext = ".glb";
   if (ext != ".glb" && ext != ".gltf")
     throw UsageError("-o " + t->out + ": OUT must end in .glb or .gltf (or be - for GLB on stdout)" +
                      (f.out_dir.empty() ? "" : "; --out-ext glb or gltf names batch outputs"));
   if (f.embed && ext != ".gltf") throw UsageError("--embed applies to .gltf output only (" + t->out + ")");
-  t->container = io::container_for(t->out, f.embed);
+  t->container = in_place ? io::Container::Glb : io::container_for(t->out, f.embed);
+}
+
+// Whether writing out would replace the file `in` (false when in is not a file: its own error comes later).
+bool replaces(const std::string& in, const std::string& out) {
+  try {
+    return io::same_output(in, out);
+  } catch (const io::Error&) {
+    return false;
+  }
 }
 
 // Where every input goes; every naming mistake is a usage error before anything is read.
@@ -188,7 +201,7 @@ std::vector<Target> plan_files(const Flags& f) {
         if (!named[a].first->empty() && !named[b].first->empty() && io::same_output(*named[a].first, *named[b].first))
           throw UsageError(std::string(named[a].second) + " " + *named[a].first + " and " + named[b].second + " " +
                            *named[b].first + " name the same file");
-    if (batch && io::same_output(in, t.out))
+    if (batch && replaces(in, t.out))
       throw UsageError("--out-dir " + f.out_dir + " would replace the input " + in + "; choose another folder");
     for (const Target& o : targets)
       if (o.out == t.out) throw UsageError(o.in + " and " + in + " would both write " + t.out);
@@ -327,6 +340,7 @@ void run(const Flags& f, int* exit_code) {
   const bake::Settings s = settings_from(f);
   const std::vector<Target> targets = plan_files(f);
   refuse_terminal(f.out, "binary GLB");
+  const int jobs = jobs_for(f.jobs, targets.size());
   if (!f.old_output.empty() && !f.verbosity.quiet)
     std::fprintf(stderr, "gltf-bake: warning: --output is deprecated (it names the output samplers, not the file): "
                          "use --output-interpolation; --output goes away in the next release\n");
@@ -347,7 +361,7 @@ void run(const Flags& f, int* exit_code) {
   std::vector<std::string> inputs;
   for (const Target& t : targets) inputs.push_back(t.in);
   const bool alone = targets.size() == 1;
-  const std::vector<FileRun> runs = run_files(inputs, jobs_for(f.jobs, targets.size()), [&](size_t i, FileRun* r) {
+  const std::vector<FileRun> runs = run_files(inputs, jobs, [&](size_t i, FileRun* r) {
     bake_file(f, s, targets[i], &order, alone, r);
   });
   if (!alone && !f.verbosity.quiet) std::fprintf(stderr, "gltf-bake: %s\n", total_line(inputs, runs, "baked").c_str());
