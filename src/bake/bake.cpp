@@ -68,7 +68,18 @@ void keep_channel(const anim::ChannelOutline& c, int index, const std::string& w
   ab->report.channels.push_back(std::move(cr));
 }
 
-Plan plan_animation(const anim::ClipOutline& clip, const Settings& s, const std::string& file, Result* r) {
+// What a bake allocates for its keys counts against the document's memory bound (io::spend: 48
+// MiB + 7 x the input's bytes), so a tiny file that claims a clip of a million seconds gets an
+// error instead of gigabytes of frames.
+void spend(const io::Document& d, double bytes, const std::string& place) {
+  if (bytes < 1e18 && io::spend(d, uint64_t(bytes))) return;
+  io::fail(io::display_name(d), place,
+           "its keys would need " + io::number(bytes / (1 << 20), 4) + " MiB, past the memory bound for a file of " +
+               std::to_string(d.input_bytes) + " bytes (48 MiB + 7 x its size): lower --fps or trim with --range");
+}
+
+Plan plan_animation(const io::Document& d, const anim::ClipOutline& clip, const Settings& s, Result* r) {
+  const std::string file = io::display_name(d);
   Plan p;
   p.start = s.has_range ? s.range_start : clip.start;
   p.end = s.has_range ? s.range_end : clip.end;
@@ -78,6 +89,7 @@ Plan plan_animation(const anim::ClipOutline& clip, const Settings& s, const std:
   if (!s.keep_keys && clip.has_times) {
     if (std::string why = check_frame_count(p.start, p.end, s.fps); !why.empty())
       io::fail(file, "animations[" + std::to_string(clip.index) + "]", why);
+    spend(d, frame_count(p.start, p.end, s.fps) * (sizeof(float) + sizeof(double)), anim::animation_place(clip.index, clip.name));
     p.grid = make_grid(p.start, p.end, s.fps, p.shift);
     r->storage.emplace_back(p.grid.times);
     p.grid_times = r->storage.back();
@@ -233,8 +245,9 @@ struct Prepared {
 };
 
 // Choose, curve, place, resample: everything up to the values at the placement's times.
-void prepare(anim::Track&& track, const Plan& plan, const Settings& s, const std::string& file, const std::string& cplace,
+void prepare(anim::Track&& track, const Plan& plan, const Settings& s, const io::Document& d, const std::string& cplace,
              Prepared* out) {
+  const std::string file = io::display_name(d);
   Prepared& b = *out;
   b.track = std::move(track);
   b.choice = choose(b.track, s);
@@ -243,6 +256,10 @@ void prepare(anim::Track&& track, const Plan& plan, const Settings& s, const std
   b.c_start = interp::curve_start(b.curve);
   b.c_end = interp::curve_end(b.curve);
   b.place = place(b.track, b.curve, b.choice, plan, s, b.c_end);
+  // The values, and for CUBICSPLINE the derivatives and scratch ResampleJob holds beside them.
+  const double n = double(b.place.grid().samples.size());
+  spend(d, n * (sizeof(double) + sizeof(float) * b.track.width * (b.place.output == Interpolation::CubicSpline ? 7 : 1)),
+        cplace);
   b.values = resample(b.curve, b.place, b.looped, b.c_start, b.c_end, file, cplace);
   b.storage = with_filter(b.track, storage_for(b.track, b.place.output, s.quantize_bits, b.values, &b.place.note), s);
 
@@ -411,7 +428,7 @@ void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   if (!read_channel(d, clip, c, s, targets, &track, ab, r, errors)) return;
   const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
   Prepared b;
-  prepare(std::move(track), plan, s, io::display_name(d), cplace, &b);
+  prepare(std::move(track), plan, s, d, cplace, &b);
   std::vector<float> times = b.place.grid().times;
   std::vector<float> values = std::move(b.values);
   // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
@@ -432,7 +449,7 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     anim::Track track;
     if (read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors)) {
       const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
-      prepare(std::move(track), plan, s, io::display_name(d), cplace, &prepared.emplace_back());
+      prepare(std::move(track), plan, s, d, cplace, &prepared.emplace_back());
     }
     if (s.progress) s.progress(++*done, total);
   }
@@ -605,7 +622,7 @@ void BakeJob::run() const {
                      aplace + " channels[" + std::to_string(c) + "]", file, &ab, &errors);
     } else {
       // Plan the grid, then one channel at a time.
-      const Plan plan = plan_animation(clip, s, file, &r);
+      const Plan plan = plan_animation(d, clip, s, &r);
       ab.report.baked = true;
       ab.report.start = plan.start;
       ab.report.end = plan.end;

@@ -101,7 +101,8 @@ class Batch(unittest.TestCase):
         cwd = self.folder("run")
         code, _, err = bake(cwd, *inputs, "--out-dir", "out", "-j", "2", "--depfile", "{}.d")
         self.assertEqual(code, 1)
-        lines = err.splitlines()
+        # Warnings (hierarchy.glb's grid cuts its corners) are their own lines; the rest is the story.
+        lines = [line for line in err.splitlines() if not line.startswith("gltf-bake: warning: ")]
         self.assertEqual(len(lines), 5, err)
         self.assertTrue(lines[0].startswith(f"{SWING} ("))
         self.assertEqual(lines[1], "gltf-bake: missing.glb: No such file or directory")

@@ -227,7 +227,7 @@ EXPECT = {
     "nested 1M": (1, ["JSON: nests deeper than 512 levels"], ALL),
     "100k keys in one object": None,
     "1M empty arrays": (1, ["JSON: the document would take more than"], ALL),
-    "20k channels on one accessor pair": (1, ["its accessors read the same data over and over"], ALL),
+    "20k channels on one accessor pair": (1, ["its accessors read the same data over and over", "past the memory bound for a file"], ALL),
 }
 
 
