@@ -434,7 +434,7 @@ void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
   if (b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear && !b.place.use_own &&
       (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) && times.size() > 1)
-    b.report.grid_miss = grid_miss(b.track, plan, times, values);
+    b.report.grid_miss = grid_miss(b.track, plan, times, values), b.report.key_rate = key_rate(b.track.times);
   emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
 }
 
@@ -549,6 +549,7 @@ void warn_grid_misses(const io::Document& d, const Settings& s, Result* r) {
                     (worst->path == "rotation" ? " deg" : " units") + " away from its keys between frames";
   if (over > 1) msg += " (" + std::to_string(over) + " channels are off by more than 0.1 deg or 0.01 % of the scene)";
   msg += "; bake with --max-error 0.01% (keys where the curve needs them), or at a rate whose grid holds the source's keys";
+  if (worst->key_rate > 0) msg += " (--fps " + std::to_string(worst->key_rate) + ")";
   r->warnings.push_back(msg);
 }
 

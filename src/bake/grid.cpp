@@ -94,4 +94,18 @@ Grid key_grid(const std::vector<float>& keys, double start, double end, double s
   return g;
 }
 
+int key_rate(std::span<const float> times) {
+  if (times.size() < 2) return 0;
+  static const int kRates[] = {24, 25, 30, 48, 50, 60, 90, 100, 120, 240};
+  for (int fps : kRates) {
+    bool fits = true;
+    for (float t : times) {
+      const double f = double(t) * fps;
+      if (std::fabs(f - std::round(f)) > 0.01) { fits = false; break; }
+    }
+    if (fits) return fps;
+  }
+  return 0;
+}
+
 }  // namespace bake

@@ -1,5 +1,6 @@
 #pragma once
 // The frame grid of one baked animation.
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,5 +34,10 @@ Grid key_grid(const std::vector<float>& keys, double start, double end, double s
 // Both grids' frames in one (key reduction's candidates: the frame grid and a track's own key
 // times). Where a frame and a key are written as the same float, the key's sample time wins.
 Grid merge_grids(const Grid& frames, const Grid& keys);
+
+// The smallest common frame rate (24, 25, 30, 48, 50, 60, 90, 100, 120, 240) whose grid holds every
+// key time within 1/100 of a frame (which absorbs float storage and exporters that round times to
+// 4 decimals); 0 when none does or there are fewer than two keys.
+int key_rate(std::span<const float> times);
 
 }  // namespace bake

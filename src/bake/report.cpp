@@ -61,6 +61,10 @@ std::string report_json(const Report& r) {
       jc["loop_closed"] = c.loop_closed;
       if (c.loop_sign < 0) jc["loop_sign"] = c.loop_sign;
       if (c.world_error >= 0) jc["world_error"] = round_sig(c.world_error);
+      if (c.grid_miss >= 0) {
+        jc["grid_miss"] = round_sig(c.grid_miss);
+        if (c.key_rate > 0) jc["key_rate"] = c.key_rate;
+      }
       if (c.max_deviation >= 0) {
         jc["max_deviation"] = round_sig(c.max_deviation);
         jc["deviation_unit"] = c.deviation_unit;

@@ -20,8 +20,9 @@ struct ChannelReport {
   bool kept = false;         // written as it was (not reinterpreted); note says why
   std::string note;
   double max_deviation = -1;  // largest deviation of the playback from the curve; < 0: not measured
-  double world_error = -1;
-  double grid_miss = -1;      // LINEAR source on a LINEAR grid: how far the frames play from its keys    // with --max-error: the node's largest world-space error, measured on the written keys
+  double world_error = -1;   // with --max-error: the node's largest world-space error, measured on the written keys
+  double grid_miss = -1;      // LINEAR source on a LINEAR grid: how far the frames play from its keys
+  int key_rate = 0;           // with grid_miss: the common frame rate whose grid holds the source's keys (0: none)
   const char* deviation_unit = "";  // "degrees" (rotation) or "units"
 };
 

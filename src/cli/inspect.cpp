@@ -10,6 +10,7 @@
 
 #include "anim/pose.h"
 #include "anim/read.h"
+#include "bake/grid.h"
 #include "cli/command.h"
 #include "cli/common.h"
 #include "io/document.h"
@@ -24,22 +25,6 @@ using io::Json;
 // Shortest decimal that reads back as the same float, so JSON output is stable and readable.
 double tidy(float v) { return io::rounded(v); }
 std::string num(double v) { return io::number(v, 6); }
-
-// The smallest common frame rate whose grid holds every key time (within 1/100 of a frame, which
-// absorbs float storage and exporters that round times to 4 decimals).
-int detect_fps(const std::vector<float>& times) {
-  if (times.size() < 2) return 0;
-  static const int kRates[] = {24, 25, 30, 48, 50, 60, 90, 100, 120, 240};
-  for (int fps : kRates) {
-    bool fits = true;
-    for (float t : times) {
-      double f = double(t) * fps;
-      if (std::fabs(f - std::round(f)) > 0.01) { fits = false; break; }
-    }
-    if (fits) return fps;
-  }
-  return 0;
-}
 
 struct ChannelInfo {
   const anim::Track* track;
@@ -58,7 +43,7 @@ ChannelInfo describe(const io::Document& doc, const anim::Track& t) {
     c.min_spacing = k == 1 ? d : std::min(c.min_spacing, d);
     c.max_spacing = std::max(c.max_spacing, d);
   }
-  c.fps = detect_fps(t.times);
+  c.fps = bake::key_rate(t.times);
   c.lo.assign(t.value(0), t.value(0) + t.width);
   c.hi = c.lo;
   for (size_t k = 0; k < t.key_count(); ++k)
