@@ -51,12 +51,9 @@ install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs
 # is only dlopen'ed by render (src/render/context.cpp): a recommendation, not a dependency.
 set(GB_PACKAGE_MAINTAINER "gltf-bake maintainers <maintainers@users.noreply.gltfbake.example>"
     CACHE STRING "Maintainer field of the .deb")
-if(CMAKE_PROJECT_HOMEPAGE_URL)
-  set(gb_homepage ${CMAKE_PROJECT_HOMEPAGE_URL})
-else()
-  set(gb_homepage "https://gltfbake.example/gltf-bake")  # until project() has a HOMEPAGE_URL
-endif()
-set(GB_PACKAGE_HOMEPAGE ${gb_homepage} CACHE STRING "Homepage field of the .deb")
+# No Homepage field unless one is given: the project has no public address yet, and a made-up one
+# would send users nowhere (the field is optional in Debian policy 5.6.23).
+set(GB_PACKAGE_HOMEPAGE "${CMAKE_PROJECT_HOMEPAGE_URL}" CACHE STRING "Homepage field of the .deb (empty: none)")
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME gltf-bake)
@@ -76,7 +73,9 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_STRIP_FILES ON)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_MAINTAINER ${GB_PACKAGE_MAINTAINER})
-set(CPACK_DEBIAN_PACKAGE_HOMEPAGE ${GB_PACKAGE_HOMEPAGE})
+if(GB_PACKAGE_HOMEPAGE)
+  set(CPACK_DEBIAN_PACKAGE_HOMEPAGE ${GB_PACKAGE_HOMEPAGE})
+endif()
 set(CPACK_DEBIAN_PACKAGE_SECTION graphics)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)

@@ -33,8 +33,5 @@ bool parse_color(const std::string& text, Rgba* out);
 
 // Encodes PNG (stb_image_write, fixed settings, so the same image gives the same bytes).
 std::vector<uint8_t> encode_png(const Image& image);
-// Writes bytes to path through a temporary file and a rename ("-" = standard output), so a
-// failed run never leaves a half-written sheet. Returns "" or the reason.
-std::string write_file(const std::string& path, const std::vector<uint8_t>& bytes);
 
 }  // namespace render

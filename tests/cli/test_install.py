@@ -282,7 +282,8 @@ class DebianPackage(unittest.TestCase):
         self.assertEqual(self.field("Package"), "gltf-bake")
         self.assertEqual(self.field("Version"), v)
         self.assertRegex(self.field("Maintainer"), r"^[^<>]+ <[^<>@\s]+@[^<>\s]+>$")
-        self.assertRegex(self.field("Homepage"), r"^https?://\S+$")
+        # No Homepage unless the build was given one (GB_PACKAGE_HOMEPAGE): no made-up address.
+        self.assertEqual(self.field("Homepage"), "")
         self.assertGreater(len(self.field("Description").splitlines()), 2)  # a summary and a long text
         info = sh("dpkg-deb", "-I", self.deb)
         self.assertEqual(info.returncode, 0, info.stderr)

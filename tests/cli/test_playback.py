@@ -88,7 +88,7 @@ QUANTIZE = [None, "16", "8"]
 SHARED_SMALL = 12
 SHARED_OPTIONS = [
     ("faithful", ["--fps", "30"]),
-    ("cubicspline", ["--fps", "30", "--output", "cubicspline"]),
+    ("cubicspline", ["--fps", "30", "--output-interpolation", "cubicspline"]),
     ("quantize16", ["--fps", "30", "--quantize", "16"]),
     ("quantize8", ["--fps", "30", "--quantize", "8"]),
 ]
@@ -108,7 +108,7 @@ class Case:
         if not self.shared:
             flags = ["--fps", FPS] + flags
         if self.output:
-            flags += ["--output", self.output]
+            flags += ["--output-interpolation", self.output]
         if self.quantize:
             flags += ["--quantize", self.quantize]
         return flags
@@ -131,7 +131,7 @@ def generated_cases():
 
 # Option sets the issue names on one asset each: (asset, name, curve flags, bake-only flags).
 SHARED_SPECIAL = [
-    ("BoxAnimated/BoxAnimated.glb", "loop-period-cubicspline", ["--loop-period", "4"], ["--fps", "30", "--output", "cubicspline"]),
+    ("BoxAnimated/BoxAnimated.glb", "loop-period-cubicspline", ["--loop-period", "4"], ["--fps", "30", "--output-interpolation", "cubicspline"]),
     ("BoxAnimated/BoxAnimated.glb", "loop-period-linear", ["--loop-period", "4"], ["--fps", "30"]),
 ]
 
