@@ -14,6 +14,7 @@
 #include "cli/command.h"
 #include "cli/common.h"
 #include "io/document.h"
+#include "io/gltf.h"
 #include "io/json_util.h"
 #include "io/text.h"
 
@@ -100,7 +101,7 @@ Json floats(const std::vector<float>& v) {
 uint64_t accessor_bytes(const io::Document& doc, int accessor) {
   try {
     const int type = io::accessor_component_type(doc, accessor, nullptr);
-    const uint64_t size = type == 5120 || type == 5121 ? 1 : type == 5122 || type == 5123 ? 2 : 4;
+    const uint64_t size = io::component_size(type);
     return uint64_t(io::accessor_count(doc, accessor)) * uint64_t(io::accessor_components(doc, accessor)) * size;
   } catch (const io::Error&) {
     return 0;

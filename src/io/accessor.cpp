@@ -7,22 +7,12 @@
 
 #include "io/document.h"
 #include "io/error.h"
+#include "io/gltf.h"
 #include "io/json_util.h"
 
 namespace io {
 
 namespace {
-
-enum : int { kByte = 5120, kUnsignedByte = 5121, kShort = 5122, kUnsignedShort = 5123, kUnsignedInt = 5125, kFloat = 5126 };
-
-int component_size(int type) {
-  switch (type) {
-    case kByte: case kUnsignedByte: return 1;
-    case kShort: case kUnsignedShort: return 2;
-    case kUnsignedInt: case kFloat: return 4;
-  }
-  return 0;
-}
 
 int type_components(const std::string& type) {
   if (type == "SCALAR") return 1;

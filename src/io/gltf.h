@@ -17,8 +17,11 @@ enum ComponentType : int {
   kFloat = 5126,
 };
 
+// Bytes per component; 0 for a type the spec does not define (so it doubles as the check).
 constexpr size_t component_size(int type) {
-  return type == kByte || type == kUnsignedByte ? 1 : type == kShort || type == kUnsignedShort ? 2 : 4;
+  return type == kByte || type == kUnsignedByte ? 1 : type == kShort || type == kUnsignedShort ? 2
+         : type == kUnsignedInt || type == kFloat                                            ? 4
+                                                                                              : 0;
 }
 
 // animation.sampler.interpolation (glTF 2.0, 3.11; Appendix C says how each plays).
