@@ -13,14 +13,16 @@ const std::optional<interp::Mode>& chosen_mode(const CurveSettings& s, Path path
     case Path::Rotation: return s.rotation;
     case Path::Scale: return s.scale;
     case Path::Weights: return s.weights;
-    case Path::Pointer: return none;
+    case Path::Pointer: return s.pointer;
   }
   return none;
 }
 
 interp::Mode resolve_mode(const Track& track, const CurveSettings& settings) {
-  // Pointer channels (node pointers included) play as authored until they are reinterpreted.
-  if (const auto& m = chosen_mode(settings, track.is_pointer() ? Path::Pointer : track.path)) return *m;
+  // A bool property is STEP only; a pointer the Object Model does not resolve plays as authored.
+  if (track.path == Path::Pointer && track.property.step_only()) return interp::Mode::Step;
+  const bool as_authored = track.path == Path::Pointer && !track.property.resolved;
+  if (const auto& m = chosen_mode(settings, track.path); m && !as_authored) return *m;
   switch (track.interpolation) {
     case Interpolation::Step: return interp::Mode::Step;
     case Interpolation::Linear: return interp::Mode::Linear;  // slerp on rotations
@@ -46,10 +48,11 @@ std::string build_track_curve(const Track& track, const CurveSettings& settings,
   keys.in_tangents = track.in_tangents;
   keys.out_tangents = track.out_tangents;
   keys.width = track.width;
-  keys.kind = track.path == Path::Rotation && track.width == 4 ? interp::Kind::Rotation : interp::Kind::Vector;
+  const bool rotation = track.path == Path::Rotation || (track.path == Path::Pointer && track.property.quaternion);
+  keys.kind = rotation && track.width == 4 ? interp::Kind::Rotation : interp::Kind::Vector;
 
   interp::Mode mode = resolve_mode(track, settings);
-  if (interp::mode_is_rotation_only(mode) && track.path != Path::Rotation)
+  if (interp::mode_is_rotation_only(mode) && !rotation)
     return std::string(interp::mode_name(mode)) + " applies to rotations only, not " + path_name(track.path);
 
   interp::Options options = settings.options;

@@ -14,16 +14,20 @@ namespace anim {
 struct CurveSettings {
   // nullopt = auto: STEP -> step, LINEAR -> linear (slerp on rotations), CUBICSPLINE -> cubicspline.
   std::optional<interp::Mode> translation, rotation, scale, weights;
+  // KHR_animation_pointer channels on anything but a node's TRS or weights (materials, cameras,
+  // lights, texture transforms): --interp. Node pointers follow their path's choice above.
+  std::optional<interp::Mode> pointer;
   interp::Options options;     // tension, continuity, bias, handle, Euler order, ends
   enum class Loop { Auto, On, Off } loop = Loop::Auto;  // Auto: loop tracks whose last key equals the first
   double loop_period = 0;      // > 0: the period that closes tracks lacking the closing key
 };
 
-// The mode the user asked for on this path; nullopt for auto (and for pointer tracks, which are
-// not reinterpreted yet).
+// The mode the user asked for on this path (Path::Pointer: the other pointer properties); nullopt
+// for auto.
 const std::optional<interp::Mode>& chosen_mode(const CurveSettings& settings, Path path);
 
 // The mode a track gets under these settings (auto resolved to the sampler's own interpolation).
+// A bool pointer property is always step (KHR_animation_pointer).
 interp::Mode resolve_mode(const Track& track, const CurveSettings& settings);
 
 // The loop rule, the one every command follows: --loop on loops every track of two or more keys,

@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "anim/pointer.h"
 #include "io/error.h"
 #include "io/gltf.h"
 #include "io/json_util.h"
@@ -73,6 +74,8 @@ struct Reader {
     Path drives = Path::Pointer;  // for a pointer track: the node path it drives, if any
     int drives_node = -1;
     int in_acc = -1, out_acc = -1;
+    int out_type = 0;             // the output accessor's componentType, and whether normalized
+    bool out_normalized = false;
   };
 
   // The target: a node's TRS or weights, or a KHR_animation_pointer (node pointers obey the rules
@@ -91,10 +94,15 @@ struct Reader {
       tr.path = Path::Pointer;
       tr.pointer = p->get<std::string>();
       int pn;
-      if (!parse_node_pointer(tr.pointer, &pn, &ch.drives)) return true;
+      if (!parse_node_pointer(tr.pointer, &pn, &ch.drives)) {
+        tr.property = resolve_pointer(doc.json, tr.pointer);
+        if (tr.property.resolved && !targets.pointers.insert(tr.pointer).second)
+          tr.property.resolved = false, tr.property.problem = "is a second channel on the same property in this animation";
+        return true;
+      }
       if (!node(pn)) return false;
       if (member(*node(pn), "matrix")) return problem(true, "pointer " + tr.pointer + " targets a node that has a matrix"), false;
-      if (!targets.insert({pn, int(ch.drives)}).second)
+      if (!targets.nodes.insert({pn, int(ch.drives)}).second)
         return problem(true, "a second channel on node " + std::to_string(pn) + " " + path_name(ch.drives) + " in the same animation"),
                false;
       ch.drives_node = pn;
@@ -115,7 +123,7 @@ struct Reader {
       return problem(true, "targets node " + std::to_string(tr.node) + " \"" + io::get_string(*n, "name") +
                                "\", which has a matrix (animated nodes must use translation/rotation/scale)"),
              false;
-    if (!targets.insert({tr.node, int(tr.path)}).second)
+    if (!targets.nodes.insert({tr.node, int(tr.path)}).second)
       return problem(true, "a second channel on node " + std::to_string(tr.node) + " " + ch.path + " in the same animation"), false;
     return true;
   }
@@ -154,6 +162,8 @@ struct Reader {
     if (io::accessor_component_type(doc, ch.in_acc, &in_norm) != io::kFloat)
       return problem(true, "sampler input accessor " + std::to_string(ch.in_acc) + " is not FLOAT"), false;
     const int out_type = io::accessor_component_type(doc, ch.out_acc, &out_norm);
+    ch.out_type = out_type;
+    ch.out_normalized = out_norm;
     const Path checked = tr.path == Path::Pointer ? ch.drives : tr.path;
     const bool out_ok = out_type == io::kFloat ||
                         (checked == Path::Rotation && out_norm && (out_type == io::kByte || out_type == io::kShort)) ||
@@ -261,6 +271,20 @@ struct Reader {
     if (ch.drives_node >= 0) {
       tr.node = ch.drives_node;
       tr.path = ch.drives;
+      tr.property.resolved = true;
+      tr.property.property = std::string("/nodes/{}/") + path_name(ch.drives);
+      tr.property.target = "nodes[" + std::to_string(tr.node) + "]";
+      tr.property.type = ch.drives == Path::Rotation ? PointerType::Float4 : ch.drives == Path::Weights ? PointerType::FloatArray
+                                                                                                      : PointerType::Float3;
+      tr.property.components = tr.property.type == PointerType::FloatArray ? 1 : tr.width;
+      tr.property.array_length = ch.drives == Path::Weights ? tr.width : 0;
+    } else if (tr.path == Path::Pointer) {
+      if (tr.property.resolved)
+        if (std::string why = check_pointer_output(tr.property, ch.out_type, ch.out_normalized,
+                                                   io::accessor_components(doc, ch.out_acc), tr.width, tr.interpolation);
+            !why.empty())
+          tr.property.resolved = false, tr.property.problem = why;
+      if (!tr.property.resolved) problem(false, "pointer " + tr.pointer + " " + tr.property.problem + "; left as it was");
     }
     if (tr.path == Path::Rotation) normalize_rotations(tr);
     if (failed) return;

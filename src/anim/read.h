@@ -22,9 +22,12 @@ struct Animations {
 
 Animations read_animations(const io::Document& doc);
 
-// The (node, path) pairs an animation's channels drive, collected across read_track calls so that
-// a second channel on the same pair is found.
-using Targets = std::set<std::pair<int, int>>;
+// The (node, path) pairs and the other pointers an animation's channels drive, collected across
+// read_track calls so that a second channel on the same target is found.
+struct Targets {
+  std::set<std::pair<int, int>> nodes;
+  std::set<std::string> pointers;
+};
 
 // One channel of one animation, for callers that stream a long clip channel by channel (bake)
 // instead of holding every track. Returns true and fills *out when the channel reads; appends what

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "anim/pointer.h"
 #include "io/gltf.h"
 
 namespace anim {
@@ -26,6 +27,10 @@ struct Track {
   int node = -1;
   Path path = Path::Translation;
   std::string pointer;  // the KHR_animation_pointer JSON pointer of a pointer channel, else empty
+  // A pointer channel's property as the glTF Object Model types it (anim/pointer.h), resolved when
+  // read. Unresolved (not animatable, absent, a type mismatch, a second channel on it): commands
+  // leave the channel as it was, with a warning. Node pointers are resolved as their node path.
+  PointerProperty property;
   Interpolation interpolation = Interpolation::Linear;
   int width = 0;  // floats per key: 3 (T, S), 4 (R, as x y z w), N morph targets, pointer's size
 
@@ -36,6 +41,12 @@ struct Track {
 
   size_t key_count() const { return times.size(); }
   bool is_pointer() const { return !pointer.empty(); }
+  // A pointer at something other than a node's TRS or weights (materials, cameras, lights, ...).
+  bool is_property() const { return path == Path::Pointer; }
+  // Components per output accessor element: 1 for weights and float[] pointers, else width.
+  int element_width() const {
+    return path == Path::Weights || (path == Path::Pointer && property.type == PointerType::FloatArray) ? 1 : width;
+  }
   const float* value(size_t k) const { return values.data() + k * width; }
 };
 

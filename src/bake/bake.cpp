@@ -8,6 +8,7 @@
 #include <cstring>
 #include <map>
 
+#include "anim/pointer.h"
 #include "anim/pose.h"
 #include "anim/read.h"
 #include "bake/reduce.h"
@@ -99,7 +100,8 @@ Plan plan_animation(const io::Document& d, const anim::ClipOutline& clip, const 
 
 Choice choose(const anim::Track& track, const Settings& s) {
   Choice c;
-  c.explicit_mode = anim::chosen_mode(s.curves, track.path).has_value();
+  // A bool pointer property is STEP only: it keeps its own keys whatever the flags say.
+  c.explicit_mode = anim::chosen_mode(s.curves, track.path).has_value() && !track.property.step_only();
   c.step_as_is = !c.explicit_mode && track.interpolation == Interpolation::Step;
   c.mode = anim::resolve_mode(track, s.curves);
   return c;
@@ -202,6 +204,18 @@ io::Storage storage_for(const anim::Track& track, Interpolation output, int bits
                     : (is_signed ? io::Storage::Byte : io::Storage::UnsignedByte);
 }
 
+// A pointer property's output (anim/pointer.h): bool as plain unsigned bytes (KHR_animation_pointer),
+// the rest float (--quantize covers the KHR_mesh_quantization paths: node rotations and weights).
+io::Storage pointer_storage(const anim::Track& track, const Settings& s, std::string* note) {
+  auto add = [&](const char* what) { *note += std::string(note->empty() ? "" : "; ") + what; };
+  if (track.property.step_only()) {
+    if (s.curves.pointer && *s.curves.pointer != interp::Mode::Step) add("bool: STEP only, its own keys (--interp does not apply)");
+    return io::Storage::Bool;
+  }
+  if (s.quantize_bits) add("kept as float (--quantize covers rotations and weights)");
+  return io::Storage::Float;
+}
+
 // The filter is only for compressed 16-bit rotations; emit or the reduction falls back to plain
 // shorts where it would break continuity.
 io::Storage with_filter(const anim::Track& track, io::Storage st, const Settings& s) {
@@ -225,7 +239,7 @@ double measure(const anim::Track& track, const interp::Curve& curve, std::span<c
   dev.output = output;
   dev.shift = plan.shift;
   dev.extra = source_keys;
-  dev.weights = track.path == anim::Path::Weights;
+  dev.weights = track.path == anim::Path::Weights || track.path == anim::Path::Pointer;
   dev.result = &deviation;
   return dev.run() ? deviation : -1;
 }
@@ -262,11 +276,16 @@ void prepare(anim::Track&& track, const Plan& plan, const Settings& s, const io:
         cplace);
   b.values = resample(b.curve, b.place, b.looped, b.c_start, b.c_end, file, cplace);
   b.storage = with_filter(b.track, storage_for(b.track, b.place.output, s.quantize_bits, b.values, &b.place.note), s);
+  if (b.track.is_property()) b.storage = pointer_storage(b.track, s, &b.place.note);
+  b.report.clamped = anim::clamp_to_property(b.track.property, b.track.values, b.track.width, b.place.output,
+                                             b.place.grid().times, b.values);
 
   ChannelReport& cr = b.report;
   cr.channel = b.track.channel;
   cr.node = b.track.node;
   cr.path = anim::path_name(b.track.path);
+  cr.pointer = b.track.pointer;
+  if (b.track.is_pointer()) cr.pointer_type = anim::pointer_type_name(b.track.property.type);
   cr.mode = interp::mode_name(b.choice.mode);
   if (b.track.path == anim::Path::Rotation && b.choice.mode == interp::Mode::Linear) cr.mode = "slerp";
   cr.source_interpolation = io::interpolation_name(b.track.interpolation);
@@ -284,7 +303,7 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   ChannelReport& cr = b.report;
   if (!rounded && b.storage == io::Storage::QuatFilter && !quaternion_filter_keys(values, b.place.output))
     b.storage = io::Storage::Short;
-  if (!rounded && b.storage != io::Storage::Float && b.storage != io::Storage::QuatFilter)
+  if (!rounded && b.storage != io::Storage::Float && b.storage != io::Storage::QuatFilter && b.storage != io::Storage::Bool)
     quantize_in_place(values, storage_bits(b.storage), storage_signed(b.storage));
   // Continuity wins over a source key's sign: negation is exact and the same rotation. (The
   // quaternion filter's keys are continuous already, and its signs are its own.)
@@ -315,7 +334,7 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   }
   r->storage.push_back(std::move(values));
   so.values = r->storage.back();
-  so.width = track.path == anim::Path::Weights ? 1 : track.width;
+  so.width = track.element_width();
   so.storage = b.storage;
   ab->out.channels.push_back({track.channel, int(ab->out.samplers.size())});
   ab->out.samplers.push_back(so);
@@ -408,9 +427,8 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
     keep_channel(co, c, warning.empty() ? "not readable as a track" : warning, co.path, cplace, file, ab, errors);
     return false;
   }
-  if (track->is_pointer()) {
-    keep_channel(co, c, "KHR_animation_pointer channels are kept as they were (not reinterpreted yet)", "pointer", cplace,
-                 file, ab, errors);
+  if (track->is_property() && !track->property.resolved) {
+    keep_channel(co, c, "pointer " + track->property.problem + "; kept as it was", "pointer", cplace, file, ab, errors);
     ChannelReport& cr = ab->report.channels.back();
     cr.node = -1;
     cr.pointer = track->pointer;
@@ -421,12 +439,10 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   return true;
 }
 
-// The plain bake of one channel: read, prepare, emit, drop.
-void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Plan& plan, const Settings& s,
-                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors) {
-  anim::Track track;
-  if (!read_channel(d, clip, c, s, targets, &track, ab, r, errors)) return;
-  const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
+// The plain bake of one read track: prepare, emit.
+void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Track&& track, const Plan& plan, const Settings& s,
+                AnimationBake* ab, Result* r) {
+  const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
   Prepared b;
   prepare(std::move(track), plan, s, d, cplace, &b);
   std::vector<float> times = b.place.grid().times;
@@ -438,6 +454,13 @@ void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
 }
 
+// The plain bake of one channel: read, prepare, emit, drop.
+void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Plan& plan, const Settings& s,
+                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors) {
+  anim::Track track;
+  if (read_channel(d, clip, c, s, targets, &track, ab, r, errors)) bake_track(d, clip, std::move(track), plan, s, ab, r);
+}
+
 // The reduced bake of one animation: every channel prepared on its candidates, reduced together
 // against the world-space bound (bake/reduce.h), then emitted with the keys kept.
 void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, const Plan& plan, const Settings& s,
@@ -447,7 +470,13 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
   std::deque<Prepared> prepared;  // deque: ReduceChannel points into it
   for (size_t c = 0; c < clip.channels.size(); ++c) {
     anim::Track track;
-    if (read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors)) {
+    const bool read = read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors);
+    if (read && track.is_property()) {
+      // The bound is a world-space distance on nodes: a material, camera or light keeps every candidate.
+      bake_track(d, clip, std::move(track), plan, s, ab, r);
+      std::string& note = ab->report.channels.back().note;
+      note += std::string(note.empty() ? "" : "; ") + "not reduced: --max-error bounds node motion";
+    } else if (read) {
       const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
       prepare(std::move(track), plan, s, d, cplace, &prepared.emplace_back());
     }
@@ -545,7 +574,8 @@ void warn_grid_misses(const io::Document& d, const Settings& s, Result* r) {
   if (!worst) return;
   std::string msg = "the " + io::number(s.fps, 6) + " fps grid cuts the source's corners: " +
                     anim::animation_place(worst_a->index, worst_a->name) + " channels[" + std::to_string(worst->channel) +
-                    "] (node " + std::to_string(worst->node) + " " + worst->path + ") plays " + io::number(worst->grid_miss, 3) +
+                    "] (" + (worst->node >= 0 ? "node " + std::to_string(worst->node) + " " + worst->path : "pointer " + worst->pointer) +
+                    ") plays " + io::number(worst->grid_miss, 3) +
                     (worst->path == "rotation" ? " deg" : " units") + " away from its keys between frames";
   if (over > 1) msg += " (" + std::to_string(over) + " channels are off by more than 0.1 deg or 0.01 % of the scene)";
   msg += "; bake with --max-error 0.01% (keys where the curve needs them), or at a rate whose grid holds the source's keys";

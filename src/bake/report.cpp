@@ -50,6 +50,8 @@ std::string report_json(const Report& r) {
       if (c.node >= 0) jc["node"] = c.node;
       jc["path"] = c.path;
       if (!c.pointer.empty()) jc["pointer"] = c.pointer;
+      if (!c.pointer_type.empty()) jc["pointer_type"] = c.pointer_type;
+      if (c.clamped) jc["clamped"] = c.clamped;
       jc["kept"] = c.kept;
       if (!c.mode.empty()) jc["mode"] = c.mode;
       jc["source_interpolation"] = c.source_interpolation;
@@ -78,7 +80,7 @@ std::string report_json(const Report& r) {
 
 std::string report_summary(const Report& r, bool verbose) {
   std::string s;
-  size_t baked = 0, kept = 0, in_keys = 0, out_keys = 0, candidates = 0;
+  size_t baked = 0, kept = 0, in_keys = 0, out_keys = 0, candidates = 0, clamped = 0;
   double worst_units = -1, worst_degrees = -1, bound = -1, world = -1;
   bool held = true;
   for (const AnimationReport& a : r.animations) {
@@ -89,6 +91,7 @@ std::string report_summary(const Report& r, bool verbose) {
     }
     for (const ChannelReport& c : a.channels) {
       candidates += c.candidates;
+      clamped += c.clamped;
       (c.kept ? kept : baked)++;
       in_keys += c.source_keys;
       out_keys += c.output_keys;
@@ -109,6 +112,9 @@ std::string report_summary(const Report& r, bool verbose) {
   if (worst_units >= 0) s += "; max deviation " + io::number(worst_units, 3) + " units";
   if (worst_degrees >= 0) s += (worst_units >= 0 ? ", " : "; max deviation ") + io::number(worst_degrees, 3) + " deg";
   s += "\n";
+  if (clamped)
+    s += "  note: " + std::to_string(clamped) + " pointer value component" + (clamped == 1 ? "" : "s") +
+         " clamped back into the property's legal range (the curve overshot it)\n";
   for (const std::string& n : r.notes) s += "  note: " + n + "\n";
   if (!verbose) return s;
   for (const AnimationReport& a : r.animations) {
@@ -130,6 +136,7 @@ std::string report_summary(const Report& r, bool verbose) {
            c.output_interpolation + " " + std::to_string(c.output_keys);
       if (c.looped) s += c.loop_closed ? ", loop closed" : ", looped";
       if (c.max_deviation >= 0) s += ", max deviation " + io::number(c.max_deviation, 3) + " " + c.deviation_unit;
+      if (c.clamped) s += ", " + std::to_string(c.clamped) + " clamped";
       if (!c.note.empty()) s += " (" + c.note + ")";
       s += "\n";
     }

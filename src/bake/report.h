@@ -10,6 +10,8 @@ struct ChannelReport {
   int node = -1;
   std::string path;     // "translation", ..., "pointer"
   std::string pointer;  // KHR_animation_pointer target, if any
+  std::string pointer_type;  // its Object Model type ("float4", "bool", ...) when baked
+  size_t clamped = 0;   // components moved back into the property's legal range (anim/pointer.h)
   std::string mode;     // curve mode used ("linear", "catmull-rom", ...); empty when kept
   std::string source_interpolation, output_interpolation;
   size_t source_keys = 0, output_keys = 0;

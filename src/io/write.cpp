@@ -107,7 +107,7 @@ int component_type(Storage s) {
     case Storage::Short: case Storage::QuatFilter: return kShort;
     case Storage::UnsignedShort: return kUnsignedShort;
     case Storage::Byte: return kByte;
-    case Storage::UnsignedByte: return kUnsignedByte;
+    case Storage::UnsignedByte: case Storage::Bool: return kUnsignedByte;
   }
   return kFloat;
 }
@@ -116,7 +116,7 @@ size_t component_size(Storage s) {
   switch (s) {
     case Storage::Float: return 4;
     case Storage::Short: case Storage::UnsignedShort: case Storage::QuatFilter: return 2;
-    case Storage::Byte: case Storage::UnsignedByte: return 1;
+    case Storage::Byte: case Storage::UnsignedByte: case Storage::Bool: return 1;
   }
   return 4;
 }
@@ -150,6 +150,7 @@ std::vector<uint8_t> quantize(std::span<const float> v, Storage s) {
       }
       case Storage::Byte: out[i] = uint8_t(int8_t(std::lround(std::clamp(f, -1.f, 1.f) * 127.f))); break;
       case Storage::UnsignedByte: out[i] = uint8_t(std::lround(std::clamp(f, 0.f, 1.f) * 255.f)); break;
+      case Storage::Bool: out[i] = uint8_t(std::lround(std::clamp(f, 0.f, 255.f))); break;
       case Storage::Float: std::memcpy(&out[4 * i], &f, 4); break;
     }
   }
@@ -306,7 +307,11 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
         non_finite |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
       }
       if (non_finite) return sp + ": output value is not finite";
-      if (smp.storage != Storage::Float) {
+      if (smp.storage == Storage::Bool) {
+        if (smp.interpolation != Interpolation::Step) return sp + ": bool output needs STEP keys";
+        for (float v : smp.values)
+          if (!(v >= 0 && v <= 255 && v == std::floor(v))) return sp + ": bool output value is not a byte";
+      } else if (smp.storage != Storage::Float) {
         if (cubic) return sp + ": normalized integer storage needs LINEAR or STEP keys";
         if (smp.storage == Storage::QuatFilter && (!options.compress_meshopt || smp.width != 4))
           return sp + ": the quaternion filter needs compressed output and quaternions";
@@ -457,7 +462,7 @@ struct Renumbered {
     Json acc = Json::object();
     acc["bufferView"] = view_index;
     acc["componentType"] = component_type(storage);
-    if (storage != Storage::Float) acc["normalized"] = true;
+    if (storage != Storage::Float && storage != Storage::Bool) acc["normalized"] = true;
     acc["count"] = count;
     acc["type"] = type_name(components);
     if (min) acc["min"] = *min;
@@ -615,7 +620,7 @@ Json add_animations(const Document& doc, std::span<const AnimationOut> animation
         layout->owned.push_back(quantize(s.values, storage));
         data = layout->owned.back().data();
         bytes = layout->owned.back().size();
-        *quantized = true;
+        *quantized = *quantized || storage != Storage::Bool;  // bools are KHR_animation_pointer's, not quantization
       }
       const int64_t output =
           r->add_accessor(*layout, data, bytes, s.values.size() / size_t(s.width), s.width, storage, nullptr, nullptr);

@@ -20,7 +20,8 @@ namespace io {
 // QuatFilter: unit quaternions written through EXT_meshopt_compression's QUATERNION filter (16-bit,
 // SHORT normalized as decoded); values are what the filter decodes to
 // (io::quaternion_filter_round_trip), and only compressed output may use it.
-enum class Storage { Float, Short, UnsignedShort, Byte, UnsignedByte, QuatFilter };
+// Bool: unsigned bytes, not normalized, STEP only (a KHR_animation_pointer bool: 0 false, else true).
+enum class Storage { Float, Short, UnsignedShort, Byte, UnsignedByte, QuatFilter, Bool };
 
 // One sampler of a rewritten animation.
 struct SamplerOut {
