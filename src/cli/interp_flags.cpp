@@ -89,6 +89,7 @@ anim::CurveSettings curve_settings(const InterpFlags& f) {
   s.rotation = pick("--rotation", f.rotation, true);
   s.scale = pick("--scale", f.scale, false);
   s.weights = pick("--weights", f.weights, false);
+  s.pointer = all;  // KHR_animation_pointer properties other than node TRS and weights
 
   check_unit("--tension", f.tension);
   check_unit("--continuity", f.continuity);
