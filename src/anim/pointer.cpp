@@ -82,9 +82,9 @@ const Entry kTable[] = {
     {"/materials/{}/extensions/ADOBE_materials_clearcoat_specular/clearcoatSpecularFactor", PointerType::Float, -kInf, kInf, kDefault},
     {"/materials/{}/extensions/ADOBE_materials_clearcoat_tint/clearcoatTintFactor", PointerType::Float3, -kInf, kInf, kDefault},
     // Node extensions.
-    {"/nodes/{}/extensions/KHR_node_visibility/visible", PointerType::Bool, 0, 1, kDefault},
-    {"/nodes/{}/extensions/KHR_node_selectability/selectable", PointerType::Bool, 0, 1, kDefault},
-    {"/nodes/{}/extensions/KHR_node_hoverability/hoverable", PointerType::Bool, 0, 1, kDefault},
+    {"/nodes/{}/extensions/KHR_node_visibility/visible", PointerType::Bool, -kInf, kInf, kDefault},
+    {"/nodes/{}/extensions/KHR_node_selectability/selectable", PointerType::Bool, -kInf, kInf, kDefault},
+    {"/nodes/{}/extensions/KHR_node_hoverability/hoverable", PointerType::Bool, -kInf, kInf, kDefault},
     {"/nodes/{}/extensions/EXT_lights_ies/multiplier", PointerType::Float, 0, kInf, kDefault},
     {"/nodes/{}/extensions/EXT_lights_ies/color", PointerType::Float3, 0, 1, kDefault},
     // EXT_lights_image_based.

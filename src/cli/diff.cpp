@@ -136,6 +136,7 @@ Json compare_channel(const Flags& f, const Side& A, const anim::Sampled& s, cons
   const anim::Track& t = *s.track;
   const anim::Path path = t.path;  // a pointer at a node's TRS is judged in that path's unit
   Json ch = {{"channel", track_label(A, t)}, {"path", anim::path_name(path)}, {"unit", unit_of(path)}};
+  if (t.is_property() && t.property.resolved) ch["pointer_type"] = anim::pointer_type_name(t.property.type);
   const double tol = f.tol.of(path);
   if (o.track->width != t.width) {
     ch["problem"] = "widths differ (" + std::to_string(t.width) + " and " + std::to_string(o.track->width) + ")";

@@ -169,6 +169,40 @@ uint64_t channel_bytes(const io::Document& doc, const anim::Clip& clip, const an
   return bytes;
 }
 
+// A KHR_animation_pointer channel as the glTF Object Model resolves it (anim/pointer.h).
+Json pointer_json(const anim::Track& t) {
+  const anim::PointerProperty& p = t.property;
+  Json j = {{"resolved", p.resolved}};
+  if (!p.resolved) {
+    j["problem"] = p.problem;
+    return j;
+  }
+  j["object"] = p.target;
+  j["property"] = p.property;
+  j["type"] = anim::pointer_type_name(p.type);
+  if (t.node >= 0) j["drives"] = "node " + std::to_string(t.node) + " " + anim::path_name(t.path);
+  if (p.constrained()) {
+    j["min"] = std::isinf(p.lo) ? Json(nullptr) : Json(tidy(p.lo));
+    j["max"] = std::isinf(p.hi) ? Json(nullptr) : Json(tidy(p.hi));
+    if (p.lo_open) j["min_exclusive"] = true;
+  }
+  if (p.step_only()) j["step_only"] = true;
+  return j;
+}
+
+// "materials[2] "Red": float4 in [0, 1]", or why the pointer does not resolve.
+std::string pointer_text(const anim::Track& t) {
+  const anim::PointerProperty& p = t.property;
+  if (!p.resolved) return "not resolved: " + p.problem + " (left as it was)";
+  std::string s = p.target + ": " + anim::pointer_type_name(p.type);
+  if (t.node >= 0) s += " (node " + std::to_string(t.node) + " " + anim::path_name(t.path) + ")";
+  if (p.constrained())
+    s += std::string(" in ") + (p.lo_open ? "(" : "[") + (std::isinf(p.lo) ? "-inf" : num(p.lo)) + ", " +
+         (std::isinf(p.hi) ? "inf)" : num(p.hi) + "]");
+  if (p.step_only()) s += ", STEP only";
+  return s;
+}
+
 Json channel_json(const io::Document& doc, const anim::Clip& clip, const anim::Track& t) {
   ChannelInfo c = describe(doc, t);
   Json ch;
@@ -180,6 +214,7 @@ Json channel_json(const io::Document& doc, const anim::Clip& clip, const anim::T
   } else {
     ch["node"] = nullptr;
     ch["pointer"] = t.pointer;
+    ch["pointer_target"] = pointer_json(t);
   }
   ch["path"] = t.is_pointer() ? "pointer" : anim::path_name(t.path);
   ch["interpolation"] = io::interpolation_name(t.interpolation);
@@ -282,7 +317,9 @@ std::string channel_row(const io::Document& doc, const anim::Clip& clip, const a
                                   c.fps ? std::to_string(c.fps).c_str() : "-", c.constant ? "yes" : "no",
                                   anim::closes_loop(t) ? "yes" : "no");
   if (verbose) row += printf_string("%9s ", bytes_text(channel_bytes(doc, clip, t)).c_str());
-  return row + range_text(c.lo, c.hi) + "\n";
+  row += range_text(c.lo, c.hi) + "\n";
+  if (t.is_pointer()) row += "      " + pointer_text(t) + "\n";
+  return row;
 }
 
 std::string inspect_table(const io::Document& doc, const anim::Animations& anims, bool verbose) {

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "anim/pointer.h"
 #include "anim/pose.h"
 #include "anim/read.h"
 #include "bake/grid.h"
@@ -145,7 +146,7 @@ int resolve_node(const anim::Rig& rig, const std::string& want, const std::strin
   throw UsageError("--nodes: " + file + " has no node named or numbered \"" + want + "\"");
 }
 
-std::string csv_header(const Output& out) {
+std::string csv_header(const Output& out, bool pointers) {
   std::string csv = "animation,time,node,name,";
   if (out.rotation == RotationFormat::Matrix) {
     for (int i = 0; i < 16; ++i) csv += "m" + std::to_string(i) + ",";
@@ -154,7 +155,33 @@ std::string csv_header(const Output& out) {
     csv += out.rotation == RotationFormat::Quat ? "qx,qy,qz,qw," : "e1_deg,e2_deg,e3_deg,";
     csv += "sx,sy,sz,";
   }
-  return csv + "weights\n";
+  return csv + (pointers ? "weights,pointer,value\n" : "weights\n");
+}
+
+// KHR_animation_pointer properties (materials, cameras, lights, ...) the Object Model resolves:
+// sampled beside the nodes and printed by pointer string, clamped into the property's range as
+// bake writes them.
+bool prints(const anim::Track& t) { return t.is_property() && t.property.resolved; }
+
+void clamp_pointers(std::vector<anim::Sampled>* sampled) {
+  for (anim::Sampled& s : *sampled)
+    if (prints(*s.track))
+      anim::clamp_to_property(s.track->property, s.track->values, s.track->width, io::Interpolation::Linear, {}, s.values);
+}
+
+std::string pointer_text(const anim::Track& t, const float* v) {
+  std::string text;
+  for (int c = 0; c < t.width; ++c)
+    text += (c ? " " : "") + (t.property.step_only() ? std::string(v[c] != 0 ? "true" : "false") : num(v[c]));
+  return text;
+}
+
+io::Json pointer_json(const anim::Track& t, const float* v) {
+  if (t.property.step_only()) return v[0] != 0;
+  if (t.width == 1 && t.property.type != anim::PointerType::FloatArray) return tidy(v[0]);
+  io::Json a = io::Json::array();
+  for (int c = 0; c < t.width; ++c) a.push_back(tidy(v[c]));
+  return a;
 }
 
 // The times to sample a clip at: --times (inside --range when both are given), else the frame
@@ -190,7 +217,7 @@ std::vector<int> nodes_to_print(const Flags& f, const anim::Rig& rig, const anim
 
 // One CSV row per node and time.
 void add_csv_row(std::string* csv, int clip, double time, int n, const anim::Rig& rig, const NodeValues& v,
-                 const std::vector<float>& w, const Output& out) {
+                 const std::vector<float>& w, const Output& out, bool pointers) {
   *csv += std::to_string(clip) + "," + num(time) + "," + std::to_string(n) + "," + csv_field(rig.nodes[n].name) + ",";
   auto add = [&](const std::vector<double>& xs) {
     for (double x : xs) *csv += num(x) + ",";
@@ -206,7 +233,14 @@ void add_csv_row(std::string* csv, int clip, double time, int n, const anim::Rig
     if (k) *csv += ' ';
     *csv += num(w[k]);
   }
-  *csv += "\n";
+  *csv += pointers ? ",,\n" : "\n";
+}
+
+// One CSV row per pointer and time: the node and pose columns empty, the value's components
+// space-separated (bool: true or false).
+void add_pointer_row(std::string* csv, int clip, double time, const anim::Track& t, const float* v, const Output& out) {
+  *csv += std::to_string(clip) + "," + num(time) + ",,," + std::string(out.rotation == RotationFormat::Matrix ? 16 : out.rotation == RotationFormat::Quat ? 10 : 9, ',') +
+          "," + csv_field(t.pointer) + "," + pointer_text(t, v) + "\n";
 }
 
 io::Json json_node(int n, const anim::Rig& rig, const NodeValues& v, const std::vector<float>& w, const Output& out) {
@@ -252,7 +286,10 @@ void run_sample(const Flags& f) {
   const std::vector<int> clips = anim::select_animations(names, f.animations, file);
 
   io::Json json = {{"file", f.file}, {"space", f.space}, {"rotation_format", f.rotation}, {"animations", io::Json::array()}};
-  std::string csv = f.format == "csv" ? csv_header(out) : "";
+  bool pointers = false;
+  for (int ci : clips)
+    for (const anim::Track& t : anims.clips[ci].tracks) pointers = pointers || prints(t);
+  std::string csv = f.format == "csv" ? csv_header(out, pointers) : "";
   size_t rows = 0;
   for (int ci : clips) {
     const anim::Clip& clip = anims.clips[ci];
@@ -264,7 +301,8 @@ void run_sample(const Flags& f) {
     const std::vector<int> nodes = nodes_to_print(f, rig, clip, file);
     std::vector<anim::Sampled> sampled;
     // A mode that cannot apply to a channel is the user's choice, not the file's fault.
-    if (std::string why = anim::sample_clip(clip, settings, times, &sampled); !why.empty()) throw UsageError(file + ": " + why);
+    if (std::string why = anim::sample_clip(clip, settings, times, &sampled, true); !why.empty()) throw UsageError(file + ": " + why);
+    clamp_pointers(&sampled);
     std::vector<anim::Pose> poses(times.size());
     anim::PoseJob job{&rig, sampled, poses};
     if (std::string why = job.validate(); !why.empty()) throw io::Error(file + ": " + why);
@@ -275,8 +313,14 @@ void run_sample(const Flags& f) {
       io::Json jsample = {{"time", tidy(times[i])}, {"nodes", io::Json::array()}};
       for (int n : nodes) {
         const NodeValues v = node_values(rig, poses[i], n, world, out);
-        if (f.format == "csv") add_csv_row(&csv, clip.index, times[i], n, rig, v, poses[i].weights[n], out);
+        if (f.format == "csv") add_csv_row(&csv, clip.index, times[i], n, rig, v, poses[i].weights[n], out, pointers);
         else jsample["nodes"].push_back(json_node(n, rig, v, poses[i].weights[n], out));
+      }
+      for (const anim::Sampled& s : sampled) {
+        if (!prints(*s.track)) continue;
+        const float* v = s.values.data() + i * size_t(s.track->width);
+        if (f.format == "csv") add_pointer_row(&csv, clip.index, times[i], *s.track, v, out);
+        else jsample["pointers"][s.track->pointer] = pointer_json(*s.track, v);
       }
       if (f.format == "json") janim["samples"].push_back(jsample);
     }
@@ -300,6 +344,7 @@ void add_sample(CLI::App& app, int* exit_code) {
       "    gltf-bake sample walk.glb --fps 10 --nodes Hips           CSV, one row per node and time\n"
       "    gltf-bake sample walk.glb --times 0.5 --space world --rotation-format euler:XYZ --format json\n"
       "    gltf-bake sample walk.glb --rotation catmull-rom --fps 60  preview a curve before baking\n"
+      "KHR_animation_pointer properties (materials, cameras, lights) print by pointer: CSV columns pointer,value; JSON \"pointers\".\n"
       "Exit codes: 0 printed; 1 bad input; 2 usage error (an unknown --animation too).\n"
       "Manual: cli-sample-diff.md in the gltf-bake documentation (share/doc/gltf-bake/docs).");
   cmd->add_option("IN", f->file, "The .gltf or .glb to sample ('-' for standard input)")->required();
