@@ -1,0 +1,231 @@
+// pointers/: KHR_animation_pointer channels of every kind the glTF Object Model types: node TRS
+// and weights through pointers, a material's base colour and emissive factors, a
+// KHR_texture_transform offset, a camera's yfov, a KHR_lights_punctual light's colour and
+// intensity, morph weights of a mesh, and a KHR_node_visibility bool; plus a file of pointers
+// that do not resolve (bake keeps them as they were, with a warning).
+#include <cmath>
+
+#include "gen.h"
+
+namespace gen {
+
+namespace {
+
+Json pointer_entry(const std::string& file, bool valid, const char* purpose, const std::string& bin, Json anims) {
+  Json e = file_entry(file, valid, true);
+  e["purpose"] = purpose;
+  e["dependencies"] = {bin};
+  e["extensionsUsed"] = {"KHR_animation_pointer"};
+  e["animations"] = anims;
+  return e;
+}
+
+ChannelSpec pointer_channel(const char* pointer, const char* interpolation, int width) {
+  ChannelSpec c = channel(-1, "pointer", interpolation, width);
+  c.pointer = pointer;
+  return c;
+}
+
+// The scene every pointer file animates: a textured box (material 0 with a texture transform), a
+// morphing box (mesh 1, two targets), a camera node, a light node and a node with visibility.
+struct Scene {
+  int box = -1, morph = -1, camera = -1, light = -1, hidden = -1;
+};
+
+Scene add_scene(Asset& a) {
+  Scene s;
+  use_extension(a, "KHR_texture_transform", false);
+  use_extension(a, "KHR_lights_punctual", false);
+  int tinted = add_material(a, "tinted", 0.8f, 0.2f, 0.1f);
+  Json& pbr = a.json["materials"][tinted]["pbrMetallicRoughness"];
+  pbr["baseColorTexture"] = {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.0, 0.0}}}}}}};
+  a.json["materials"][tinted]["emissiveFactor"] = {0.0, 0.0, 0.0};
+  // A texture with no source: the pointer needs the textureInfo, the picture does not matter here.
+  a.json["samplers"] = Json::array({{{"magFilter", 9728}, {"minFilter", 9728}}});
+  a.json["textures"] = Json::array({{{"sampler", 0}}});
+  MeshData box = make_box(0.5f, 0.5f, 0.5f);
+  int mesh = add_mesh(a, "tinted_box", box, tinted);
+  std::vector<float> uv;
+  for (size_t v = 0; v < box.positions.size() / 3; ++v) uv.insert(uv.end(), {float(v % 2), float((v / 2) % 2)});
+  a.json["meshes"][mesh]["primitives"][0]["attributes"]["TEXCOORD_0"] = add_floats(a, uv, "VEC2", false, kArrayBuffer);
+  s.box = add_node(a, {{"name", "box"}, {"mesh", mesh}});
+
+  MeshData mb = make_box(0.25f, 0.25f, 0.25f);
+  std::vector<float> up(mb.positions.size(), 0.0f), out(mb.positions.size(), 0.0f);
+  for (size_t v = 0; v < mb.positions.size() / 3; ++v) {
+    up[3 * v + 1] = 0.5f;
+    out[3 * v] = mb.positions[3 * v];
+  }
+  int morph_mesh = add_mesh(a, "morph_box", mb, add_material(a, "grey", 0.5f, 0.5f, 0.5f), {up, out});
+  a.json["meshes"][morph_mesh]["weights"] = {0.0, 0.0};
+  s.morph = add_node(a, {{"name", "morph"}, {"mesh", morph_mesh}, {"translation", {2.0, 0.0, 0.0}}, {"weights", {0.0, 0.0}}});
+
+  a.json["cameras"] = Json::array({{{"type", "perspective"},
+                                    {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"zfar", 100.0}, {"aspectRatio", 1.5}}}}});
+  s.camera = add_node(a, {{"name", "camera"}, {"camera", 0}, {"translation", {0.0, 1.0, 6.0}}});
+  a.json["extensions"]["KHR_lights_punctual"]["lights"] =
+      Json::array({{{"name", "lamp"}, {"type", "point"}, {"color", {1.0, 1.0, 1.0}}, {"intensity", 5.0}}});
+  s.light = add_node(a, {{"name", "light"}, {"translation", {0.0, 3.0, 2.0}},
+                         {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  s.hidden = add_node(a, {{"name", "blinker"}, {"mesh", mesh}, {"translation", {-2.0, 0.0, 0.0}}});
+  set_scene(a, {s.box, s.morph, s.camera, s.light, s.hidden});
+  return s;
+}
+
+// One channel of each float kind in one animation, key times off the common frame grids.
+Asset kinds_scene(Json& anims) {
+  Asset a = new_asset();
+  const Scene s = add_scene(a);
+  AnimBuilder anim{"every_kind"};
+  const std::vector<float> times = {0, 0.37f, 1.1f, 2};
+  auto node_ptr = [&](const char* prop) { return "/nodes/" + std::to_string(s.box) + "/" + prop; };
+  ChannelSpec t = pointer_channel("", "LINEAR", 3);
+  t.pointer = node_ptr("translation");
+  t.keys.times = times;
+  t.keys.values = {0, 0, 0, 1, 0.5f, 0, 0, 1, 0, -1, 0, 0};
+  t.formula = "translation listed (0,0,0) (1,0.5,0) (0,1,0) (-1,0,0)";
+  add_channel(a, anim, t);
+  ChannelSpec r = pointer_channel("", "LINEAR", 4);
+  r.pointer = node_ptr("rotation");
+  r.keys.times = times;
+  for (float k : {0.0f, 1.0f, 2.0f, 3.0f}) push_quat(r.keys.values, axis_angle(0, 1, 0, kPi / 3 * k));
+  r.formula = "rotation about y by (pi/3) k at key k";
+  add_channel(a, anim, r);
+  ChannelSpec sc = pointer_channel("", "STEP", 3);
+  sc.pointer = node_ptr("scale");
+  sc.keys.times = times;
+  sc.keys.values = {1, 1, 1, 1.5f, 1.5f, 1.5f, 0.5f, 0.5f, 0.5f, 1, 1, 1};
+  sc.formula = "scale listed 1, 1.5, 0.5, 1 (uniform), STEP";
+  add_channel(a, anim, sc);
+  ChannelSpec w = pointer_channel("", "LINEAR", 2);
+  w.pointer = "/nodes/" + std::to_string(s.morph) + "/weights";
+  w.keys.times = times;
+  w.keys.values = {0, 0, 1, 0, 0, 1, 0.5f, 0.5f};
+  w.formula = "node weights listed (0,0) (1,0) (0,1) (0.5,0.5)";
+  add_channel(a, anim, w);
+  // A colour that reaches 1 and comes back: any smooth curve through it overshoots [0, 1].
+  ChannelSpec base = pointer_channel("/materials/0/pbrMetallicRoughness/baseColorFactor", "LINEAR", 4);
+  base.keys.times = times;
+  base.keys.values = {0, 0, 0, 1, 1, 0.5f, 0, 1, 0.2f, 1, 0, 1, 1, 1, 1, 1};
+  base.formula = "baseColorFactor listed (0,0,0,1) (1,0.5,0,1) (0.2,1,0,1) (1,1,1,1)";
+  add_channel(a, anim, base);
+  ChannelSpec em = pointer_channel("/materials/0/emissiveFactor", "CUBICSPLINE", 3);
+  em.keys.times = {0, 1, 2};
+  em.keys.values = {0, 0, 0, 0.5f, 0.25f, 1, 0, 0, 0};
+  em.keys.in_tangents = {0, 0, 0, 0, 0, 0, -0.5f, -0.25f, 0};
+  em.keys.out_tangents = {0.5f, 0.25f, 0, 0, 0, 0, 0, 0, 0};
+  em.formula = "emissiveFactor CUBICSPLINE: (0,0,0) (0.5,0.25,1) (0,0,0), tangents listed";
+  add_channel(a, anim, em);
+  ChannelSpec off = pointer_channel("/materials/0/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform/offset",
+                                    "LINEAR", 2);
+  off.keys.times = times;
+  off.keys.values = {0, 0, 0.25f, 0, 0.25f, 0.5f, 1, 1};
+  off.formula = "KHR_texture_transform offset listed (0,0) (0.25,0) (0.25,0.5) (1,1)";
+  add_channel(a, anim, off);
+  ChannelSpec fov = pointer_channel("/cameras/0/perspective/yfov", "LINEAR", 1);
+  fov.keys.times = times;
+  fov.keys.values = {0.8f, 0.05f, 1.2f, 0.8f};
+  fov.formula = "yfov listed 0.8, 0.05, 1.2, 0.8 (a smooth curve through 0.05 dips below 0)";
+  add_channel(a, anim, fov);
+  ChannelSpec col = pointer_channel("/extensions/KHR_lights_punctual/lights/0/color", "LINEAR", 3);
+  col.keys.times = times;
+  col.keys.values = {1, 1, 1, 1, 0.2f, 0.2f, 0.2f, 1, 0.2f, 1, 1, 1};
+  col.formula = "light colour listed white, red, green, white";
+  add_channel(a, anim, col);
+  ChannelSpec in = pointer_channel("/extensions/KHR_lights_punctual/lights/0/intensity", "LINEAR", 1);
+  in.keys.times = times;
+  in.keys.values = {5, 0, 20, 5};
+  in.formula = "light intensity listed 5, 0, 20, 5";
+  add_channel(a, anim, in);
+  add_animation(a, anim, anims);
+
+  AnimBuilder mw{"mesh_weights"};
+  ChannelSpec m = pointer_channel("/meshes/1/weights", "LINEAR", 2);
+  m.keys.times = {0, 0.5f, 1};
+  m.keys.values = {0, 0, 1, 0.25f, 0, 1};
+  m.formula = "mesh weights listed (0,0) (1,0.25) (0,1), SCALAR output (float[]: one weight per element)";
+  add_channel_accessors(a, mw, m, add_floats(a, m.keys.times, "SCALAR", true), add_floats(a, m.keys.values, "SCALAR", false),
+                        {{"componentType", kFloat}, {"normalized", false}});
+  add_animation(a, mw, anims);
+  return a;
+}
+
+// KHR_node_visibility: a bool, unsigned bytes, STEP (the manifest's checker decodes only float and
+// normalized outputs, so this file has no manifest entry; test_pointers.py reads it itself).
+Asset visibility_scene() {
+  Asset a = new_asset();
+  const Scene s = add_scene(a);
+  use_extension(a, "KHR_node_visibility", false);
+  use_extension(a, "KHR_animation_pointer", false);
+  a.json["nodes"][s.hidden]["extensions"]["KHR_node_visibility"] = {{"visible", true}};
+  const std::vector<float> times = {0, 0.37f, 1.1f, 2};
+  const std::vector<uint8_t> visible = {1, 0, 1, 0};
+  const int input = add_floats(a, times, "SCALAR", true);
+  const int view = add_view_of(a, visible);
+  const int output = push(a, "accessors", {{"bufferView", view}, {"componentType", kUByte}, {"count", 4}, {"type", "SCALAR"}});
+  const std::string ptr = "/nodes/" + std::to_string(s.hidden) + "/extensions/KHR_node_visibility/visible";
+  Json channel = {{"sampler", 0}, {"target", {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", ptr}}}}}}}};
+  // A LINEAR colour beside it, so a smooth mode has something to act on.
+  std::vector<float> colour = {1, 0, 0, 1, 0, 1, 0, 1, 0, 0, 1, 1, 1, 1, 1, 1};
+  const int colours = add_floats(a, colour, "VEC4", false);
+  Json colour_channel = {{"sampler", 1},
+                         {"target", {{"path", "pointer"},
+                                     {"extensions", {{"KHR_animation_pointer", {{"pointer", "/materials/0/pbrMetallicRoughness/baseColorFactor"}}}}}}}};
+  push(a, "animations", {{"name", "blink"},
+                         {"channels", {channel, colour_channel}},
+                         {"samplers", {{{"input", input}, {"interpolation", "STEP"}, {"output", output}},
+                                       {{"input", input}, {"interpolation", "LINEAR"}, {"output", colours}}}}});
+  return a;
+}
+
+// Pointers a reader cannot resolve, each beside one that it can: a missing material, a property
+// the Object Model does not list, a VEC2 output on a float3 property, a bool on LINEAR floats,
+// and a second channel on one property. Valid JSON, loadable: bake keeps those channels as they were.
+Asset lenient_scene(Json& anims) {
+  Asset a = new_asset();
+  const Scene s = add_scene(a);
+  use_extension(a, "KHR_node_visibility", false);
+  a.json["nodes"][s.hidden]["extensions"]["KHR_node_visibility"] = {{"visible", true}};
+  AnimBuilder anim{"unresolved"};
+  auto add = [&](const char* pointer, int width, std::vector<float> values) {
+    ChannelSpec c = pointer_channel(pointer, "LINEAR", width);
+    c.keys.times = {0, 1};
+    c.keys.values = std::move(values);
+    c.formula = "two keys listed";
+    add_channel(a, anim, c);
+  };
+  add("/materials/0/pbrMetallicRoughness/roughnessFactor", 1, {0.2f, 0.9f});
+  add("/materials/9/emissiveFactor", 3, {0, 0, 0, 1, 1, 1});
+  add("/materials/0/pbrMetallicRoughness/glow", 1, {0, 1});
+  add("/materials/0/emissiveFactor", 2, {0, 0, 1, 1});
+  add("/nodes/4/extensions/KHR_node_visibility/visible", 1, {0, 1});
+  add("/materials/0/pbrMetallicRoughness/roughnessFactor", 1, {0.9f, 0.2f});
+  add_animation(a, anim, anims);
+  return a;
+}
+
+}  // namespace
+
+void write_pointer_assets(Out& out) {
+  fs::create_directories(out.dir / "pointers");
+  {
+    Json anims = Json::array();
+    write_gltf(out.dir / "pointers" / "kinds.gltf", kinds_scene(anims), "kinds.bin");
+    out.manifest.push_back(pointer_entry("pointers/kinds.gltf", true,
+                                         "KHR_animation_pointer of every float kind: node TRS and weights, base colour "
+                                         "(reaching 0 and 1), CUBICSPLINE emissive, texture transform offset, camera yfov, "
+                                         "light colour and intensity, mesh weights",
+                                         "kinds.bin", anims));
+  }
+  write_gltf(out.dir / "pointers" / "visibility.gltf", visibility_scene(), "visibility.bin");
+  {
+    Json anims = Json::array();
+    write_gltf(out.dir / "pointers" / "lenient.gltf", lenient_scene(anims), "lenient.bin");
+    out.manifest.push_back(pointer_entry("pointers/lenient.gltf", false,
+                                         "pointers that do not resolve (missing object, unknown property, type mismatch, "
+                                         "bool on LINEAR, a duplicate) beside one that does",
+                                         "lenient.bin", anims));
+  }
+}
+
+}  // namespace gen
