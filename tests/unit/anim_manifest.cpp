@@ -54,7 +54,11 @@ TEST(Manifest, EveryValidChannelDecodesToTheGeneratorsFloats) {
         for (const anim::Track& tr : clip.tracks)
           if (tr.channel == jc["channel"].get<int>()) t = &tr;
         ASSERT_NE(t, nullptr) << what;
-        EXPECT_EQ(anim::path_name(t->path), jc["path"].get<std::string>()) << what;
+        // A node pointer reads as the node path it drives; its pointer string stays.
+        EXPECT_EQ(t->is_pointer() ? std::string("pointer") : anim::path_name(t->path), jc["path"].get<std::string>()) << what;
+        if (t->is_pointer()) {
+          EXPECT_EQ(t->pointer, jc["pointer"].get<std::string>()) << what;
+        }
         EXPECT_EQ(io::interpolation_name(t->interpolation), jc["interpolation"].get<std::string>()) << what;
         EXPECT_EQ(t->width, jc["width"].get<int>()) << what;
         EXPECT_EQ(t->times, floats(jc["times"])) << what;
