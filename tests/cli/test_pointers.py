@@ -4,6 +4,7 @@ Object Model and the extensions' schemas, restated here), never against gltf-bak
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -251,6 +252,25 @@ class Pointers(unittest.TestCase):
         self.assertEqual(code, 1)
         over = [c for c in json.loads(out)["animations"][0]["channels"] if not c["within"]]
         self.assertIn("pointer /materials/0/emissiveFactor", [c["channel"] for c in over])
+
+
+class DocsExamples(unittest.TestCase):
+    def test_the_examples_of_docs_pointers_md_run(self):
+        gen = os.environ.get("GB_GEN", "")
+        if not gen or not os.path.exists(gen):
+            self.skipTest("gltf-bake-gen not built")
+        with open(os.path.join(gbtest.SOURCE, "docs", "pointers.md")) as f:
+            script = re.search(r"```sh\n(.*?)```", f.read(), re.S).group(1)
+        with tempfile.TemporaryDirectory() as tmp:
+            bin_dir = os.path.join(tmp, "bin")
+            os.makedirs(bin_dir)
+            os.symlink(os.path.abspath(gbtest.BIN), os.path.join(bin_dir, "gltf-bake"))
+            os.symlink(os.path.abspath(gen), os.path.join(bin_dir, "gltf-bake-gen"))
+            env = dict(os.environ, PATH=bin_dir + os.pathsep + os.environ.get("PATH", ""))
+            p = subprocess.run(["bash", "-e", "-c", script], cwd=tmp, env=env, capture_output=True, text=True, timeout=300)
+            self.assertEqual(p.returncode, 0, p.stdout[-2000:] + p.stderr[-2000:])
+            self.assertIn("catmull-rom moved the curves", p.stdout)
+            self.assertIn("left as it was", p.stderr)
 
 
 class SharedPointerAssets(unittest.TestCase):
