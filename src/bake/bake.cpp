@@ -11,6 +11,7 @@
 #include "anim/pointer.h"
 #include "anim/pose.h"
 #include "anim/read.h"
+#include "bake/pointer.h"
 #include "bake/reduce.h"
 #include "io/error.h"
 #include "io/text.h"
@@ -451,6 +452,16 @@ void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Trac
   if (b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear && !b.place.use_own &&
       (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) && times.size() > 1)
     b.report.grid_miss = grid_miss(b.track, plan, times, values);
+  if (s.max_error && b.track.is_property()) {
+    // No world-space bound for a colour or a field of view: the weights' absolute bound instead.
+    b.report.candidates = times.size();
+    b.report.world_error = reduce_property(b.curve, b.place.grid().samples, b.place.output, s.max_error_weights, &times, &values);
+    const double e = b.report.world_error;
+    b.place.note += std::string(b.place.note.empty() ? "" : "; ") +
+                    (e < 0                          ? "not reduced: LINEAR output only"
+                     : e <= s.max_error_weights ? "reduced within --max-error-weights"
+                                                : "--max-error-weights not held with every candidate (" + io::number(e, 3) + "): raise --fps");
+  }
   emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
 }
 
@@ -472,10 +483,7 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     anim::Track track;
     const bool read = read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors);
     if (read && track.is_property()) {
-      // The bound is a world-space distance on nodes: a material, camera or light keeps every candidate.
-      bake_track(d, clip, std::move(track), plan, s, ab, r);
-      std::string& note = ab->report.channels.back().note;
-      note += std::string(note.empty() ? "" : "; ") + "not reduced: --max-error bounds node motion";
+      bake_track(d, clip, std::move(track), plan, s, ab, r);  // a material, camera or light: bake/pointer.h
     } else if (read) {
       const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
       prepare(std::move(track), plan, s, d, cplace, &prepared.emplace_back());

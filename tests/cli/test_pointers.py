@@ -145,14 +145,23 @@ class Pointers(unittest.TestCase):
             for k, tk in enumerate(ch.times):
                 self.assertTrue(close(ch.values[k], sp[p].sample(tk + 0.2)), (p, tk))
         self.assertFalse(report["animations"][1]["baked"])  # not selected: written as it was
-        out, report, _ = self.bake(src, "m.glb", "--max-error", "0.01%")
+        out, report, _ = self.bake(src, "m.glb", "--max-error", "0.01%", "--max-error-weights", "1e-4")
         op = pointers(gltf_eval.Document(out).animation(0))
         for c in report["animations"][0]["channels"]:
-            if c["pointer"] in RANGES:
-                self.assertIn("not reduced", c["note"])
-                # Candidates include the source's key times: its corners are written exactly.
-                for k, tk in enumerate(sp[c["pointer"]].times):
-                    self.assertTrue(close(op[c["pointer"]].sample(tk), sp[c["pointer"]].values[k]), c["pointer"])
+            p = c["pointer"]
+            if p not in RANGES:
+                continue
+            src_ch, out_ch = sp[p], op[p]
+            if src_ch.interpolation == "LINEAR":
+                # Piecewise linear: the fewest keys are the source's own (the corners), played within the bound.
+                self.assertIn("reduced within", c["note"])
+                self.assertEqual(len(out_ch.times), len(src_ch.times))
+                for i in range(401):
+                    t = src_ch.times[-1] * i / 400
+                    self.assertTrue(close(out_ch.sample(t), src_ch.sample(t), 1e-4), (p, t))
+            else:  # the CUBICSPLINE emissive between 30 fps frames misses 1e-4: said, every candidate kept
+                self.assertIn("not held", c["note"])
+                self.assertEqual(c["output_keys"], c["candidates"])
 
     def test_node_pointers_follow_their_path_flags(self):
         src = self.data("kinds.gltf")
