@@ -94,6 +94,7 @@ Plan plan_animation(const io::Document& d, const anim::ClipOutline& clip, const 
     r->storage.emplace_back(p.grid.times);
     p.grid_times = r->storage.back();
   }
+  p.clip = plan_clip(d, clip, s);
   return p;
 }
 
@@ -245,9 +246,11 @@ struct Prepared {
 };
 
 // Choose, curve, place, resample: everything up to the values at the placement's times.
-void prepare(anim::Track&& track, const Plan& plan, const Settings& s, const io::Document& d, const std::string& cplace,
+void prepare(anim::Track&& track, const Plan& plan, const Settings& settings, const io::Document& d, const std::string& cplace,
              Prepared* out) {
   const std::string file = io::display_name(d);
+  ClipEdit edit;  // bake/clip.h: loop blend and root motion change the track; s follows
+  const Settings s = clip_track(&track, plan, settings, file, cplace, &edit);
   Prepared& b = *out;
   b.track = std::move(track);
   b.choice = choose(b.track, s);
@@ -273,6 +276,7 @@ void prepare(anim::Track&& track, const Plan& plan, const Settings& s, const io:
   cr.source_keys = b.track.key_count();
   cr.looped = b.looped;
   cr.deviation_unit = b.track.path == anim::Path::Rotation ? "degrees" : "units";
+  finish_clip_report(edit, &cr, &b.place.note);
 }
 
 // Quantize, align, measure, report and hand the sampler to the writer. times and values are
@@ -566,6 +570,7 @@ std::string BakeJob::validate() const {
   }
   if (s.curves.loop_period < 0 || !std::isfinite(s.curves.loop_period)) return "--loop-period must be positive";
   if (s.quantize_bits != 0 && s.quantize_bits != 8 && s.quantize_bits != 16) return "--quantize takes 8 or 16 bits";
+  if (std::string why = validate_clip(s); !why.empty()) return why;
   if (s.max_error) {
     if (!(*s.max_error >= 0) || !std::isfinite(*s.max_error)) return "--max-error must be a distance >= 0 (or a percentage, e.g. 0.01%)";
     if (!(s.max_error_weights >= 0) || !std::isfinite(s.max_error_weights)) return "--max-error-weights must be >= 0";
@@ -595,10 +600,12 @@ void BakeJob::run() const {
   for (const anim::ClipOutline& c : clips) names.push_back(c.name);
   std::vector<char> selected(clips.size(), 0);
   size_t total_channels = 0, done_channels = 0;
-  for (int a : anim::select_animations(names, s.animations, file)) {
-    selected[size_t(a)] = 1;
-    total_channels += clips[size_t(a)].channels.size();
-  }
+  for (int a : anim::select_animations(names, s.animations, file)) selected[size_t(a)] = 1;
+  // One cut per animation, or per --split of the selected one (bake/clip.h), each with its settings.
+  std::vector<Settings> split_settings;
+  const std::vector<ClipCut> cuts = clip_cuts(d, clips, selected, s, &split_settings);
+  for (const ClipCut& cut : cuts)
+    if (selected[size_t(cut.clip)]) total_channels += clips[size_t(cut.clip)].channels.size();
 
   // Reduction composes the hierarchy: the rig and the bound are the document's, once.
   anim::Rig rig;
@@ -608,11 +615,14 @@ void BakeJob::run() const {
     rs = reduce_settings(d, rig, s, &r.report.notes);
   }
   std::vector<std::string> errors;
-  for (const anim::ClipOutline& clip : clips) {
+  for (const ClipCut& cut : cuts) {
+    const anim::ClipOutline& clip = clips[size_t(cut.clip)];
+    const Settings& s = *cut.settings;  // a split's range, else the run's settings
     AnimationBake ab;
     ab.out.source = clip.index;
     ab.report.index = clip.index;
-    ab.report.name = clip.name;
+    ab.report.name = cut.name;
+    ab.report.split_of = cut.split_of;
     const std::string aplace = anim::animation_place(clip.index, clip.name);
     if (clip.channels.empty()) {
       r.report.notes.push_back(aplace + " has no channels; left out");
@@ -646,6 +656,7 @@ void BakeJob::run() const {
       }
     }
     r.report.animations.push_back(std::move(ab.report));
+    if (!cut.split_of.empty() && !ab.out.channels.empty()) r.split_names.emplace_back(r.animations.size(), cut.name);
     if (!ab.out.channels.empty()) r.animations.push_back(std::move(ab.out));
   }
   if (!errors.empty()) throw io::Error(anim::error_list(errors));

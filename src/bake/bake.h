@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "anim/curves.h"
+#include "bake/clip.h"
 #include "bake/grid.h"
 #include "bake/report.h"
 #include "bake/resample.h"
@@ -35,6 +36,7 @@ struct Settings {
   double max_error_weights = 1e-4;   // absolute, for morph weights
   bool drop_constant = false;        // with max_error: leave out channels that hold the rest value
   bool compress_meshopt = false;     // the writer compresses: 16-bit rotations go through the quaternion filter
+  ClipSettings clip;                 // --split, --loop-blend, --root-motion (bake/clip.h)
   std::function<void(size_t done, size_t total)> progress;  // called after each channel
 };
 
@@ -43,6 +45,7 @@ struct Result {
   std::deque<std::vector<float>> storage;    // deque: growing it never moves what spans point at
   Report report;
   std::vector<std::string> warnings;  // problems in the input that did not stop the bake
+  std::vector<std::pair<size_t, std::string>> split_names;  // animations[i] is the split of this name (name_splits)
 };
 
 struct BakeJob {
@@ -61,6 +64,7 @@ struct Plan {
   double start = 0, end = 0, shift = 0;
   Grid grid;
   std::span<const float> grid_times;  // grid.times, as stored in Result::storage (written once)
+  ClipPlan clip;                      // the root-motion node (bake/clip.h)
 };
 
 }  // namespace bake

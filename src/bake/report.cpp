@@ -1,6 +1,7 @@
 #include "bake/report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +19,28 @@ using Json = nlohmann::ordered_json;
 double round_sig(double v) { return v <= 0 ? v : io::rounded(v, 6); }
 
 }  // namespace
+
+RootMotionFigures root_motion_figures(const AnimationReport& a) {
+  RootMotionFigures f;
+  const double duration = a.end - a.start;
+  for (const ChannelReport& c : a.channels) {
+    if (!c.root_motion || c.root_removed.empty()) continue;
+    f.any = true;
+    f.node = c.node;
+    const std::vector<double>& r = c.root_removed;
+    if (c.path == "rotation") {
+      f.yaw = r.back();
+      continue;
+    }
+    for (size_t k = 3; k + 2 < r.size(); k += 3)
+      f.distance += std::hypot(r[k] - r[k - 3], r[k + 1] - r[k - 2], r[k + 2] - r[k - 1]);
+    for (int i = 0; i < 3; ++i) {
+      f.displacement[i] = r[r.size() - 3 + size_t(i)];
+      f.velocity[i] = duration > 0 ? f.displacement[i] / duration : 0;
+    }
+  }
+  return f;
+}
 
 std::string report_json(const Report& r) {
   Json j = Json::object();
@@ -42,6 +65,16 @@ std::string report_json(const Report& r) {
         ja["max_world_error_node"] = a.worst_node;
         ja["bound_held"] = a.bound_held;
       }
+      if (!a.split_of.empty()) ja["split_of"] = a.split_of;
+      if (const RootMotionFigures f = root_motion_figures(a); f.any) {
+        Json rm = Json::object();
+        rm["node"] = f.node;
+        rm["distance"] = round_sig(f.distance);
+        rm["displacement"] = {io::rounded(f.displacement[0], 6), io::rounded(f.displacement[1], 6), io::rounded(f.displacement[2], 6)};
+        rm["average_velocity"] = {io::rounded(f.velocity[0], 6), io::rounded(f.velocity[1], 6), io::rounded(f.velocity[2], 6)};
+        rm["yaw_degrees"] = io::rounded(f.yaw, 6);
+        ja["root_motion"] = std::move(rm);
+      }
     }
     Json chans = Json::array();
     for (const ChannelReport& c : a.channels) {
@@ -61,6 +94,10 @@ std::string report_json(const Report& r) {
       jc["loop_closed"] = c.loop_closed;
       if (c.loop_sign < 0) jc["loop_sign"] = c.loop_sign;
       if (c.world_error >= 0) jc["world_error"] = round_sig(c.world_error);
+      if (c.blend_gap >= 0) {
+        jc["loop_blend_gap"] = round_sig(c.blend_gap);
+        jc["loop_blend_slope_gap"] = round_sig(c.blend_slope_gap);
+      }
       if (c.max_deviation >= 0) {
         jc["max_deviation"] = round_sig(c.max_deviation);
         jc["deviation_unit"] = c.deviation_unit;
@@ -110,6 +147,19 @@ std::string report_summary(const Report& r, bool verbose) {
   if (worst_degrees >= 0) s += (worst_units >= 0 ? ", " : "; max deviation ") + io::number(worst_degrees, 3) + " deg";
   s += "\n";
   for (const std::string& n : r.notes) s += "  note: " + n + "\n";
+  for (const AnimationReport& a : r.animations) {
+    const std::string name = "animations[" + std::to_string(a.index) + "]" + (a.name.empty() ? "" : " \"" + a.name + "\"");
+    double gap_units = -1, gap_degrees = -1;
+    for (const ChannelReport& c : a.channels)
+      if (c.blend_gap >= 0) (c.path == "rotation" ? gap_degrees : gap_units) = std::max(c.path == "rotation" ? gap_degrees : gap_units, c.blend_gap);
+    if (gap_units >= 0 || gap_degrees >= 0)
+      s += "  " + name + ": loop-blend closed gaps of up to " + io::number(std::max(gap_units, 0.0), 3) + " units and " +
+           io::number(std::max(gap_degrees, 0.0), 3) + " deg\n";
+    if (const RootMotionFigures f = root_motion_figures(a); f.any)
+      s += "  " + name + ": root motion removed from node " + std::to_string(f.node) + ": " + io::number(f.distance, 4) +
+           " units travelled, average velocity (" + io::number(f.velocity[0], 4) + ", " + io::number(f.velocity[1], 4) + ", " +
+           io::number(f.velocity[2], 4) + ") per s, yaw " + io::number(f.yaw, 4) + " deg\n";
+  }
   if (!verbose) return s;
   for (const AnimationReport& a : r.animations) {
     s += "  animations[" + std::to_string(a.index) + "]" + (a.name.empty() ? "" : " \"" + a.name + "\"");

@@ -23,6 +23,13 @@ struct ChannelReport {
   double world_error = -1;
   double grid_miss = -1;      // LINEAR source on a LINEAR grid: how far the frames play from its keys    // with --max-error: the node's largest world-space error, measured on the written keys
   const char* deviation_unit = "";  // "degrees" (rotation) or "units"
+  // --loop-blend: the end-start gap closed (degrees for rotations, else units) and its slope's (per second).
+  double blend_gap = -1, blend_slope_gap = -1;
+  // --root-motion: this channel is the root's; the removed world motion at the clip's frames
+  // (translation: x, y, z per frame; rotation: yaw in degrees per frame).
+  bool root_motion = false;
+  std::vector<float> root_times;
+  std::vector<double> root_removed;
 };
 
 struct AnimationReport {
@@ -36,8 +43,20 @@ struct AnimationReport {
   double max_world_error = -1;  // ... the largest world-space error measured, and where
   int worst_node = -1;
   bool bound_held = true;
+  std::string split_of;  // --split: the source animation's name (name is the split's)
   std::vector<ChannelReport> channels;
 };
+
+// --root-motion: what was taken out of the root over the clip (world units, +Y up).
+struct RootMotionFigures {
+  bool any = false;
+  int node = -1;
+  double distance = 0;            // horizontal path length
+  double displacement[3] = {};    // from the first frame to the last
+  double velocity[3] = {};        // displacement / duration
+  double yaw = 0;                 // degrees, last frame against the first (in-place-yaw)
+};
+RootMotionFigures root_motion_figures(const AnimationReport& a);
 
 struct Report {
   std::string input, output;

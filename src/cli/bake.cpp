@@ -45,6 +45,11 @@ struct Flags {
   std::string compress = "none";
   std::string report, depfile;
   Verbosity verbosity;
+  // Clip tools (bake/clip.h).
+  std::vector<std::string> splits;
+  std::string split_file, root_motion = "keep", root, root_motion_out;
+  bool keep_source = false;
+  double loop_blend = 0;
 };
 
 // "1.5:3" -> 1.5, 3 (seconds).
@@ -84,6 +89,24 @@ struct Progress {
 };
 
 const std::string& output_interpolation(const Flags& f) { return f.old_output.empty() ? f.interpolation : f.old_output; }
+
+// --split, --split-file, --keep-source, --loop-blend, --root-motion, --root (bake/clip.h).
+void clip_settings(const Flags& f, bake::Settings* s) {
+  for (const std::string& text : f.splits) s->clip.splits.push_back(bake::parse_split(text, f.fps));
+  if (!f.split_file.empty())
+    for (bake::Split& sp : bake::read_split_file(f.split_file, f.fps)) s->clip.splits.push_back(std::move(sp));
+  s->clip.keep_source = f.keep_source;
+  s->clip.loop_blend = f.loop_blend;
+  check_choice("--root-motion", f.root_motion, {"keep", "in-place", "in-place-yaw"});
+  s->clip.root_motion = f.root_motion == "in-place" ? bake::RootMotion::InPlace
+                        : f.root_motion == "in-place-yaw" ? bake::RootMotion::InPlaceYaw : bake::RootMotion::Keep;
+  s->clip.root = f.root;
+  if (!f.root_motion_out.empty() && s->clip.root_motion == bake::RootMotion::Keep)
+    throw UsageError("--root-motion-out goes with --root-motion in-place or in-place-yaw");
+  // The clip tools cut at float times (glTF's), so a closed seam is exact where the clip is written.
+  if (s->has_range && (f.loop_blend > 0 || s->clip.root_motion != bake::RootMotion::Keep))
+    s->range_start = double(float(s->range_start)), s->range_end = double(float(s->range_end));
+}
 
 // The bake settings the flags ask for, every usage error found before anything is read. New
 // bake flags map here, one line each.
@@ -130,6 +153,7 @@ bake::Settings settings_from(const Flags& f) {
   check_choice("--compress", f.compress, {"none", "meshopt"});
   s.compress_meshopt = f.compress == "meshopt";
   s.measure = !f.report.empty() || f.verbosity.verbose;
+  clip_settings(f, &s);
   // The settings' own checks need no file: run them once here, not once per input.
   io::Document none;
   bake::Result scratch;
@@ -139,7 +163,7 @@ bake::Settings settings_from(const Flags& f) {
 
 // One input of the run and every file it writes.
 struct Target {
-  std::string in, out, report, depfile;
+  std::string in, out, report, depfile, root_motion;
   io::Container container = io::Container::Glb;
   int turn = -1;  // >= 0: a .gltf in a shared folder, written in input order (see WriteOrder)
 };
@@ -176,12 +200,12 @@ std::vector<Target> plan_files(const Flags& f) {
   if (!batch && n > 1) throw UsageError(std::to_string(n) + " inputs need --out-dir DIR (-o names one output)");
   if (!f.out_ext.empty() && !batch) throw UsageError("--out-ext applies with --out-dir");
   if (!f.out_ext.empty()) check_choice("--out-ext", f.out_ext, {"glb", "gltf"});
-  for (const std::string* side : {&f.report, &f.depfile}) {
-    const char* flag = side == &f.report ? "--report" : "--depfile";
+  for (const std::string* side : {&f.report, &f.depfile, &f.root_motion_out}) {
+    const char* flag = side == &f.report ? "--report" : side == &f.depfile ? "--depfile" : "--root-motion-out";
     if (n > 1 && *side == "-") throw UsageError(std::string(flag) + " - with several inputs: use a path with {}, e.g. {}.json");
     if (n > 1 && !side->empty() && side->find("{}") == std::string::npos)
       throw UsageError(std::string(flag) + " " + *side + " with several inputs: every file would write it; put {} (the output's path) in it, e.g. " +
-                       flag + " {}." + (side == &f.report ? "json" : "d"));
+                       flag + " {}." + (side == &f.depfile ? "d" : "json"));
   }
   std::vector<Target> targets;
   int turns = 0;
@@ -193,11 +217,13 @@ std::vector<Target> plan_files(const Flags& f) {
     check_out_name(f, &t);
     if (!f.report.empty()) t.report = expand(f.report, t.out);
     if (!f.depfile.empty()) t.depfile = expand(f.depfile, t.out);
+    if (!f.root_motion_out.empty()) t.root_motion = expand(f.root_motion_out, t.out);
     if (t.out == "-" && !t.depfile.empty()) throw UsageError("--depfile needs -o FILE (a make target)");
     // Files that would land on each other (-o - and --report - both on stdout, --report {}).
-    const std::pair<const std::string*, const char*> named[] = {{&t.out, "-o"}, {&t.report, "--report"}, {&t.depfile, "--depfile"}};
-    for (size_t a = 0; a < 3; ++a)
-      for (size_t b = a + 1; b < 3; ++b)
+    const std::pair<const std::string*, const char*> named[] = {
+        {&t.out, "-o"}, {&t.report, "--report"}, {&t.depfile, "--depfile"}, {&t.root_motion, "--root-motion-out"}};
+    for (size_t a = 0; a < 4; ++a)
+      for (size_t b = a + 1; b < 4; ++b)
         if (!named[a].first->empty() && !named[b].first->empty() && io::same_output(*named[a].first, *named[b].first))
           throw UsageError(std::string(named[a].second) + " " + *named[a].first + " and " + named[b].second + " " +
                            *named[b].first + " name the same file");
@@ -275,9 +301,10 @@ void bake_file(const Flags& f, bake::Settings s, const Target& t, WriteOrder* or
   Turn turn{order, t.turn};
   // Sidecars first: a folder that does not exist fails here, before anything is read.
   io::CommitGroup sidecars, outputs;
-  std::optional<io::OutputFile> report, depfile;
+  std::optional<io::OutputFile> report, depfile, root_motion;
   if (!t.report.empty()) report.emplace(t.report, &sidecars);
   if (!t.depfile.empty()) depfile.emplace(t.depfile, &sidecars);
+  if (!t.root_motion.empty()) root_motion.emplace(t.root_motion, &sidecars);
 
   io::LoadOptions lo;
   lo.allow_external_uris = f.allow_external;
@@ -296,6 +323,7 @@ void bake_file(const Flags& f, bake::Settings s, const Target& t, WriteOrder* or
   }
   progress.finish();
   warn_ranges(s, doc, result, &result.warnings);
+  bake::name_splits(&doc, &result);  // after the bake: the writer names each split's animation
 
   if (t.turn >= 0) order->wait_for(t.turn);
   io::WriteOptions wo;
@@ -315,6 +343,12 @@ void bake_file(const Flags& f, bake::Settings s, const Target& t, WriteOrder* or
     report->write(json.data(), json.size());
     report->sync();
     report->commit();
+  }
+  if (root_motion) {
+    const std::string json = bake::root_motion_json(result.report);
+    root_motion->write(json.data(), json.size());
+    root_motion->sync();
+    root_motion->commit();
   }
   if (depfile) {
     const std::string rule = depfile_text(t, doc);
@@ -438,6 +472,25 @@ void add_bake(CLI::App& app, int* exit_code) {
                   "Write a make rule: OUT depends on IN and every buffer and image it read, with an empty rule for each; "
                   "{} = the output's path")
       ->type_name("FILE")->group("Reporting");
+  cmd->add_option("--split", f->splits,
+                  "Cut the selected animation into a clip NAME from START to END seconds (or F1-F2f: frames of --fps), "
+                  "exact at both cuts, starting at 0; repeatable, one output animation each; docs: clips.md")
+      ->type_name("NAME=START:END")->take_all()->expected(1)->group("Clips");
+  cmd->add_option("--split-file", f->split_file, "Splits from a CSV (name,start,end per line) or JSON ([{name, start, end}]) file")
+      ->type_name("FILE")->group("Clips");
+  cmd->add_flag("--keep-source", f->keep_source, "With --split: keep the source animation too")->group("Clips");
+  cmd->add_option("--loop-blend", f->loop_blend,
+                  "Close a clip that does not loop: spread its end-start difference (value and slope) over the last SECONDS")
+      ->type_name("SECONDS")->group("Clips");
+  cmd->add_option("--root-motion", f->root_motion,
+                  "in-place: take the root's horizontal travel out (+Y up); in-place-yaw: also its turn about +Y; keep (default)")
+      ->type_name("keep|in-place|in-place-yaw")->default_str("keep")->group("Clips");
+  cmd->add_option("--root", f->root,
+                  "The root-motion node (name, else index); default: the top joint of the first skin, else the top animated node")
+      ->type_name("NODE")->group("Clips");
+  cmd->add_option("--root-motion-out", f->root_motion_out,
+                  "Write the removed root motion per frame as JSON (for engines that drive it); {} = the output's path")
+      ->type_name("FILE")->group("Clips");
   add_verbosity(cmd, &f->verbosity, "Per-channel summary on stderr, deviations included");
   cmd->callback([f, exit_code] { run(*f, exit_code); });
 }
