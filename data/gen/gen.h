@@ -177,6 +177,7 @@ void write_render_scenes(Out& out);
 void write_loop_assets(Out& out);
 void write_playback_assets(Out& out);  // playback/: hemisphere flips, spins, loops, an image
 void write_reduce_assets(Out& out);    // reduce/: key reduction (bake --max-error)
+void write_clip_assets(Out& out);      // clips/: --split, --loop-blend, --root-motion
 void write_bad_assets(Out& out);
 void write_samples(Out& out, const fs::path& folder, const std::string& prefix);
 

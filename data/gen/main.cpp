@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
     gen::write_loop_assets(out);
     gen::write_playback_assets(out);
     gen::write_reduce_assets(out);
+    gen::write_clip_assets(out);
     gen::write_bad_assets(out);
     gen::write_samples(out, out.dir / "samples", "samples/");
     gen::write_text(out.dir / "manifest.json", gen::pretty(out.manifest));

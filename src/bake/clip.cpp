@@ -69,6 +69,9 @@ Split make_split(const std::string& name, double start, double end, const std::s
   return s;
 }
 
+// Figures for the sidecar: 7 digits, and what is zero up to rounding written as 0.
+double tidy(double v) { return std::fabs(v) < 1e-12 ? 0 : io::rounded(v, 7); }
+
 glm::dquat pure(const glm::dvec3& v) { return glm::dquat(0, v.x, v.y, v.z); }
 glm::dvec3 vec(const glm::dquat& q) { return glm::dvec3(q.x, q.y, q.z); }
 // exp of the pure quaternion (0, v): (cos |v|, sin |v| v / |v|).
@@ -292,30 +295,11 @@ void sample(const interp::Curve& curve, std::span<const double> times, std::vect
 
 }  // namespace
 
-// --loop-blend on dense samples of one track (ozz-style job). Vectors: f - w D - h D', with
-// D = f(B) - f(A), D' = f'(B-) - f'(A+), u = (t - (B - S)) / S, w = 3u^2 - 2u^3 (smoothstep) and
-// h = S (u^3 - u^2) (the Hermite basis h11, which moves only the end slope): f(B) becomes f(A) and
-// f'(B-) becomes f'(A+), and both w and h have zero value and slope at u = 0, so the window joins
-// the clip C1. Rotations: q E(t) with E = exp(h V) exp(w L), L = log(q(A) q(B)^-1) and V = half the
-// angular velocity gap, the same construction on the sphere.
-struct BlendJob {
-  std::span<const double> times;  // ascending; front() = A, back() = B
-  int width = 0;
-  bool rotation = false, weights = false;
-  double seconds = 0;
-  std::span<float> values, in, out;  // per time width floats, changed in place
-  double* gap = nullptr;             // out: |D| (rotations: degrees)
-  double* slope_gap = nullptr;       // out: |D'| per second (rotations: degrees per second)
-
-  bool validate() const {
-    const size_t n = times.size() * size_t(width);
-    return times.size() >= 2 && width > 0 && (!rotation || width == 4) && seconds > 0 && values.size() == n &&
-           in.size() == n && out.size() == n && gap && slope_gap;
-  }
-  bool run() const;
-  void run_vector(double t0, double S) const;
-  void run_rotation(double t0, double S) const;
-};
+bool BlendJob::validate() const {
+  const size_t n = times.size() * size_t(width);
+  return times.size() >= 2 && width > 0 && (!rotation || width == 4) && seconds > 0 && values.size() == n &&
+         in.size() == n && out.size() == n && gap && slope_gap;
+}
 
 bool BlendJob::run() const {
   if (!validate()) return false;
@@ -440,7 +424,8 @@ void remove_travel(anim::Track* track, const Plan& plan, const Settings& s, cons
   const glm::dmat3 M = glm::inverse(P) * H * P;
   const Grid frames = make_grid(plan.start, plan.end, s.fps, plan.shift);
   std::vector<float> v(frames.samples.size() * 3);
-  interp::SampleJob job{&curve, anim::held_times(curve, frames.samples), v, {}};
+  const std::vector<double> at = anim::held_times(curve, frames.samples);
+  interp::SampleJob job{&curve, at, v, {}};
   job.run();
   const glm::dvec3 t0(v[0], v[1], v[2]);
   auto map = [&](std::vector<float>& keys, bool tangent) {
@@ -594,21 +579,21 @@ std::string root_motion_json(const Report& report) {
     j["fps"] = report.fps;
     j["duration"] = a.end - a.start;
     const RootMotionFigures f = root_motion_figures(a);
-    j["distance"] = f.distance;
-    j["displacement"] = {f.displacement[0], f.displacement[1], f.displacement[2]};
-    j["average_velocity"] = {f.velocity[0], f.velocity[1], f.velocity[2]};
-    j["yaw_degrees"] = f.yaw;
+    j["distance"] = tidy(f.distance);
+    j["displacement"] = {tidy(f.displacement[0]), tidy(f.displacement[1]), tidy(f.displacement[2])};
+    j["average_velocity"] = {tidy(f.velocity[0]), tidy(f.velocity[1]), tidy(f.velocity[2])};
+    j["yaw_degrees"] = tidy(f.yaw);
     const ChannelReport* timed = t ? t : y;
     j["times"] = timed->root_times;
     if (t) {
       io::Json tr = io::Json::array();
       for (size_t k = 0; k + 2 < t->root_removed.size(); k += 3)
-        tr.push_back({io::rounded(t->root_removed[k], 7), io::rounded(t->root_removed[k + 1], 7), io::rounded(t->root_removed[k + 2], 7)});
+        tr.push_back({tidy(t->root_removed[k]), tidy(t->root_removed[k + 1]), tidy(t->root_removed[k + 2])});
       j["translation"] = std::move(tr);
     }
     if (y) {
       io::Json yw = io::Json::array();
-      for (double v : y->root_removed) yw.push_back(io::rounded(v, 7));
+      for (double v : y->root_removed) yw.push_back(tidy(v));
       j["yaw"] = std::move(yw);
     }
     list.push_back(std::move(j));

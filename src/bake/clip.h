@@ -11,6 +11,7 @@
 //    taken out of its translation keys (a linear map of the keys, exact for every curve mode) and,
 //    for in-place-yaw, its turn about the world up axis (a dense track again); the removed motion
 //    goes to the report and to --root-motion-out.
+#include <span>
 #include <string>
 #include <vector>
 
@@ -103,6 +104,27 @@ void finish_clip_report(const ClipEdit& edit, ChannelReport* cr, std::string* no
 // The writer names an output animation after its source: each split gets a copy of its source's
 // JSON under the split's name appended to doc's animations (the writer replaces them all anyway).
 void name_splits(io::Document* doc, Result* r);
+
+// --loop-blend on dense samples of one track (ozz-style job). Vectors: f - w D - h D', with
+// D = f(B) - f(A), D' = f'(B-) - f'(A+), u = (t - (B - S)) / S, w = 3u^2 - 2u^3 (smoothstep) and
+// h = S (u^3 - u^2) (the Hermite basis h11, which moves only the end slope): f(B) becomes f(A) and
+// f'(B-) becomes f'(A+), and both w and h have zero value and slope at u = 0, so the window joins
+// the clip C1. Rotations: E(t) q with E = exp(h V) exp(w L), L = log(q(A) q(B)^-1) and V = half the
+// angular velocity gap, the same construction on the sphere.
+struct BlendJob {
+  std::span<const double> times;  // ascending; front() = A, back() = B
+  int width = 0;
+  bool rotation = false, weights = false;
+  double seconds = 0;
+  std::span<float> values, in, out;  // per time width floats, changed in place
+  double* gap = nullptr;             // out: |D| (rotations: degrees)
+  double* slope_gap = nullptr;       // out: |D'| per second (rotations: degrees per second)
+
+  bool validate() const;
+  bool run() const;
+  void run_vector(double t0, double S) const;    // run()'s two cases, over the window [t0, B]
+  void run_rotation(double t0, double S) const;
+};
 
 // --root-motion-out: per animation the root, the frames and the removed motion; "" when none.
 std::string root_motion_json(const Report& report);
