@@ -42,8 +42,6 @@ bool parse_time(std::string text, double fps, double* seconds) {
   return true;
 }
 
-// glTF times are floats: a cut at the float time is exactly what the written clip starts or ends on.
-double as_float_time(double t) { return double(float(t)); }
 
 // "" or why name cannot name an animation: empty, control characters, or not UTF-8.
 std::string bad_name(const std::string& name) {
@@ -63,8 +61,8 @@ std::string bad_name(const std::string& name) {
 Split make_split(const std::string& name, double start, double end, const std::string& origin) {
   Split s;
   s.name = name;
-  s.start = as_float_time(start);
-  s.end = as_float_time(end);
+  s.start = float_time(start);
+  s.end = float_time(end);
   s.origin = origin;
   return s;
 }
@@ -90,6 +88,13 @@ glm::dvec3 qlog(const glm::dquat& q) {
 }
 
 }  // namespace
+
+double float_time(double t) {
+  // Through a volatile: GCC 12 at -O3 drops the pair of conversions when it vectorizes two
+  // adjacent stores of double(float(x)) (seen in parse_split: both ends stored unrounded).
+  volatile float f = float(t);
+  return double(f);
+}
 
 Split parse_split(const std::string& text, double fps) {
   const std::string origin = "--split " + text;

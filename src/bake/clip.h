@@ -47,6 +47,9 @@ struct ClipSettings {
   std::string root;          // --root: a node name, else index; empty: the default root
 };
 
+// t rounded to float, glTF's time type: a cut there is exactly where the written clip starts or ends.
+double float_time(double t);
+
 // "NAME=START:END" in seconds or "NAME=F1-F2f" in frames of fps. Throws io::UsageError.
 Split parse_split(const std::string& text, double fps);
 // A CSV (name,start,end per line; '#' comments; an optional header) or JSON ([{"name", "start",

@@ -105,7 +105,7 @@ void clip_settings(const Flags& f, bake::Settings* s) {
     throw UsageError("--root-motion-out goes with --root-motion in-place or in-place-yaw");
   // The clip tools cut at float times (glTF's), so a closed seam is exact where the clip is written.
   if (s->has_range && (f.loop_blend > 0 || s->clip.root_motion != bake::RootMotion::Keep))
-    s->range_start = double(float(s->range_start)), s->range_end = double(float(s->range_end));
+    s->range_start = bake::float_time(s->range_start), s->range_end = bake::float_time(s->range_end);
 }
 
 // The bake settings the flags ask for, every usage error found before anything is read. New
