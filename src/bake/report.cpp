@@ -17,6 +17,8 @@ using Json = nlohmann::ordered_json;
 // Deviations are measured in double but only meaningful to a few digits; rounding keeps the
 // report stable across compilers' last-bit differences.
 double round_sig(double v) { return v <= 0 ? v : io::rounded(v, 6); }
+// Signed figures: 6 digits, and what is zero up to rounding (1e-17 of a sine) written as 0.
+double tidy(double v) { return std::fabs(v) < 1e-12 ? 0 : io::rounded(v, 6); }
 
 }  // namespace
 
@@ -70,9 +72,9 @@ std::string report_json(const Report& r) {
         Json rm = Json::object();
         rm["node"] = f.node;
         rm["distance"] = round_sig(f.distance);
-        rm["displacement"] = {io::rounded(f.displacement[0], 6), io::rounded(f.displacement[1], 6), io::rounded(f.displacement[2], 6)};
-        rm["average_velocity"] = {io::rounded(f.velocity[0], 6), io::rounded(f.velocity[1], 6), io::rounded(f.velocity[2], 6)};
-        rm["yaw_degrees"] = io::rounded(f.yaw, 6);
+        rm["displacement"] = {tidy(f.displacement[0]), tidy(f.displacement[1]), tidy(f.displacement[2])};
+        rm["average_velocity"] = {tidy(f.velocity[0]), tidy(f.velocity[1]), tidy(f.velocity[2])};
+        rm["yaw_degrees"] = tidy(f.yaw);
         ja["root_motion"] = std::move(rm);
       }
     }
@@ -157,8 +159,8 @@ std::string report_summary(const Report& r, bool verbose) {
            io::number(std::max(gap_degrees, 0.0), 3) + " deg\n";
     if (const RootMotionFigures f = root_motion_figures(a); f.any)
       s += "  " + name + ": root motion removed from node " + std::to_string(f.node) + ": " + io::number(f.distance, 4) +
-           " units travelled, average velocity (" + io::number(f.velocity[0], 4) + ", " + io::number(f.velocity[1], 4) + ", " +
-           io::number(f.velocity[2], 4) + ") per s, yaw " + io::number(f.yaw, 4) + " deg\n";
+           " units travelled, average velocity (" + io::number(tidy(f.velocity[0]), 4) + ", " + io::number(tidy(f.velocity[1]), 4) +
+           ", " + io::number(tidy(f.velocity[2]), 4) + ") per s, yaw " + io::number(tidy(f.yaw), 4) + " deg\n";
   }
   if (!verbose) return s;
   for (const AnimationReport& a : r.animations) {

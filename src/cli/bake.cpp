@@ -413,6 +413,7 @@ void add_bake(CLI::App& app, int* exit_code) {
       "    gltf-bake bake walk.glb -o out.glb --loop on --report -    seamless loop, report on stdout\n"
       "    gltf-bake bake anim.gltf -o cut.gltf --animation Run --range 0.5:1.5\n"
       "    gltf-bake bake anim.glb -o cs.glb --interp catmull-rom --output-interpolation cubicspline\n"
+      "    gltf-bake bake take.glb -o clips.glb --split idle=0:2 --split run=60-90f --loop-blend 0.25\n"
       "    gltf-bake bake in.gltf -o out/in.glb --depfile {}.d        for make and Ninja (deps = gcc)\n"
       "    gltf-bake bake assets/*.glb --out-dir baked -j 4 --report {}.json\n"
       "Exit codes: 0 written; 1 bad input (OUT and every sidecar untouched); 2 usage error.\n"

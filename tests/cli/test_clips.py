@@ -391,5 +391,26 @@ class RootMotion(Env):
             self.assertEqual(fa.read(), fb.read())
 
 
+class DocsExamples(Env):
+    def test_the_examples_of_clips_md_run(self):
+        gbtest.manifest()
+        with open(os.path.join(gbtest.SOURCE, "docs", "clips.md")) as f:
+            text = f.read()
+        block = text.split("```sh\n", 1)[1].split("```", 1)[0]
+        lines = [l for l in block.splitlines() if l.startswith("gltf-bake ")]
+        self.assertGreaterEqual(len(lines), 6)
+        shutil.copytree(os.path.join(gbtest.TESTDATA, "clips"), os.path.join(self.tmp, "clips"))
+        binary = os.path.abspath(gbtest.BIN) if os.sep in gbtest.BIN else gbtest.BIN
+        for line in lines:
+            args = line.split()[1:]
+            p = subprocess.run([binary, *args], cwd=self.tmp, capture_output=True, text=True, timeout=300)
+            if args[0] == "render" and p.returncode == 1 and "GL" in p.stderr:
+                continue  # no OSMesa here: the sheets are checked where render works
+            self.assertEqual(p.returncode, 0, line + "\n" + p.stderr)
+        with open(os.path.join(self.tmp, "walk-inplace.root.json")) as f:
+            self.assertEqual(json.load(f)["animations"][0]["node"], RootMotion.HIPS)
+        self.assertEqual([a.name for a in ge.Document(os.path.join(self.tmp, "frames.glb")).animations()], ["take", "rise", "hop"])
+
+
 if __name__ == "__main__":
     unittest.main()
