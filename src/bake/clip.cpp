@@ -453,8 +453,9 @@ void remove_travel(anim::Track* track, const Plan& plan, const Settings& s, cons
 
 }  // namespace
 
-Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, const std::string& file,
+Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, const io::Document& d,
                     const std::string& cplace, ClipEdit* edit) {
+  const std::string file = io::display_name(d);
   Settings out = s;
   const ClipSettings& c = s.clip;
   const bool root = c.root_motion != RootMotion::Keep && track->node == plan.clip.root && !track->is_pointer();
@@ -487,6 +488,11 @@ Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, con
   if (!yaw && !blend) return out;
 
   // Dense samples: the frames of the clip and the track's own keys inside it, as float times.
+  // They count against the document's memory bound (times, values, two tangents, scratch).
+  const double samples = frame_count(plan.start, plan.end, s.fps) + double(track->key_count());
+  if (!(samples < 1e12) || !io::spend(d, uint64_t(samples * (24 + 16 * double(track->width)))))
+    io::fail(file, cplace, "its clip-tool samples would pass the memory bound for a file of " + std::to_string(d.input_bytes) +
+                               " bytes: lower --fps or cut a shorter clip");
   const Grid knots = merge_grids(make_grid(plan.start, plan.end, s.fps), key_grid(track->times, plan.start, plan.end));
   std::vector<double> at(knots.times.begin(), knots.times.end());
   if (at.size() < 2) return out;

@@ -99,7 +99,7 @@ struct ClipEdit {
 
 // Applies the clip tools to one track of the plan's animation and returns the settings its bake
 // continues with (a dense track is baked with its own CUBICSPLINE curve, loop period 0).
-Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, const std::string& file,
+Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, const io::Document& d,
                     const std::string& cplace, ClipEdit* edit);
 // The source's mode, interpolation and key count back into the channel's report, and the figures.
 void finish_clip_report(const ClipEdit& edit, ChannelReport* cr, std::string* note);
