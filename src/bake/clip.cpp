@@ -451,6 +451,35 @@ void remove_travel(anim::Track* track, const Plan& plan, const Settings& s, cons
   }
 }
 
+// The yaw in-place-yaw takes out, at the clip's frames (degrees, unwrapped), for the report.
+void removed_yaw(const interp::Curve& curve, const Plan& plan, const Settings& s, ClipEdit* edit) {
+  const Grid frames = make_grid(plan.start, plan.end, s.fps, plan.shift);
+  std::vector<float> v, in, out;
+  sample(curve, frames.samples, &v, &in, &out);
+  edit->root = true;
+  edit->times = frames.times;
+  double psi0 = 0, prev = 0;
+  for (size_t k = 0; k < frames.samples.size(); ++k) {
+    double psi = yaw_of(plan.clip.parent_rotation * math::dquat_from_gltf(&v[k * 4]));
+    if (k > 0) psi += 2 * M_PI * std::round((prev - psi) / (2 * M_PI));
+    prev = psi;
+    if (k == 0) psi0 = psi;
+    edit->removed.push_back((psi - psi0) * kDegrees);
+  }
+}
+
+// The dense track's curve is glTF playback of its own keys (auto), looping when it closes.
+void play_own_keys(anim::Path path, Settings* out) {
+  switch (path) {
+    case anim::Path::Translation: out->curves.translation.reset(); break;
+    case anim::Path::Rotation: out->curves.rotation.reset(); break;
+    case anim::Path::Scale: out->curves.scale.reset(); break;
+    case anim::Path::Weights: out->curves.weights.reset(); break;
+    case anim::Path::Pointer: break;
+  }
+  out->curves.loop_period = 0;
+}
+
 }  // namespace
 
 Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, const io::Document& d,
@@ -501,21 +530,17 @@ Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, con
   const bool rotation = track->path == anim::Path::Rotation && track->width == 4;
   if (yaw) {
     remove_yaw(values, in, outs, plan.clip.parent_rotation);
-    edit->root = true;
-    const Grid frames = make_grid(plan.start, plan.end, s.fps, plan.shift);
-    std::vector<float> fv, fi, fo;
-    sample(curve, frames.samples, &fv, &fi, &fo);
-    edit->times = frames.times;
-    double psi0 = 0, prev = 0;
-    for (size_t k = 0; k < frames.samples.size(); ++k) {
-      double psi = yaw_of(plan.clip.parent_rotation * math::dquat_from_gltf(&fv[k * 4]));
-      if (k > 0) psi += 2 * M_PI * std::round((prev - psi) / (2 * M_PI));
-      prev = psi;
-      if (k == 0) psi0 = psi;
-      edit->removed.push_back((psi - psi0) * kDegrees);
-    }
+    removed_yaw(curve, plan, s, edit);
   }
   if (rotation) align(values, in, outs);
+  const size_t w = size_t(track->width), last = values.size() - w;
+  if (yaw && !blend && curve.loop && interp::curve_start(curve) == plan.start && interp::curve_end(curve) == plan.end) {
+    // A loop stays closed bit for bit: the yaw taken out at its end is the one at its start.
+    double dot = 0;
+    for (size_t k = 0; k < w; ++k) dot += double(values[last + k]) * values[k];
+    const float sign = dot < 0 ? -1.f : 1.f;
+    for (size_t k = 0; k < w; ++k) values[last + k] = sign * values[k], in[last + k] = sign * outs[k];
+  }
   if (blend) {
     double gap = -1, slope_gap = -1;
     BlendJob job{at, track->width, rotation, track->path == anim::Path::Weights, c.loop_blend, values, in, outs, &gap, &slope_gap};
@@ -526,7 +551,6 @@ Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, con
       edit->note += std::string(edit->note.empty() ? "" : "; ") + "loop-blend: the window is the whole clip (" +
                     io::number(plan.end - plan.start, 6) + " s)";
   }
-  const size_t w = size_t(track->width);
   std::fill(in.begin(), in.begin() + long(w), 0.f);  // glTF: unused end tangents are zero
   std::fill(outs.end() - long(w), outs.end(), 0.f);
   track->times = knots.times;
@@ -535,15 +559,7 @@ Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, con
   track->out_tangents = step ? std::vector<float>{} : std::move(outs);
   track->interpolation = step ? Interpolation::Step : Interpolation::CubicSpline;
   edit->dense = true;
-  // The dense track is its own curve: glTF playback of its keys, looping when it closes.
-  switch (track->path) {
-    case anim::Path::Translation: out.curves.translation.reset(); break;
-    case anim::Path::Rotation: out.curves.rotation.reset(); break;
-    case anim::Path::Scale: out.curves.scale.reset(); break;
-    case anim::Path::Weights: out.curves.weights.reset(); break;
-    case anim::Path::Pointer: break;
-  }
-  out.curves.loop_period = 0;
+  play_own_keys(track->path, &out);
   return out;
 }
 
