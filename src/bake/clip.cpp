@@ -237,21 +237,27 @@ ClipPlan plan_clip(const io::Document& d, const anim::ClipOutline& clip, const S
     if (p.root < 0 && parse_number(s.clip.root, &index) && index >= 0 && index < n && index == std::floor(index))
       p.root = int(index);
     if (p.root < 0) throw io::UsageError(file + ": --root " + s.clip.root + ": no node of that name or index");
-  } else if (!rig.skins.empty() && !rig.skins[0].joints.empty()) {
-    // The top joint of the first skin: the first whose parent is not a joint of that skin.
-    const std::vector<int>& joints = rig.skins[0].joints;
-    for (int j : joints)
-      if (p.root < 0 && std::find(joints.begin(), joints.end(), rig.nodes[size_t(j)].parent) == joints.end()) p.root = j;
   }
   auto depth = [&](int node) {
     int k = 0;
     for (int q = node; q >= 0 && k <= n; q = rig.nodes[size_t(q)].parent) ++k;
     return k;
   };
+  auto higher = [&](int a, int b) { return b < 0 || depth(a) < depth(b) || (depth(a) == depth(b) && a < b); };
+  const std::vector<int>* joints = rig.skins.empty() || rig.skins[0].joints.empty() ? nullptr : &rig.skins[0].joints;
+  if (p.root < 0 && joints) {
+    // The top joint of the first skin that this animation moves (a static helper joint above the
+    // hips, as Fox's _rootJoint, moves nothing), else the top joint itself.
+    for (const anim::ChannelOutline& c : clip.channels)
+      if ((c.path == "translation" || c.path == "rotation") && std::find(joints->begin(), joints->end(), c.node) != joints->end() &&
+          higher(c.node, p.root))
+        p.root = c.node;
+    for (int j : *joints)
+      if (p.root < 0 && std::find(joints->begin(), joints->end(), rig.nodes[size_t(j)].parent) == joints->end()) p.root = j;
+  }
   if (p.root < 0)  // the top animated node: the least deep, then the lowest index
     for (const anim::ChannelOutline& c : clip.channels)
-      if (c.node >= 0 && c.node < n && (p.root < 0 || depth(c.node) < depth(p.root) || (depth(c.node) == depth(p.root) && c.node < p.root)))
-        p.root = c.node;
+      if (c.node >= 0 && c.node < n && higher(c.node, p.root)) p.root = c.node;
   if (p.root < 0) return p;
   const int parent = rig.nodes[size_t(p.root)].parent;
   if (parent >= 0) {

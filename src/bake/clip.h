@@ -73,8 +73,9 @@ struct ClipCut {
 std::vector<ClipCut> clip_cuts(const io::Document& d, const std::vector<anim::ClipOutline>& clips,
                                const std::vector<char>& selected, const Settings& s, std::vector<Settings>* storage);
 
-// Per animation, what the track transforms need: the root-motion node and its parent's rest
-// world matrix (linear part and rotation).
+// Per animation, what the track transforms need: the root-motion node (--root, else the least deep
+// joint of the first skin that the animation moves, else that skin's top joint, else the least
+// deep animated node) and its parent's rest world matrix (linear part and rotation).
 struct ClipPlan {
   int root = -1;
   glm::dmat3 parent{1.0};

@@ -487,7 +487,7 @@ void add_bake(CLI::App& app, int* exit_code) {
                   "in-place: take the root's horizontal travel out (+Y up); in-place-yaw: also its turn about +Y; keep (default)")
       ->type_name("keep|in-place|in-place-yaw")->default_str("keep")->group("Clips");
   cmd->add_option("--root", f->root,
-                  "The root-motion node (name, else index); default: the top joint of the first skin, else the top animated node")
+                  "The root-motion node (name, else index); default: the top joint of the first skin that the animation moves, else the top animated node")
       ->type_name("NODE")->group("Clips");
   cmd->add_option("--root-motion-out", f->root_motion_out,
                   "Write the removed root motion per frame as JSON (for engines that drive it); {} = the output's path")

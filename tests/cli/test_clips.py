@@ -370,17 +370,26 @@ class RootMotion(Env):
                                 "--root-motion-out", os.path.join(self.tmp, "missing", "r.json"))
         self.assertEqual(rc, 1, err)
         self.assertFalse(os.path.exists(out))
-        # Default root of a skinned asset: the top joint of its first skin, found here from the JSON.
+        # Default root of a skinned asset: the least deep joint of its first skin that the
+        # animation moves (translation or rotation), else its top joint; found here from the JSON.
         arm = self.asset("skinned_arm.glb")
         j = gbtest.read_gltf_json(arm)
         joints = j["skins"][0]["joints"]
         parent = {c: i for i, n in enumerate(j["nodes"]) for c in n.get("children", [])}
-        top = next(n for n in joints if parent.get(n) not in joints)
-        rc, _, err = gbtest.run("bake", arm, "-o", os.path.join(self.tmp, "arm.glb"), "--root-motion", "in-place-yaw", "-v")
-        self.assertEqual(rc, 0, err)
-        animated = {c["target"]["node"] for a in j["animations"] for c in a["channels"]}
-        if top in animated:
-            self.assertIn("node %d" % top, err)
+
+        def depth(n):
+            return 0 if n not in parent else 1 + depth(parent[n])
+
+        moved = sorted({c["target"]["node"] for c in j["animations"][0]["channels"]
+                        if c["target"].get("path") in ("translation", "rotation") and c["target"].get("node") in joints},
+                       key=lambda n: (depth(n), n))
+        root = moved[0] if moved else next(n for n in joints if parent.get(n) not in joints)
+        _, report = self.bake(arm, "arm", "--root-motion", "in-place-yaw")
+        rm = report["animations"][0].get("root_motion")
+        if moved:
+            self.assertEqual(rm["node"], root)
+        else:
+            self.assertIsNone(rm)  # a root that no channel moves: nothing removed
 
     def test_outputs_are_byte_identical_run_to_run(self):
         walk = self.asset("clips/walk.gltf")
