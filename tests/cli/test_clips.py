@@ -391,6 +391,33 @@ class RootMotion(Env):
         else:
             self.assertIsNone(rm)  # a root that no channel moves: nothing removed
 
+    def test_a_closed_loop_stays_closed(self):
+        src = self.asset("reduce/loop.gltf")  # every track's last key is a bit copy of its first
+        out, report = self.bake(src, "loop", "--root-motion", "in-place-yaw", "--interp", "catmull-rom")
+        self.assertTrue(all(c["loop_closed"] and c["looped"] for c in report["animations"][0]["channels"]))
+        for ch in ge.Document(out).animation(0).channels:
+            sign = -1.0 if ch.rotation and ge.dot(ch.values[0], ch.values[-1]) < 0 else 1.0
+            self.assertEqual(ch.values[0], [sign * c for c in ch.values[-1]], ch.path)
+
+    def test_a_real_skinned_walk(self):
+        fox = os.path.join(gbtest.SHARED, "Fox", "glTF", "Fox.gltf") if gbtest.SHARED else ""
+        if not os.path.exists(fox):
+            fox = os.path.join(gbtest.SHARED, "Fox", "Fox.gltf") if gbtest.SHARED else ""
+        if not os.path.exists(fox):
+            self.skipTest("shared assets (Fox) absent")
+        out, report = self.bake(fox, "fox", "--animation", "Walk", "--root-motion", "in-place")
+        walk = next(a for a in report["animations"] if a["name"] == "Walk")
+        root = walk["root_motion"]["node"]
+        doc = ge.Document(out)
+        anim = next(a for a in doc.animations() if a.name == "Walk")
+        p0 = ge.transform_point(self.world(doc, anim, anim.start)[root], (0, 0, 0))
+        for k in range(9):
+            t = anim.start + (anim.end - anim.start) * k / 8
+            p = ge.transform_point(self.world(doc, anim, t)[root], (0, 0, 0))
+            self.assertAlmostEqual(p[0], p0[0], delta=1e-3, msg=t)
+            self.assertAlmostEqual(p[2], p0[2], delta=1e-3, msg=t)
+        self.assertGreater(walk["root_motion"]["distance"], 0)
+
     def test_outputs_are_byte_identical_run_to_run(self):
         walk = self.asset("clips/walk.gltf")
         flags = ["--root-motion", "in-place-yaw", "--loop-blend", "0.5", "--split", "a=0:1.5", "--split", "b=0.5:2"]
