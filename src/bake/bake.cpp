@@ -250,7 +250,8 @@ void prepare(anim::Track&& track, const Plan& plan, const Settings& settings, co
              Prepared* out) {
   const std::string file = io::display_name(d);
   ClipEdit edit;  // bake/clip.h: loop blend and root motion change the track; s follows
-  const Settings s = clip_track(&track, plan, settings, d, cplace, &edit);
+  std::optional<Settings> own;
+  const Settings& s = clip_track(&track, plan, settings, d, cplace, &edit, &own);
   Prepared& b = *out;
   b.track = std::move(track);
   b.choice = choose(b.track, s);

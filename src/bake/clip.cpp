@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -488,10 +489,10 @@ void play_own_keys(anim::Path path, Settings* out) {
 
 }  // namespace
 
-Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, const io::Document& d,
-                    const std::string& cplace, ClipEdit* edit) {
+const Settings& clip_track(anim::Track* track, const Plan& plan, const Settings& s, const io::Document& d,
+                           const std::string& cplace, ClipEdit* edit, std::optional<Settings>* own) {
   const std::string file = io::display_name(d);
-  Settings out = s;
+  const Settings& out = s;
   const ClipSettings& c = s.clip;
   const bool root = c.root_motion != RootMotion::Keep && track->node == plan.clip.root && !track->is_pointer();
   const bool travel = root && track->path == anim::Path::Translation;
@@ -565,8 +566,9 @@ Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, con
   track->out_tangents = step ? std::vector<float>{} : std::move(outs);
   track->interpolation = step ? Interpolation::Step : Interpolation::CubicSpline;
   edit->dense = true;
-  play_own_keys(track->path, &out);
-  return out;
+  own->emplace(s);
+  play_own_keys(track->path, &**own);
+  return **own;
 }
 
 void finish_clip_report(const ClipEdit& edit, ChannelReport* cr, std::string* note) {

@@ -11,6 +11,7 @@
 //    taken out of its translation keys (a linear map of the keys, exact for every curve mode) and,
 //    for in-place-yaw, its turn about the world up axis (a dense track again); the removed motion
 //    goes to the report and to --root-motion-out.
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -99,9 +100,10 @@ struct ClipEdit {
 };
 
 // Applies the clip tools to one track of the plan's animation and returns the settings its bake
-// continues with (a dense track is baked with its own CUBICSPLINE curve, loop period 0).
-Settings clip_track(anim::Track* track, const Plan& plan, const Settings& s, const io::Document& d,
-                    const std::string& cplace, ClipEdit* edit);
+// continues with: s, or for a dense track (baked with its own CUBICSPLINE curve, loop period 0) a
+// copy made in *own.
+const Settings& clip_track(anim::Track* track, const Plan& plan, const Settings& s, const io::Document& d,
+                           const std::string& cplace, ClipEdit* edit, std::optional<Settings>* own);
 // The source's mode, interpolation and key count back into the channel's report, and the figures.
 void finish_clip_report(const ClipEdit& edit, ChannelReport* cr, std::string* note);
 
