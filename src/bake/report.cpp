@@ -1,6 +1,7 @@
 #include "bake/report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -16,8 +17,32 @@ using Json = nlohmann::ordered_json;
 // Deviations are measured in double but only meaningful to a few digits; rounding keeps the
 // report stable across compilers' last-bit differences.
 double round_sig(double v) { return v <= 0 ? v : io::rounded(v, 6); }
+// Signed figures: 6 digits, and what is zero up to rounding (1e-17 of a sine) written as 0.
+double tidy(double v) { return std::fabs(v) < 1e-12 ? 0 : io::rounded(v, 6); }
 
 }  // namespace
+
+RootMotionFigures root_motion_figures(const AnimationReport& a) {
+  RootMotionFigures f;
+  const double duration = a.end - a.start;
+  for (const ChannelReport& c : a.channels) {
+    if (!c.root_motion || c.root_removed.empty()) continue;
+    f.any = true;
+    f.node = c.node;
+    const std::vector<double>& r = c.root_removed;
+    if (c.path == "rotation") {
+      f.yaw = r.back();
+      continue;
+    }
+    for (size_t k = 3; k + 2 < r.size(); k += 3)
+      f.distance += std::hypot(r[k] - r[k - 3], r[k + 1] - r[k - 2], r[k + 2] - r[k - 1]);
+    for (int i = 0; i < 3; ++i) {
+      f.displacement[i] = r[r.size() - 3 + size_t(i)];
+      f.velocity[i] = duration > 0 ? f.displacement[i] / duration : 0;
+    }
+  }
+  return f;
+}
 
 std::string report_json(const Report& r) {
   Json j = Json::object();
@@ -41,6 +66,16 @@ std::string report_json(const Report& r) {
         ja["max_world_error"] = round_sig(a.max_world_error);
         ja["max_world_error_node"] = a.worst_node;
         ja["bound_held"] = a.bound_held;
+      }
+      if (!a.split_of.empty()) ja["split_of"] = a.split_of;
+      if (const RootMotionFigures f = root_motion_figures(a); f.any) {
+        Json rm = Json::object();
+        rm["node"] = f.node;
+        rm["distance"] = round_sig(f.distance);
+        rm["displacement"] = {tidy(f.displacement[0]), tidy(f.displacement[1]), tidy(f.displacement[2])};
+        rm["average_velocity"] = {tidy(f.velocity[0]), tidy(f.velocity[1]), tidy(f.velocity[2])};
+        rm["yaw_degrees"] = tidy(f.yaw);
+        ja["root_motion"] = std::move(rm);
       }
     }
     Json chans = Json::array();
@@ -66,6 +101,10 @@ std::string report_json(const Report& r) {
       if (c.grid_miss >= 0) {
         jc["grid_miss"] = round_sig(c.grid_miss);
         if (c.key_rate > 0) jc["key_rate"] = c.key_rate;
+      }
+      if (c.blend_gap >= 0) {
+        jc["loop_blend_gap"] = round_sig(c.blend_gap);
+        jc["loop_blend_slope_gap"] = round_sig(c.blend_slope_gap);
       }
       if (c.max_deviation >= 0) {
         jc["max_deviation"] = round_sig(c.max_deviation);
@@ -120,6 +159,19 @@ std::string report_summary(const Report& r, bool verbose) {
     s += "  note: " + std::to_string(clamped) + " pointer value component" + (clamped == 1 ? "" : "s") +
          " clamped back into the property's legal range (the curve overshot it)\n";
   for (const std::string& n : r.notes) s += "  note: " + n + "\n";
+  for (const AnimationReport& a : r.animations) {
+    const std::string name = "animations[" + std::to_string(a.index) + "]" + (a.name.empty() ? "" : " \"" + a.name + "\"");
+    double gap_units = -1, gap_degrees = -1;
+    for (const ChannelReport& c : a.channels)
+      if (c.blend_gap >= 0) (c.path == "rotation" ? gap_degrees : gap_units) = std::max(c.path == "rotation" ? gap_degrees : gap_units, c.blend_gap);
+    if (gap_units >= 0 || gap_degrees >= 0)
+      s += "  " + name + ": loop-blend closed gaps of up to " + io::number(std::max(gap_units, 0.0), 3) + " units and " +
+           io::number(std::max(gap_degrees, 0.0), 3) + " deg\n";
+    if (const RootMotionFigures f = root_motion_figures(a); f.any)
+      s += "  " + name + ": root motion removed from node " + std::to_string(f.node) + ": " + io::number(f.distance, 4) +
+           " units travelled, average velocity (" + io::number(tidy(f.velocity[0]), 4) + ", " + io::number(tidy(f.velocity[1]), 4) +
+           ", " + io::number(tidy(f.velocity[2]), 4) + ") per s, yaw " + io::number(tidy(f.yaw), 4) + " deg\n";
+  }
   if (!verbose) return s;
   for (const AnimationReport& a : r.animations) {
     s += "  animations[" + std::to_string(a.index) + "]" + (a.name.empty() ? "" : " \"" + a.name + "\"");
