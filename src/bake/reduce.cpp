@@ -19,6 +19,13 @@ namespace {
 constexpr int kInterior = 3;     // probes inside each candidate interval of a smooth curve
 constexpr int kMaxPasses = 12;   // reduce-and-verify rounds before falling back to every candidate
 constexpr size_t kChunk = 512;   // probe times composed at once in the world check
+constexpr int kPeaks = 3;          // a node's local maxima refined between probes
+constexpr double kPeakShare = 0.9; // of them, those within this share of the node's largest
+constexpr int kRounds = 4;         // bisection rounds on each (the bracket shrinks 16 times)
+constexpr int kLadder = 3;         // budgets D, D / 4, D / 16 (and a floor) tried per node for the first split
+// The reduction aims at this share of the bound: what it measures between probes may still sit a
+// little under a player's peak.
+constexpr double kMargin = 0.99;
 
 enum class Metric { Distance, Angle, Largest };  // vectors, rotations (radians), weights
 
@@ -36,30 +43,62 @@ double difference(Metric m, const float* a, const float* b, int w) {
   return m == Metric::Largest ? d : std::sqrt(d);
 }
 
-// Where a curve can differ from a chord between two candidates: everywhere for a smooth curve,
-// just before the next candidate for a STEP one (it jumps there), nowhere for a piecewise-linear
-// one (two piecewise-linear curves are furthest apart at a key of one of them).
-int interior_probes(const interp::Curve& curve) {
+// difference(m, a, b) <= tol without the square root or the arc tangent per probe: squared
+// distances against tol^2, and for rotations tan(angle / 2) = |vector part| / |w| of conj(a) b
+// (math::rotation_angle's atan2 form, so the test is exactly as fine near 0) against tan(tol / 2).
+double limit_of(Metric m, double tol) {
+  if (m == Metric::Distance) return tol * tol;
+  if (m == Metric::Angle) return tol >= 3.14159265358979 ? INFINITY : std::tan(tol / 2);
+  return tol;
+}
+
+bool within(Metric m, const float* a, const float* b, int w, double limit) {
+  if (m == Metric::Angle) {
+    const glm::dquat d = glm::conjugate(math::dquat_from_gltf(a)) * math::dquat_from_gltf(b);
+    return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z) <= limit * std::fabs(d.w);
+  }
+  double d = 0;
+  for (int c = 0; c < w; ++c) {
+    const double e = double(a[c]) - b[c];
+    d = m == Metric::Largest ? std::max(d, std::fabs(e)) : d + e * e;
+  }
+  return d <= limit;
+}
+
+// Where the written curve can part from the chosen one between two candidates: everywhere inside
+// when either is smooth (a Hermite segment of CUBICSPLINE output bows between its keys even over
+// a piecewise-linear source), just before the next candidate for a STEP curve (it jumps there),
+// nowhere for a piecewise-linear curve written LINEAR (two piecewise-linear curves are furthest
+// apart at a key of one of them).
+struct Probing {
+  int inner = 0;        // evenly spaced probes inside each candidate interval
+  bool before = false;  // and the instant before the next candidate
+};
+
+Probing probing(const ReduceChannel& c) {
   interp::Mode m;
-  if (!interp::exact_gltf_mode(curve, &m) || m == interp::Mode::CubicSpline) return kInterior;
-  return m == interp::Mode::Step ? -1 : 0;
+  const bool exact = interp::exact_gltf_mode(*c.curve, &m);
+  const bool step = exact && m == interp::Mode::Step;
+  if (c.output == Interpolation::CubicSpline) return {kInterior, step};
+  if (step) return {0, true};
+  return {!exact || m == interp::Mode::CubicSpline ? kInterior : 0, false};
 }
 
 // The channel's probe times (source timeline, ascending) and, per candidate, the index of its own
 // probe (the candidate itself).
 std::vector<double> channel_probes(const ReduceChannel& c, std::vector<size_t>* at) {
-  const int inner = interior_probes(*c.curve);
+  const Probing how = probing(c);
   const size_t m = c.samples.size();
   std::vector<double> p;
-  p.reserve(m * size_t(1 + std::max(inner, 1)));
+  p.reserve(m * size_t(1 + how.inner + how.before));
   at->resize(m);
   for (size_t i = 0; i < m; ++i) {
     (*at)[i] = p.size();
     p.push_back(c.samples[i]);
     if (i + 1 == m) break;
     const double a = c.samples[i], b = c.samples[i + 1];
-    if (inner < 0 && std::nextafter(b, a) > a) p.push_back(std::nextafter(b, a));
-    for (int k = 1; k <= inner; ++k) p.push_back(a + (b - a) * k / (inner + 1));
+    for (int k = 1; k <= how.inner; ++k) p.push_back(a + (b - a) * k / (how.inner + 1));
+    if (how.before && std::nextafter(b, a) > p.back()) p.push_back(std::nextafter(b, a));
   }
   return p;
 }
@@ -127,6 +166,7 @@ struct SegmentCheck {
   double tol;
   Metric metric;
   double shift;
+  double limit;  // limit_of(metric, tol)
 
   bool operator()(size_t a, size_t b) const {
     const int w = c.curve->width;
@@ -149,7 +189,7 @@ struct SegmentCheck {
     }
     for (size_t p = at[a] + 1; p < at[b]; ++p) {
       play_segment(c, a, b, probes[p] - shift, false, played);
-      if (difference(metric, played, &truth[p * size_t(w)], w) > tol) return false;
+      if (!within(metric, played, &truth[p * size_t(w)], w, limit)) return false;
     }
     return true;
   }
@@ -167,12 +207,25 @@ std::vector<uint32_t> step_keys(const ReduceChannel& c) {
 
 // Greedy farthest reach: from each kept candidate, the furthest one whose segment passes the
 // check (galloping, then bisecting), so a long run costs a logarithmic number of checks.
-std::vector<uint32_t> reduce_channel(const ReduceChannel& c, double tol, double shift) {
-  if (c.output == Interpolation::Step) return step_keys(c);
+// A channel's probes and the truth there, built once for several tolerances.
+struct ChannelTruth {
   std::vector<size_t> at;
-  const std::vector<double> probes = channel_probes(c, &at);
-  const std::vector<float> truth = tol > 0 ? truth_at(c, probes) : std::vector<float>();
-  const SegmentCheck ok{c, probes, at, truth, tol, metric_of(*c.track), shift};
+  std::vector<double> probes;
+  std::vector<float> truth;  // empty when only the lossless test is asked
+};
+
+ChannelTruth channel_truth(const ReduceChannel& c, bool with_truth) {
+  ChannelTruth t;
+  if (c.output == Interpolation::Step) return t;
+  t.probes = channel_probes(c, &t.at);
+  if (with_truth) t.truth = truth_at(c, t.probes);
+  return t;
+}
+
+std::vector<uint32_t> reduce_channel(const ReduceChannel& c, const ChannelTruth& t, double tol, double shift) {
+  if (c.output == Interpolation::Step) return step_keys(c);
+  const Metric metric = metric_of(*c.track);
+  const SegmentCheck ok{c, t.probes, t.at, t.truth, tol, metric, shift, limit_of(metric, tol)};
   const size_t m = c.samples.size();
   std::vector<uint32_t> kept{0};
   size_t a = 0;
@@ -197,16 +250,55 @@ std::vector<uint32_t> reduce_channel(const ReduceChannel& c, double tol, double 
   return kept;
 }
 
-// The kept candidates as a player decodes them: quantized, then hemisphere-aligned.
-void write_kept(ReduceChannel& c) {
+std::vector<uint32_t> reduce_channel(const ReduceChannel& c, double tol, double shift) {
+  return reduce_channel(c, channel_truth(c, tol > 0), tol, shift);
+}
+
+// The candidates as the unreduced bake writes them: quantized (or through the quaternion filter)
+// and hemisphere-aligned. A lossless reduction judges these, what a player decodes, so a key it
+// drops is one the player reproduces from its neighbours as the unreduced bake wrote it.
+std::vector<float> decoded_candidates(const ReduceChannel& c, bool* filtered) {
+  std::vector<float> v(c.values.begin(), c.values.end());
+  *filtered = c.quaternion_filter && quaternion_filter_keys(v, c.output);
+  if (*filtered) return v;
+  if (c.quantize_bits) quantize_in_place(v, c.quantize_bits, c.quantize_signed);
+  if (c.curve->kind == interp::Kind::Rotation) align_rotations(v, c.output);
+  return v;
+}
+
+// Whether consecutive written rotations stay on one hemisphere (what the quaternion filter needs).
+bool continuous(std::span<const float> q) {
+  for (size_t k = 4; k + 3 < q.size(); k += 4)
+    if (double(q[k]) * q[k - 4] + double(q[k + 1]) * q[k - 3] + double(q[k + 2]) * q[k - 2] + double(q[k + 3]) * q[k - 1] < 0)
+      return false;
+  return true;
+}
+
+// The kept candidates as a player decodes them: quantized, then hemisphere-aligned. With
+// `decoded` (the lossless case) they are taken from the unreduced bake's decoded values as they are.
+void write_kept(ReduceChannel& c, std::span<const float> decoded = {}, bool decoded_filtered = false) {
   const size_t per = size_t(c.curve->width) * (c.output == Interpolation::CubicSpline ? 3 : 1);
+  const std::span<const float> from = decoded.empty() ? c.values : decoded;
+  if (decoded_filtered && c.kept.size() < c.samples.size()) {
+    std::vector<float> q;
+    for (uint32_t k : c.kept) q.insert(q.end(), &from[k * per], &from[k * per] + per);
+    if (!continuous(q)) {  // the filtered subset would flip: keep every candidate
+      c.kept.resize(c.samples.size());
+      for (size_t k = 0; k < c.kept.size(); ++k) c.kept[k] = uint32_t(k);
+    }
+  }
   c.written.resize(c.kept.size() * per);
   for (size_t i = 0; i < c.kept.size(); ++i)
-    std::memcpy(&c.written[i * per], &c.values[c.kept[i] * per], sizeof(float) * per);
+    std::memcpy(&c.written[i * per], &from[c.kept[i] * per], sizeof(float) * per);
   if (c.output == Interpolation::CubicSpline && !c.kept.empty()) {
     // glTF: the first in-tangent and the last out-tangent are unused and should be zero.
     std::fill_n(c.written.begin(), c.curve->width, 0.f);
     std::fill_n(c.written.end() - c.curve->width, c.curve->width, 0.f);
+  }
+  if (!decoded.empty()) {
+    c.filtered = decoded_filtered;
+    if (!c.filtered && c.curve->kind == interp::Kind::Rotation) align_rotations(c.written, c.output);
+    return;
   }
   c.filtered = c.quaternion_filter && quaternion_filter_keys(c.written, c.output);
   if (c.filtered) return;
@@ -215,6 +307,9 @@ void write_kept(ReduceChannel& c) {
 }
 
 // What a node's error means for each of its channels.
+// The rest pose gives them first; the unreduced bake's check then raises reach and parent_gain to
+// what the animation itself shows (a rig whose nodes all sit at the origin at rest has long levers
+// once its translations play).
 struct Sensitivity {
   std::vector<glm::dvec3> points;  // per node: 4 local points (origin, three axis points at L)
   std::vector<double> reach;       // per node: largest distance from its origin to a point of its subtree
@@ -300,23 +395,34 @@ bool holds_rest(const ReduceChannel& c, const anim::Rig& rig, double tol) {
   return true;
 }
 
+// Every channel's probes in one ascending list (they depend on the candidates only).
+std::vector<double> world_probes(std::span<const ReduceChannel> channels) {
+  std::vector<double> probes;
+  std::vector<size_t> at;
+  for (const ReduceChannel& c : channels) {
+    const std::vector<double> p = channel_probes(c, &at);
+    probes.insert(probes.end(), p.begin(), p.end());
+  }
+  std::sort(probes.begin(), probes.end());
+  probes.erase(std::unique(probes.begin(), probes.end()), probes.end());
+  return probes;
+}
+
 // Plays the truth and the written keys at every probe, composes both down the hierarchy and
 // measures each node's virtual points (and each weights channel): the errors of the written file.
+// The probes are dense (kInterior inside every candidate interval of a smooth segment), and a
+// node's largest local maxima are then bracketed and bisected, since a Hermite segment or a
+// composed rotation may peak between two probes; every figure is one measured at some time.
 struct WorldCheck {
   const anim::Rig& rig;
   const Sensitivity& sens;
   std::span<ReduceChannel> channels;
   double shift;
+  double floor;                  // a node's peaks below this are not refined (they matter to nobody's bound)
+  bool smooth;                   // some channel may peak inside its candidate intervals: refine peaks
+  Sensitivity* learn = nullptr;  // raise its reach and parent gain to the truth's at every probe
 
-  void run(std::vector<double>* node_error, std::vector<double>* weights_error) const {
-    std::vector<double> probes;
-    std::vector<size_t> at;
-    for (const ReduceChannel& c : channels) {
-      const std::vector<double> p = channel_probes(c, &at);
-      probes.insert(probes.end(), p.begin(), p.end());
-    }
-    std::sort(probes.begin(), probes.end());
-    probes.erase(std::unique(probes.begin(), probes.end()), probes.end());
+  void run(std::span<const double> probes, std::vector<double>* node_error, std::vector<double>* weights_error) const {
     node_error->assign(rig.nodes.size(), 0);
     weights_error->assign(channels.size(), 0);
     std::vector<interp::Curve> players(channels.size());
@@ -327,13 +433,76 @@ struct WorldCheck {
       for (uint32_t k : c.kept) kept_times.push_back(c.times[k]);
       player_curve(kept_times, c.written, c.curve->width, c.curve->kind, c.output, &players[i]);
     }
-    for (size_t from = 0; from < probes.size(); from += kChunk)
-      chunk(std::span<const double>(probes).subspan(from, std::min(kChunk, probes.size() - from)), players, node_error,
-            weights_error);
+    std::vector<float> e;  // probes x nodes
+    errors_at(probes, players, &e, node_error, weights_error);
+    if (smooth) refine(probes, e, players, node_error, weights_error);
   }
 
-  void chunk(std::span<const double> times, const std::vector<interp::Curve>& players, std::vector<double>* node_error,
-             std::vector<double>* weights_error) const {
+  // A node's largest local maxima over the probes, each bracketed by its two neighbours, halved
+  // kRounds times around the largest of five points.
+  void refine(std::span<const double> probes, const std::vector<float>& e, const std::vector<interp::Curve>& players,
+              std::vector<double>* node_error, std::vector<double>* weights_error) const {
+    struct Peak {
+      size_t node;
+      double t[3];
+      double e[3];
+    };
+    const size_t nodes = rig.nodes.size();
+    std::vector<Peak> peaks;
+    std::vector<std::pair<float, size_t>> local;
+    for (size_t n = 0; n < nodes; ++n) {
+      const double top = (*node_error)[n];
+      if (!(top > floor)) continue;
+      local.clear();
+      for (size_t p = 1; p + 1 < probes.size(); ++p) {
+        const float v = e[p * nodes + n], l = e[(p - 1) * nodes + n], r = e[(p + 1) * nodes + n];
+        if (v >= l && v >= r && (v > l || v > r) && v >= kPeakShare * top) local.push_back({v, p});
+      }
+      const size_t keep = std::min(local.size(), size_t(kPeaks));
+      std::partial_sort(local.begin(), local.begin() + long(keep), local.end(), std::greater<>());
+      for (size_t i = 0; i < keep; ++i) {
+        const size_t p = local[i].second;
+        peaks.push_back({n, {probes[p - 1], probes[p], probes[p + 1]},
+                         {e[(p - 1) * nodes + n], e[p * nodes + n], e[(p + 1) * nodes + n]}});
+      }
+    }
+    if (peaks.empty()) return;
+    std::vector<std::pair<double, size_t>> order(2 * peaks.size());
+    std::vector<double> times(order.size());
+    std::vector<float> got;
+    for (int round = 0; round < kRounds; ++round) {
+      for (size_t i = 0; i < peaks.size(); ++i) {
+        order[2 * i] = {0.5 * (peaks[i].t[0] + peaks[i].t[1]), 2 * i};
+        order[2 * i + 1] = {0.5 * (peaks[i].t[1] + peaks[i].t[2]), 2 * i + 1};
+      }
+      std::sort(order.begin(), order.end());  // the samplers want ascending times
+      for (size_t k = 0; k < order.size(); ++k) times[k] = order[k].first;
+      errors_at(times, players, &got, node_error, weights_error);
+      std::vector<double> mid(order.size());
+      for (size_t k = 0; k < order.size(); ++k) mid[order[k].second] = got[k * nodes + peaks[order[k].second / 2].node];
+      for (size_t i = 0; i < peaks.size(); ++i) {
+        Peak& pk = peaks[i];
+        const double t[5] = {pk.t[0], 0.5 * (pk.t[0] + pk.t[1]), pk.t[1], 0.5 * (pk.t[1] + pk.t[2]), pk.t[2]};
+        const double v[5] = {pk.e[0], mid[2 * i], pk.e[1], mid[2 * i + 1], pk.e[2]};
+        const int best = std::clamp(int(std::max_element(v, v + 5) - v), 1, 3);
+        pk = {pk.node, {t[best - 1], t[best], t[best + 1]}, {v[best - 1], v[best], v[best + 1]}};
+      }
+    }
+  }
+
+  // The errors at `times` (ascending): per time and node into *e, the largest into the maxima.
+  void errors_at(std::span<const double> times, const std::vector<interp::Curve>& players, std::vector<float>* e,
+                 std::vector<double>* node_error, std::vector<double>* weights_error) const {
+    const size_t nodes = rig.nodes.size();
+    e->assign(times.size() * nodes, 0.f);
+    for (size_t from = 0; from < times.size(); from += kChunk) {
+      const std::span<const double> part = times.subspan(from, std::min(kChunk, times.size() - from));
+      chunk(part, players, std::span<float>(e->data() + from * nodes, part.size() * nodes), node_error, weights_error);
+    }
+  }
+
+  void chunk(std::span<const double> times, const std::vector<interp::Curve>& players, std::span<float> e,
+             std::vector<double>* node_error, std::vector<double>* weights_error) const {
     std::vector<anim::Sampled> truth, written;
     std::vector<double> played_at(times.size());
     for (size_t k = 0; k < times.size(); ++k) played_at[k] = times[k] - shift;
@@ -354,18 +523,182 @@ struct WorldCheck {
     std::vector<anim::Pose> pt(times.size()), pw(times.size());
     anim::PoseJob{&rig, truth, pt}.run();
     anim::PoseJob{&rig, written, pw}.run();
+    const size_t nodes = rig.nodes.size();
     for (size_t k = 0; k < times.size(); ++k)
-      for (size_t n = 0; n < rig.nodes.size(); ++n) {
+      for (size_t n = 0; n < nodes; ++n) {
         const glm::dmat4 a(pt[k].world[n]), b(pw[k].world[n]);
-        double e = 0;
+        double d = 0;
         for (int j = 0; j < 4; ++j) {
           const glm::dvec4 p(sens.points[n * 4 + j], 1);
-          e = std::max(e, glm::length(glm::dvec3(a * p) - glm::dvec3(b * p)));
+          d = std::max(d, glm::length(glm::dvec3(a * p) - glm::dvec3(b * p)));
         }
-        (*node_error)[n] = std::max((*node_error)[n], e);
+        e[k * nodes + n] = float(d);
+        (*node_error)[n] = std::max((*node_error)[n], d);
       }
+    if (learn)
+      for (const anim::Pose& pose : pt) learn_levers(pose);
+  }
+
+  void learn_levers(const anim::Pose& pose) const {
+    for (size_t n = 0; n < rig.nodes.size(); ++n) {
+      const glm::dmat4 w(pose.world[n]);
+      if (const int p = rig.nodes[n].parent; p >= 0) {
+        const glm::dmat3 pm(glm::dmat4(pose.world[size_t(p)]));
+        learn->parent_gain[n] = std::max(learn->parent_gain[n], std::sqrt(glm::dot(pm[0], pm[0]) + glm::dot(pm[1], pm[1]) + glm::dot(pm[2], pm[2])));
+      }
+      for (int j = 0; j < 4; ++j) {
+        const glm::dvec3 q(w * glm::dvec4(sens.points[n * 4 + j], 1));
+        for (int a = int(n); a >= 0; a = rig.nodes[size_t(a)].parent)
+          learn->reach[size_t(a)] = std::max(learn->reach[size_t(a)], glm::length(q - glm::dvec3(pose.world[size_t(a)][3])));
+      }
+    }
   }
 };
+
+// The first budgets: each node's share of the bound, such that along every path from a root the
+// shares add up to at most D (to first order a node's error adds to each descendant's own, moved
+// by the lever arm its tolerance already counts). Shares go where they save keys: each node's
+// channels are reduced on a ladder of budgets, and the step up the ladder that saves the most
+// keys per unit of budget is taken while every path through the node stays within D (a deep
+// chain's root sway, amplified along the chain, takes most of it when its links keep their own
+// keys anyway). Then whatever a path leaves goes to its nodes, those with the most keys first.
+template <class KeysOn>
+std::vector<double> first_budgets(const anim::Rig& rig, const std::vector<std::vector<size_t>>& own, double D, KeysOn keys_on) {
+  const size_t nodes = rig.nodes.size();
+  std::vector<int> depth(nodes, 0);  // nodes with a budget on the path from the root, itself included
+  int deepest = 1;
+  for (int n : rig.order) {
+    const int p = rig.nodes[size_t(n)].parent;
+    depth[size_t(n)] = (p >= 0 ? depth[size_t(p)] : 0) + (own[size_t(n)].empty() ? 0 : 1);
+    deepest = std::max(deepest, depth[size_t(n)]);
+  }
+  std::vector<double> level;
+  for (int k = 0; k < kLadder; ++k) level.push_back(D / double(1 << (2 * k)));
+  if (D / (64.0 * deepest) < level.back()) level.push_back(D / (64.0 * deepest));
+  const size_t low = level.size() - 1;
+  std::vector<std::vector<size_t>> keys(nodes);
+  std::vector<size_t> at(nodes, low);
+  std::vector<double> b(nodes, 0);
+  for (size_t n = 0; n < nodes; ++n) {
+    if (own[n].empty()) continue;
+    keys[n].assign(level.size(), 0);
+    for (size_t i : own[n]) {
+      const std::vector<size_t> k = keys_on(i, level);
+      for (size_t j = 0; j < level.size(); ++j) keys[n][j] += k[j];
+    }
+    b[n] = level[low];
+  }
+  std::vector<double> up(nodes), down(nodes);  // budgets above a node; the largest sum of a path below it
+  auto paths = [&] {
+    for (int n : rig.order)
+      if (const int p = rig.nodes[size_t(n)].parent; p >= 0) up[size_t(n)] = up[size_t(p)] + b[size_t(p)];
+    std::fill(down.begin(), down.end(), 0.0);
+    for (auto it = rig.order.rbegin(); it != rig.order.rend(); ++it)
+      if (const int p = rig.nodes[size_t(*it)].parent; p >= 0)
+        down[size_t(p)] = std::max(down[size_t(p)], down[size_t(*it)] + b[size_t(*it)]);
+  };
+  const double room = D * (1 + 1e-12);
+  for (;;) {
+    paths();
+    double best = 0;
+    size_t bn = nodes, bl = 0;
+    for (size_t n = 0; n < nodes; ++n)
+      for (size_t j = 0; j < at[n] && !own[n].empty(); ++j) {
+        if (up[n] + level[j] + down[n] > room || keys[n][j] >= keys[n][at[n]]) continue;
+        const double gain = double(keys[n][at[n]] - keys[n][j]) / (level[j] - b[n]);
+        if (gain > best) best = gain, bn = n, bl = j;
+      }
+    if (bn == nodes) break;
+    at[bn] = bl;
+    b[bn] = level[bl];
+  }
+  std::vector<size_t> by_keys;
+  for (size_t n = 0; n < nodes; ++n)
+    if (!own[n].empty()) by_keys.push_back(n);
+  std::stable_sort(by_keys.begin(), by_keys.end(), [&](size_t x, size_t y) { return keys[x][at[x]] > keys[y][at[y]]; });
+  for (size_t n : by_keys) {
+    paths();
+    b[n] += std::max(0.0, D - (up[n] + b[n] + down[n]));
+  }
+  for (size_t n = 0; n < nodes; ++n)
+    if (own[n].empty()) b[n] = D;  // no channel of its own: its budget only scales with its ancestors'
+  return b;
+}
+
+// What the verification aims at: per node and per weights channel.
+struct Targets {
+  std::vector<double> node, weights;
+};
+
+// The pass that held with the fewest keys: its figures and what it reduced with (a channel's
+// reduction is a function of its tolerance, so the keys come back by reducing again).
+struct Snapshot {
+  std::vector<double> node_error, weights_error;
+  size_t keys = 0;
+  int pass = 0;  // 0: the unreduced bake
+  std::vector<double> budget, wtol;
+};
+
+// Reduce, play back, compose and adjust: a node over its aim shrinks its budget and its
+// ancestors' (each by the largest shrink any node under it asks, not their product, which would
+// starve a deep chain's root); a node whose whole subtree is well under gets more (its tolerance
+// came from the farthest point it can move, a bound rarely reached) while passes remain to check
+// that. Each pass that holds with fewer keys than the best so far becomes the best.
+template <class Reduce, class Check>
+void adjust_and_verify(const anim::Rig& rig, std::span<ReduceChannel> channels, double D, Reduce& reduce, Check& check,
+                       std::vector<double>& budget, std::vector<double>& wtol, const Targets& aim,
+                       const std::vector<double>& node_error, const std::vector<double>& weights_error, Snapshot* best,
+                       int* passes) {
+  const size_t nodes = rig.nodes.size(), count = channels.size();
+  std::vector<char> dirty(count, 1), settled(nodes, 0);
+  for (*passes = 1;; ++*passes) {
+    for (size_t i = 0; i < count; ++i)
+      if (dirty[i]) reduce(i, false);
+    check();
+    bool holds = true;
+    size_t keys = 0;
+    for (size_t n = 0; n < nodes; ++n) holds = holds && !(node_error[n] > aim.node[n]);
+    for (size_t i = 0; i < count; ++i) {
+      holds = holds && !(weights_error[i] > aim.weights[i]);
+      keys += channels[i].kept.size();
+    }
+    if (holds && keys < best->keys) *best = Snapshot{node_error, weights_error, keys, *passes, budget, wtol};
+    if (*passes >= kMaxPasses) break;
+    std::vector<double> shrink(nodes, 1);
+    for (size_t n = 0; n < nodes; ++n) {
+      if (!(node_error[n] > aim.node[n])) continue;
+      const double f = std::clamp(0.9 * aim.node[n] / node_error[n], 0.1, 0.9);
+      for (int a = int(n); a >= 0; a = rig.nodes[size_t(a)].parent) shrink[size_t(a)] = std::min(shrink[size_t(a)], f);
+    }
+    std::vector<char> changed(nodes, 0);
+    for (size_t n = 0; n < nodes; ++n)
+      if (shrink[n] < 1) {
+        budget[n] *= shrink[n];
+        changed[n] = settled[n] = 1;  // once over, a budget only shrinks
+      }
+    std::vector<double> subtree(node_error);
+    for (auto it = rig.order.rbegin(); it != rig.order.rend(); ++it)
+      if (const int p = rig.nodes[size_t(*it)].parent; p >= 0) subtree[size_t(p)] = std::max(subtree[size_t(p)], subtree[size_t(*it)]);
+    if (*passes + 2 <= kMaxPasses)
+      for (size_t n = 0; n < nodes; ++n)
+        if (!settled[n] && subtree[n] < 0.6 * D && budget[n] < 16 * D) {
+          budget[n] *= subtree[n] > 0 ? std::min(2.0, 0.8 * D / subtree[n]) : 2.0;
+          changed[n] = 1;
+        }
+    bool any = false;
+    for (size_t i = 0; i < count; ++i) {
+      const ReduceChannel& c = channels[i];
+      if (c.dropped) continue;
+      if (c.track->path != anim::Path::Weights) {
+        dirty[i] = D > 0 && changed[size_t(c.track->node)];
+      } else if ((dirty[i] = weights_error[i] > aim.weights[i])) {
+        wtol[i] *= std::clamp(0.9 * aim.weights[i] / weights_error[i], 0.1, 0.9);
+      }
+      any = any || dirty[i];
+    }
+    if (!any) break;
+  }
+}
 
 }  // namespace
 
@@ -389,36 +722,54 @@ bool ReduceJob::run() const {
   ReduceResult& r = *result;
   r = ReduceResult{};
   const ReduceSettings& s = settings;
-  const Sensitivity sens = sensitivity(*rig, s.point_distance);
+  Sensitivity sens = sensitivity(*rig, s.point_distance);
   const size_t nodes = rig->nodes.size(), count = channels.size();
   // A node's budget is shared by its TRS channels that move (a constant one costs nothing).
   std::map<int, int> sharing;
   for (const ReduceChannel& c : channels)
     if (c.track->path != anim::Path::Weights && moves(c)) ++sharing[c.track->node];
   std::vector<double> budget(nodes, s.max_error), wtol(count, s.max_error_weights);
-  auto tolerance = [&](size_t i) {
+  auto tolerance_at = [&](size_t i, double b) {
     const ReduceChannel& c = channels[i];
     if (c.track->path == anim::Path::Weights) return wtol[i];
-    return s.max_error == 0 ? 0.0 : channel_tolerance(c, sens, budget[size_t(c.track->node)], sharing[c.track->node], 0);
+    return s.max_error == 0 ? 0.0 : channel_tolerance(c, sens, b, sharing[c.track->node], 0);
   };
+  auto tolerance = [&](size_t i) { return tolerance_at(i, budget[size_t(channels[i].track->node)]); };
   for (size_t i = 0; i < count; ++i) channels[i].dropped = s.drop_constant && holds_rest(channels[i], *rig, tolerance(i));
 
   // keep_all: every candidate (the unreduced bake); otherwise the channel's reduction at its
-  // current tolerance.
+  // current tolerance, judged on the decoded values when lossless.
+  std::vector<double> used(count, -1);  // the tolerance each channel's keys come from (-1: all kept)
   auto reduce = [&](size_t i, bool keep_all) {
     ReduceChannel& c = channels[i];
     c.kept.clear();
     c.written.clear();
     if (c.dropped) return;
+    const double tol = tolerance(i);
+    used[i] = keep_all ? -1 : tol;
     if (keep_all) {
       for (size_t k = 0; k < c.samples.size(); ++k) c.kept.push_back(uint32_t(k));
+      write_kept(c);
+    } else if (tol == 0 && c.output != Interpolation::Step) {
+      bool filtered = false;
+      const std::vector<float> decoded = decoded_candidates(c, &filtered);
+      ReduceChannel view = c;
+      view.values = decoded;
+      c.kept = reduce_channel(view, 0, s.shift);
+      write_kept(c, decoded, filtered);
     } else {
-      c.kept = reduce_channel(c, tolerance(i), s.shift);
+      c.kept = reduce_channel(c, tol, s.shift);
+      write_kept(c);
     }
-    write_kept(c);
   };
   std::vector<double> node_error, weights_error;
-  auto check = [&] { WorldCheck{*rig, sens, channels, s.shift}.run(&node_error, &weights_error); };
+  const std::vector<double> probes = world_probes(channels);
+  // Piecewise-linear curves written LINEAR part furthest at the probes (their keys); only smooth
+  // segments need their peaks found between probes.
+  const bool smooth = std::any_of(channels.begin(), channels.end(), [](const ReduceChannel& c) { return probing(c).inner > 0; });
+  auto check = [&](Sensitivity* learn = nullptr) {
+    WorldCheck{*rig, sens, channels, s.shift, 0.25 * s.max_error, smooth, learn}.run(probes, &node_error, &weights_error);
+  };
 
   // Lossless (both bounds 0) is exact at every candidate by construction: one pass.
   if (s.max_error == 0 && s.max_error_weights == 0) {
@@ -430,57 +781,43 @@ bool ReduceJob::run() const {
     // (keys on a grid cut a smooth curve's chords; quantization rounds). A node the bound cannot
     // hold there is held to that figure instead, and the result says so.
     for (size_t i = 0; i < count; ++i) reduce(i, true);
-    check();
-    std::vector<double> node_bound(nodes), weights_bound(count);
+    Sensitivity learnt = sens;
+    check(&learnt);
+    sens = std::move(learnt);
+    Targets aim{std::vector<double>(nodes), std::vector<double>(count)};
     for (size_t n = 0; n < nodes; ++n) {
-      node_bound[n] = std::max(s.max_error, node_error[n]);
+      // Lossless TRS (bound 0) is exact by construction; only the weights are verified then.
+      aim.node[n] = s.max_error > 0 ? std::max(kMargin * s.max_error, node_error[n]) : INFINITY;
       if (node_error[n] > s.max_error) r.held = false;
     }
     for (size_t i = 0; i < count; ++i) {
-      weights_bound[i] = std::max(s.max_error_weights, weights_error[i]);
+      aim.weights[i] = std::max(kMargin * s.max_error_weights, weights_error[i]);
       if (weights_error[i] > s.max_error_weights) r.held = false;
     }
-    // Then reduce, play back, compose and adjust: a node over its bound shrinks its budget and
-    // its ancestors'; a node whose whole subtree is well under gets more (its tolerance came from
-    // the farthest point it can move, a bound rarely reached), while passes remain to check that.
-    std::vector<char> dirty(count, 1), settled(nodes, 0);
-    for (r.passes = 1;; ++r.passes) {
-      const bool last = r.passes > kMaxPasses;
+    if (s.max_error > 0) {
+      std::vector<std::vector<size_t>> own(nodes);
       for (size_t i = 0; i < count; ++i)
-        if (dirty[i]) reduce(i, last);
-      check();
-      if (last) break;
-      std::vector<char> changed(nodes, 0);
-      for (size_t n = 0; n < nodes; ++n) {
-        if (!(node_error[n] > node_bound[n])) continue;
-        const double f = std::clamp(0.9 * node_bound[n] / node_error[n], 0.1, 0.9);
-        for (int a = int(n); a >= 0; a = rig->nodes[size_t(a)].parent) {
-          budget[size_t(a)] *= f;
-          changed[size_t(a)] = settled[size_t(a)] = 1;  // once over, a budget only shrinks
-        }
-      }
-      std::vector<double> subtree(node_error);
-      for (auto it = rig->order.rbegin(); it != rig->order.rend(); ++it)
-        if (const int p = rig->nodes[size_t(*it)].parent; p >= 0) subtree[size_t(p)] = std::max(subtree[size_t(p)], subtree[size_t(*it)]);
-      if (r.passes + 2 <= kMaxPasses)
-        for (size_t n = 0; n < nodes; ++n)
-          if (!settled[n] && subtree[n] < 0.6 * s.max_error && budget[n] < 16 * s.max_error) {
-            budget[n] *= subtree[n] > 0 ? std::min(2.0, 0.8 * s.max_error / subtree[n]) : 2.0;
-            changed[n] = 1;
-          }
-      bool any = false;
-      for (size_t i = 0; i < count; ++i) {
-        const ReduceChannel& c = channels[i];
-        if (c.dropped) continue;
-        if (c.track->path != anim::Path::Weights) {
-          dirty[i] = changed[size_t(c.track->node)];
-        } else if ((dirty[i] = weights_error[i] > weights_bound[i])) {
-          wtol[i] *= std::clamp(0.9 * weights_bound[i] / weights_error[i], 0.1, 0.9);
-        }
-        any = any || dirty[i];
-      }
-      if (!any) break;
+        if (channels[i].track->path != anim::Path::Weights && !channels[i].dropped && moves(channels[i]))
+          own[size_t(channels[i].track->node)].push_back(i);
+      budget = first_budgets(*rig, own, s.max_error, [&](size_t i, const std::vector<double>& levels) {
+        const ChannelTruth t = channel_truth(channels[i], true);
+        std::vector<size_t> keys;
+        for (double l : levels) keys.push_back(reduce_channel(channels[i], t, tolerance_at(i, l), s.shift).size());
+        return keys;
+      });
     }
+    Snapshot best{node_error, weights_error, 0, 0, {}, {}};  // the unreduced bake: within aim by definition
+    for (const ReduceChannel& c : channels) best.keys += c.kept.size();
+    adjust_and_verify(*rig, channels, s.max_error, reduce, check, budget, wtol, aim, node_error, weights_error, &best,
+                      &r.passes);
+    // The fewest keys that held: back to them (or to the unreduced bake).
+    if (best.pass != r.passes) {
+      if (best.pass > 0) budget = best.budget, wtol = best.wtol;
+      for (size_t i = 0; i < count; ++i)
+        if (best.pass == 0 || tolerance(i) != used[i]) reduce(i, best.pass == 0);
+    }
+    node_error = best.node_error;
+    weights_error = best.weights_error;
   }
   for (size_t i = 0; i < count; ++i) {
     ReduceChannel& c = channels[i];

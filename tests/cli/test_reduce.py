@@ -687,7 +687,6 @@ class Lossless(Env):
     def test_playback_bit_for_bit(self):
         self.assert_bit_for_bit([])
 
-    @unittest.expectedFailure  # issue 11: --max-error 0 --quantize 16 drops keys judged on the unquantized values: playback is off the quantized plain bake by up to half a step (1.5e-5); the lead removes this marker with the fix
     def test_playback_bit_for_bit_quantized(self):
         self.assert_bit_for_bit(["--quantize", "16"])
 
@@ -745,19 +744,16 @@ class SharedAssets(Env, Checks):
 class KnownBugs(Env, Checks):
     """Cases that fail today, one each, with the figures in the message."""
 
-    @unittest.expectedFailure  # issue 11: loop --loop on --max-error 0.01% --output cubicspline: measured 4.096e-4 at node 0 (t = 0.4083) > bound 4.069e-4 while the report says held (4.069e-4); the lead removes this marker with the fix
     def test_cubic_loop_holds_the_bound(self):
         m = Measure(self.asset("reduce/loop.gltf"))
         out, rep = self.bake(m.path, "loop_cubic", "--max-error", "0.01%", "--output", "cubicspline", "--loop", "on")
         self.check_output(m, out, rep, "0.01%", label="loop cubicspline")
 
-    @unittest.expectedFailure  # issue 11: features spin --max-error 0.004 --output cubicspline: the report's max_world_error 3.089e-3 reads 7 % under the measured 3.323e-3 (node 4, t = 1.0292, between its probes); the lead removes this marker with the fix
     def test_report_finds_the_largest_spin_error(self):
         m = Measure(self.asset("reduce/features.gltf"))
         out, rep = self.bake(m.path, "spin_cubic", "--max-error", "0.004", "--output", "cubicspline", "--animation", "spin")
         self.check_output(m, out, rep, "0.004", label="spin cubicspline")
 
-    @unittest.expectedFailure  # issue 11: chain --output linear: the smooth root sway keeps all 65 candidates at 0.01% and 0.1% (plain grid 61) while the error is 1.9e-4 of 1.19e-3 and 1.2e-3 of 1.19e-2; alone it needs 4-8 keys; the lead removes this marker with the fix
     def test_linear_output_reduces_the_smooth_root_sway(self):
         for bound in ("0.01%", "0.1%"):
             _, rep = self.bake(self.asset("reduce/chain.gltf"), "root_" + bound[:-1], "--max-error", bound)
