@@ -700,6 +700,55 @@ void adjust_and_verify(const anim::Rig& rig, std::span<ReduceChannel> channels, 
   }
 }
 
+// The candidates that are the track's own key times, and the two ends; empty when some key
+// inside the clip is not a candidate.
+std::vector<uint32_t> own_key_candidates(const ReduceChannel& c) {
+  const std::vector<float>& keys = c.track->times;
+  const size_t m = c.samples.size();
+  std::vector<uint32_t> s{0};
+  size_t j = 0, inside = 0;
+  for (size_t k = 1; k + 1 < m; ++k) {
+    while (j < keys.size() && double(keys[j]) < c.samples[k]) ++j;
+    if (j < keys.size() && double(keys[j]) == c.samples[k]) s.push_back(uint32_t(k));
+  }
+  for (float t : keys) inside += double(t) > c.samples.front() && double(t) < c.samples.back();
+  if (s.size() - 1 != inside) return {};
+  if (m > 1) s.push_back(uint32_t(m - 1));
+  return s;
+}
+
+// Channels that keep most of their source's keys write all of them instead where that lets two or
+// more share one time accessor (the writer shares equal inputs): 4 bytes per key of each one's
+// own times against the few values added. Only for piecewise-linear curves written LINEAR, which
+// play their own keys back exactly, so no channel moves away from its curve. Returns whether
+// any channel changed.
+bool share_source_timelines(std::span<ReduceChannel> channels) {
+  std::map<std::vector<double>, std::vector<std::pair<size_t, std::vector<uint32_t>>>> by_keys;
+  for (size_t i = 0; i < channels.size(); ++i) {
+    const ReduceChannel& c = channels[i];
+    interp::Mode m;
+    if (c.dropped || c.output != Interpolation::Linear || !interp::exact_gltf_mode(*c.curve, &m) || m != interp::Mode::Linear)
+      continue;
+    std::vector<uint32_t> own = own_key_candidates(c);
+    if (own.size() < 3 || own == c.kept) continue;
+    const size_t value_bytes = size_t(c.curve->width) * (c.quantize_bits ? size_t(c.quantize_bits / 8) : 4);
+    if ((own.size() - std::min(own.size(), c.kept.size())) * value_bytes >= 4 * c.kept.size()) continue;
+    std::vector<double> times;
+    for (uint32_t k : own) times.push_back(c.samples[k]);
+    by_keys[times].push_back({i, std::move(own)});
+  }
+  bool any = false;
+  for (auto& [times, group] : by_keys) {
+    if (group.size() < 2) continue;
+    for (auto& [i, own] : group) {
+      channels[i].kept = std::move(own);
+      write_kept(channels[i]);
+      any = true;
+    }
+  }
+  return any;
+}
+
 }  // namespace
 
 std::string ReduceJob::validate() const {
@@ -818,6 +867,20 @@ bool ReduceJob::run() const {
     }
     node_error = best.node_error;
     weights_error = best.weights_error;
+    // Shared timelines are measured like any other key set; they stay only if they hold.
+    if (s.max_error > 0 && share_source_timelines(channels)) {
+      const std::vector<double> before_nodes = node_error, before_weights = weights_error;
+      check();
+      bool holds = true;
+      for (size_t n = 0; n < nodes; ++n) holds = holds && !(node_error[n] > aim.node[n]);
+      for (size_t i = 0; i < count; ++i) holds = holds && !(weights_error[i] > aim.weights[i]);
+      if (!holds) {
+        for (size_t i = 0; i < count; ++i)
+          if (!channels[i].dropped) reduce(i, used[i] < 0);
+        node_error = before_nodes;
+        weights_error = before_weights;
+      }
+    }
   }
   for (size_t i = 0; i < count; ++i) {
     ReduceChannel& c = channels[i];
