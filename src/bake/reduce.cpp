@@ -26,6 +26,7 @@ constexpr int kLadder = 3;         // budgets D, D / 4, D / 16 (and a floor) tri
 // The reduction aims at this share of the bound: what it measures between probes may still sit a
 // little under a player's peak.
 constexpr double kMargin = 0.99;
+constexpr double kLittle = 0.99;   // a pass that saves under 1 % of the keys ends the growth
 
 enum class Metric { Distance, Angle, Largest };  // vectors, rotations (radians), weights
 
@@ -662,7 +663,11 @@ void adjust_and_verify(const anim::Rig& rig, std::span<ReduceChannel> channels, 
       holds = holds && !(weights_error[i] > aim.weights[i]);
       keys += channels[i].kept.size();
     }
-    if (holds && keys < best->keys) *best = Snapshot{node_error, weights_error, keys, *passes, budget, wtol};
+    if (holds && keys < best->keys) {
+      const bool little = best->pass > 0 && double(keys) > kLittle * double(best->keys);
+      *best = Snapshot{node_error, weights_error, keys, *passes, budget, wtol};
+      if (little) break;  // more budget saves too few keys to pay for another pass
+    }
     if (*passes >= kMaxPasses) break;
     std::vector<double> shrink(nodes, 1);
     for (size_t n = 0; n < nodes; ++n) {
