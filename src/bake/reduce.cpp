@@ -111,50 +111,68 @@ std::vector<float> truth_at(const ReduceChannel& c, std::span<const double> prob
   return v;
 }
 
-// The value the segment of kept candidates a..b plays at written time t (glTF Appendix C).
-void play_segment(const ReduceChannel& c, size_t a, size_t b, double t, bool other_form, float* out) {
-  const int w = c.curve->width;
-  const bool rotation = c.curve->kind == interp::Kind::Rotation;
-  const double t0 = c.times[a], t1 = c.times[b], h = t1 - t0, s = std::clamp((t - t0) / h, 0.0, 1.0);
-  double q[64];
-  const size_t stride = c.output == Interpolation::CubicSpline ? 3 * size_t(w) : size_t(w);
-  const size_t at = c.output == Interpolation::CubicSpline ? size_t(w) : 0;
-  const float* va = &c.values[a * stride + at];
-  const float* vb = &c.values[b * stride + at];
-  if (c.output == Interpolation::Step) {
-    std::memcpy(out, s < 1 ? va : vb, sizeof(float) * size_t(w));
-    return;
-  }
-  if (c.output == Interpolation::CubicSpline) {
-    // glTF Appendix C: (2s^3-3s^2+1) v_a + (s^3-2s^2+s) h b_a + (-2s^3+3s^2) v_b + (s^3-s^2) h a_b
-    const float* out_a = &c.values[a * stride + 2 * size_t(w)];
-    const float* in_b = &c.values[b * stride];
-    const double s2 = s * s, s3 = s2 * s;
-    for (int k = 0; k < w; ++k)
-      q[k] = (2 * s3 - 3 * s2 + 1) * va[k] + (s3 - 2 * s2 + s) * h * out_a[k] + (-2 * s3 + 3 * s2) * vb[k] +
-             (s3 - s2) * h * in_b[k];
-  } else if (rotation) {
-    // Shortest-path slerp (glTF Appendix C).
-    double d = 0;
-    for (int k = 0; k < 4; ++k) d += double(va[k]) * vb[k];
-    const double sign = d < 0 ? -1 : 1, cosw = std::min(1.0, std::fabs(d));
-    double wa = 1 - s, wb = s;
-    if (cosw < 1 - 1e-12) {
-      const double omega = std::acos(cosw), so = std::sin(omega);
-      wa = std::sin((1 - s) * omega) / so;
-      wb = std::sin(s * omega) / so;
+// The segment of kept candidates a..b as a glTF player plays it (Appendix C); what does not
+// change along it (its keys, and for slerp the angle between them) is found once.
+struct Segment {
+  const ReduceChannel& c;
+  int w;
+  bool rotation;
+  double t0, h;
+  const float *va, *vb, *out_a = nullptr, *in_b = nullptr;
+  double sign = 1, omega = 0, sin_omega = 0;  // slerp: shortest path, angle, its sine
+
+  Segment(const ReduceChannel& ch, size_t a, size_t b)
+      : c(ch), w(ch.curve->width), rotation(ch.curve->kind == interp::Kind::Rotation), t0(ch.times[a]),
+        h(double(ch.times[b]) - ch.times[a]) {
+    const bool cubic = c.output == Interpolation::CubicSpline;
+    const size_t stride = cubic ? 3 * size_t(w) : size_t(w), at = cubic ? size_t(w) : 0;
+    va = &c.values[a * stride + at];
+    vb = &c.values[b * stride + at];
+    if (cubic) {
+      out_a = &c.values[a * stride + 2 * size_t(w)];
+      in_b = &c.values[b * stride];
+    } else if (rotation && c.output == Interpolation::Linear) {
+      double d = 0;
+      for (int k = 0; k < 4; ++k) d += double(va[k]) * vb[k];
+      sign = d < 0 ? -1 : 1;
+      const double cosw = std::min(1.0, std::fabs(d));
+      if (cosw < 1 - 1e-12) omega = std::acos(cosw), sin_omega = std::sin(omega);
     }
-    for (int k = 0; k < 4; ++k) q[k] = wa * va[k] + sign * wb * vb[k];
-  } else {
-    for (int k = 0; k < w; ++k)
-      q[k] = other_form ? (1 - s) * va[k] + s * double(vb[k]) : va[k] + s * (double(vb[k]) - va[k]);
   }
-  if (rotation && c.output == Interpolation::CubicSpline) {  // glTF normalizes CUBICSPLINE rotations
-    const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    for (int k = 0; k < 4; ++k) q[k] = n > 0 ? q[k] / n : (k == 3 ? 1 : 0);
+
+  // The value at written time t; other_form: lerp spelled (1 - s) a + s b instead of a + s (b - a).
+  void play(double t, bool other_form, float* out) const {
+    const double s = std::clamp((t - t0) / h, 0.0, 1.0);
+    double q[64];
+    if (c.output == Interpolation::Step) {
+      std::memcpy(out, s < 1 ? va : vb, sizeof(float) * size_t(w));
+      return;
+    }
+    if (c.output == Interpolation::CubicSpline) {
+      // glTF Appendix C: (2s^3-3s^2+1) v_a + (s^3-2s^2+s) h b_a + (-2s^3+3s^2) v_b + (s^3-s^2) h a_b
+      const double s2 = s * s, s3 = s2 * s;
+      for (int k = 0; k < w; ++k)
+        q[k] = (2 * s3 - 3 * s2 + 1) * va[k] + (s3 - 2 * s2 + s) * h * out_a[k] + (-2 * s3 + 3 * s2) * vb[k] +
+               (s3 - s2) * h * in_b[k];
+    } else if (rotation) {
+      // Shortest-path slerp (glTF Appendix C).
+      double wa = 1 - s, wb = s;
+      if (sin_omega > 0) {
+        wa = std::sin((1 - s) * omega) / sin_omega;
+        wb = std::sin(s * omega) / sin_omega;
+      }
+      for (int k = 0; k < 4; ++k) q[k] = wa * va[k] + sign * wb * vb[k];
+    } else {
+      for (int k = 0; k < w; ++k)
+        q[k] = other_form ? (1 - s) * va[k] + s * double(vb[k]) : va[k] + s * (double(vb[k]) - va[k]);
+    }
+    if (rotation && c.output == Interpolation::CubicSpline) {  // glTF normalizes CUBICSPLINE rotations
+      const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      for (int k = 0; k < 4; ++k) q[k] = n > 0 ? q[k] / n : (k == 3 ? 1 : 0);
+    }
+    for (int k = 0; k < w; ++k) out[k] = float(q[k]);
   }
-  for (int k = 0; k < w; ++k) out[k] = float(q[k]);
-}
+};
 
 // Whether playing candidates a..b keeps every probe between them within tol of the truth. tol 0
 // is the lossless test: each candidate between them is reproduced bit for bit by the chord (in
@@ -171,13 +189,14 @@ struct SegmentCheck {
 
   bool operator()(size_t a, size_t b) const {
     const int w = c.curve->width;
+    const Segment seg(c, a, b);
     float played[64], other[64];
     if (tol == 0) {
       const size_t stride = c.output == Interpolation::CubicSpline ? 3 * size_t(w) : size_t(w);
       for (size_t k = a + 1; k < b; ++k) {
         const float* want = &c.values[k * stride];
-        play_segment(c, a, b, c.times[k], false, played);
-        play_segment(c, a, b, c.times[k], true, other);
+        seg.play(c.times[k], false, played);
+        seg.play(c.times[k], true, other);
         // A CUBICSPLINE key is removable losslessly only where nothing moves: zero tangents.
         if (c.output == Interpolation::CubicSpline)
           for (int i = 0; i < w; ++i)
@@ -189,7 +208,7 @@ struct SegmentCheck {
       return true;
     }
     for (size_t p = at[a] + 1; p < at[b]; ++p) {
-      play_segment(c, a, b, probes[p] - shift, false, played);
+      seg.play(probes[p] - shift, false, played);
       if (!within(metric, played, &truth[p * size_t(w)], w, limit)) return false;
     }
     return true;
@@ -527,12 +546,10 @@ struct WorldCheck {
     const size_t nodes = rig.nodes.size();
     for (size_t k = 0; k < times.size(); ++k)
       for (size_t n = 0; n < nodes; ++n) {
-        const glm::dmat4 a(pt[k].world[n]), b(pw[k].world[n]);
+        // A p - B p = (A - B) p: one product per point.
+        const glm::dmat4 delta = glm::dmat4(pt[k].world[n]) - glm::dmat4(pw[k].world[n]);
         double d = 0;
-        for (int j = 0; j < 4; ++j) {
-          const glm::dvec4 p(sens.points[n * 4 + j], 1);
-          d = std::max(d, glm::length(glm::dvec3(a * p) - glm::dvec3(b * p)));
-        }
+        for (int j = 0; j < 4; ++j) d = std::max(d, glm::length(glm::dvec3(delta * glm::dvec4(sens.points[n * 4 + j], 1))));
         e[k * nodes + n] = float(d);
         (*node_error)[n] = std::max((*node_error)[n], d);
       }
