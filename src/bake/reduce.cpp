@@ -22,11 +22,11 @@ constexpr size_t kChunk = 512;   // probe times composed at once in the world ch
 constexpr int kPeaks = 3;          // a node's local maxima refined between probes
 constexpr double kPeakShare = 0.9; // of them, those within this share of the node's largest
 constexpr int kRounds = 4;         // bisection rounds on each (the bracket shrinks 16 times)
-constexpr int kLadder = 3;         // budgets D, D / 4, D / 16 (and a floor) tried per node for the first split
+constexpr int kLadder = 3;         // budgets D, D / 4 (and a floor) tried per node for the first split
 // The reduction aims at this share of the bound: what it measures between probes may still sit a
 // little under a player's peak.
 constexpr double kMargin = 0.99;
-constexpr double kLittle = 0.99;   // a pass that saves under 1 % of the keys ends the growth
+constexpr double kLittle = 0.98;   // a pass that saves under 2 % of the keys ends the growth
 
 enum class Metric { Distance, Angle, Largest };  // vectors, rotations (radians), weights
 
