@@ -1,7 +1,8 @@
 // Key reduction against a world-space bound: per channel a greedy farthest reach over its
 // candidates (the tolerance comes from its node's budget and how far that node's subtree reaches),
 // then the written result composed down the hierarchy and checked; budgets shrink where a node is
-// still over the bound, and those channels are reduced again.
+// still over the bound, and those channels are reduced again. The first budgets split the bound
+// along each path from a root where trial reductions say it saves the most keys.
 #include "bake/reduce.h"
 
 #include <algorithm>
@@ -22,7 +23,7 @@ constexpr size_t kChunk = 512;   // probe times composed at once in the world ch
 constexpr int kPeaks = 3;          // a node's local maxima refined between probes
 constexpr double kPeakShare = 0.9; // of them, those within this share of the node's largest
 constexpr int kRounds = 4;         // bisection rounds on each (the bracket shrinks 16 times)
-constexpr int kLadder = 3;         // budgets D, D / 4 (and a floor) tried per node for the first split
+constexpr int kLadder = 3;         // budgets D, D / 4, D / 16 (and a floor) tried per node for the first split
 // The reduction aims at this share of the bound: what it measures between probes may still sit a
 // little under a player's peak.
 constexpr double kMargin = 0.99;

@@ -7,10 +7,12 @@
 // The virtual points of a node (as in animation compressors such as ACL) are its origin and the
 // three points along its local axes that lie at world distance L from it at rest. Each node gets a
 // budget; its translation, rotation and scale channels share it (so they are reduced together,
-// not against separate tolerances that add up unseen); the written result is then played back and
-// composed down the hierarchy, and where a node is off by more than the bound the budgets of that
-// node and its ancestors shrink and their channels are reduced again. Morph weights have their
-// own absolute bound.
+// not against separate tolerances that add up unseen), and the budgets along any path from a root
+// first add up to the bound, split where trial reductions say they save the most keys. The written
+// result is then played back and composed down the hierarchy (probed densely, each node's peaks
+// bisected between probes), and where a node is off by more than the bound the budgets of that
+// node and its ancestors shrink and their channels are reduced again; the pass that held with the
+// fewest keys is the one written. Morph weights have their own absolute bound.
 #include <cstdint>
 #include <span>
 #include <string>
