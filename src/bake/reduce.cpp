@@ -582,8 +582,12 @@ struct WorldCheck {
 // chain's root sway, amplified along the chain, takes most of it when its links keep their own
 // keys anyway). Then whatever a path leaves goes to its nodes, those with the most keys first.
 template <class KeysOn>
-std::vector<double> first_budgets(const anim::Rig& rig, const std::vector<std::vector<size_t>>& own, double D, KeysOn keys_on) {
+std::vector<double> first_budgets(const anim::Rig& rig, std::span<const ReduceChannel> channels, double D, KeysOn keys_on) {
   const size_t nodes = rig.nodes.size();
+  std::vector<std::vector<size_t>> own(nodes);  // per node: its TRS channels that move
+  for (size_t i = 0; i < channels.size(); ++i)
+    if (channels[i].track->path != anim::Path::Weights && !channels[i].dropped && moves(channels[i]))
+      own[size_t(channels[i].track->node)].push_back(i);
   std::vector<int> depth(nodes, 0);  // nodes with a budget on the path from the root, itself included
   int deepest = 1;
   for (int n : rig.order) {
@@ -649,6 +653,31 @@ struct Targets {
   std::vector<double> node, weights;
 };
 
+// The aims, from the unreduced bake's figures: the bound with its margin, or what that bake
+// itself shows where it is further off. *held: whether the unreduced bake keeps the bound.
+Targets aims(const ReduceSettings& s, const std::vector<double>& node_error, const std::vector<double>& weights_error,
+             bool* held) {
+  Targets aim{std::vector<double>(node_error.size()), std::vector<double>(weights_error.size())};
+  for (size_t n = 0; n < node_error.size(); ++n) {
+    // Lossless TRS (bound 0) is exact by construction; only the weights are verified then.
+    aim.node[n] = s.max_error > 0 ? std::max(kMargin * s.max_error, node_error[n]) : INFINITY;
+    if (node_error[n] > s.max_error) *held = false;
+  }
+  for (size_t i = 0; i < weights_error.size(); ++i) {
+    aim.weights[i] = std::max(kMargin * s.max_error_weights, weights_error[i]);
+    if (weights_error[i] > s.max_error_weights) *held = false;
+  }
+  return aim;
+}
+
+bool holds(const Targets& aim, const std::vector<double>& node_error, const std::vector<double>& weights_error) {
+  for (size_t n = 0; n < node_error.size(); ++n)
+    if (node_error[n] > aim.node[n]) return false;
+  for (size_t i = 0; i < weights_error.size(); ++i)
+    if (weights_error[i] > aim.weights[i]) return false;
+  return true;
+}
+
 // The pass that held with the fewest keys: its figures and what it reduced with (a channel's
 // reduction is a function of its tolerance, so the keys come back by reducing again).
 struct Snapshot {
@@ -674,14 +703,9 @@ void adjust_and_verify(const anim::Rig& rig, std::span<ReduceChannel> channels, 
     for (size_t i = 0; i < count; ++i)
       if (dirty[i]) reduce(i, false);
     check();
-    bool holds = true;
     size_t keys = 0;
-    for (size_t n = 0; n < nodes; ++n) holds = holds && !(node_error[n] > aim.node[n]);
-    for (size_t i = 0; i < count; ++i) {
-      holds = holds && !(weights_error[i] > aim.weights[i]);
-      keys += channels[i].kept.size();
-    }
-    if (holds && keys < best->keys) {
+    for (const ReduceChannel& c : channels) keys += c.kept.size();
+    if (keys < best->keys && holds(aim, node_error, weights_error)) {
       const bool little = best->pass > 0 && double(keys) > kLittle * double(best->keys);
       *best = Snapshot{node_error, weights_error, keys, *passes, budget, wtol};
       if (little) break;  // more budget saves too few keys to pay for another pass
@@ -856,28 +880,14 @@ bool ReduceJob::run() const {
     Sensitivity learnt = sens;
     check(&learnt);
     sens = std::move(learnt);
-    Targets aim{std::vector<double>(nodes), std::vector<double>(count)};
-    for (size_t n = 0; n < nodes; ++n) {
-      // Lossless TRS (bound 0) is exact by construction; only the weights are verified then.
-      aim.node[n] = s.max_error > 0 ? std::max(kMargin * s.max_error, node_error[n]) : INFINITY;
-      if (node_error[n] > s.max_error) r.held = false;
-    }
-    for (size_t i = 0; i < count; ++i) {
-      aim.weights[i] = std::max(kMargin * s.max_error_weights, weights_error[i]);
-      if (weights_error[i] > s.max_error_weights) r.held = false;
-    }
-    if (s.max_error > 0) {
-      std::vector<std::vector<size_t>> own(nodes);
-      for (size_t i = 0; i < count; ++i)
-        if (channels[i].track->path != anim::Path::Weights && !channels[i].dropped && moves(channels[i]))
-          own[size_t(channels[i].track->node)].push_back(i);
-      budget = first_budgets(*rig, own, s.max_error, [&](size_t i, const std::vector<double>& levels) {
+    const Targets aim = aims(s, node_error, weights_error, &r.held);
+    if (s.max_error > 0)
+      budget = first_budgets(*rig, channels, s.max_error, [&](size_t i, const std::vector<double>& levels) {
         const ChannelTruth t = channel_truth(channels[i], true);
         std::vector<size_t> keys;
         for (double l : levels) keys.push_back(reduce_channel(channels[i], t, tolerance_at(i, l), s.shift).size());
         return keys;
       });
-    }
     Snapshot best{node_error, weights_error, 0, 0, {}, {}};  // the unreduced bake: within aim by definition
     for (const ReduceChannel& c : channels) best.keys += c.kept.size();
     adjust_and_verify(*rig, channels, s.max_error, reduce, check, budget, wtol, aim, node_error, weights_error, &best,
@@ -894,10 +904,7 @@ bool ReduceJob::run() const {
     if (s.max_error > 0 && share_source_timelines(channels)) {
       const std::vector<double> before_nodes = node_error, before_weights = weights_error;
       check();
-      bool holds = true;
-      for (size_t n = 0; n < nodes; ++n) holds = holds && !(node_error[n] > aim.node[n]);
-      for (size_t i = 0; i < count; ++i) holds = holds && !(weights_error[i] > aim.weights[i]);
-      if (!holds) {
+      if (!holds(aim, node_error, weights_error)) {
         for (size_t i = 0; i < count; ++i)
           if (!channels[i].dropped) reduce(i, used[i] < 0);
         node_error = before_nodes;
