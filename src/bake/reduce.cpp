@@ -327,6 +327,27 @@ void write_kept(ReduceChannel& c, std::span<const float> decoded = {}, bool deco
   if (c.curve->kind == interp::Kind::Rotation) align_rotations(c.written, c.output);
 }
 
+// The channel's keys at tolerance tol (-1: every candidate, the unreduced bake), written as a
+// player decodes them; a lossless reduction (tol 0) judges the decoded values.
+void reduce_and_write(ReduceChannel& c, double tol, double shift) {
+  c.kept.clear();
+  c.written.clear();
+  if (tol < 0) {
+    for (size_t k = 0; k < c.samples.size(); ++k) c.kept.push_back(uint32_t(k));
+    write_kept(c);
+  } else if (tol == 0 && c.output != Interpolation::Step) {
+    bool filtered = false;
+    const std::vector<float> decoded = decoded_candidates(c, &filtered);
+    ReduceChannel view = c;
+    view.values = decoded;
+    c.kept = reduce_channel(view, 0, shift);
+    write_kept(c, decoded, filtered);
+  } else {
+    c.kept = reduce_channel(c, tol, shift);
+    write_kept(c);
+  }
+}
+
 // What a node's error means for each of its channels.
 // The rest pose gives them first; the unreduced bake's check then raises reach and parent_gain to
 // what the animation itself shows (a rig whose nodes all sit at the origin at rest has long levers
@@ -837,26 +858,9 @@ bool ReduceJob::run() const {
   // current tolerance, judged on the decoded values when lossless.
   std::vector<double> used(count, -1);  // the tolerance each channel's keys come from (-1: all kept)
   auto reduce = [&](size_t i, bool keep_all) {
-    ReduceChannel& c = channels[i];
-    c.kept.clear();
-    c.written.clear();
-    if (c.dropped) return;
-    const double tol = tolerance(i);
-    used[i] = keep_all ? -1 : tol;
-    if (keep_all) {
-      for (size_t k = 0; k < c.samples.size(); ++k) c.kept.push_back(uint32_t(k));
-      write_kept(c);
-    } else if (tol == 0 && c.output != Interpolation::Step) {
-      bool filtered = false;
-      const std::vector<float> decoded = decoded_candidates(c, &filtered);
-      ReduceChannel view = c;
-      view.values = decoded;
-      c.kept = reduce_channel(view, 0, s.shift);
-      write_kept(c, decoded, filtered);
-    } else {
-      c.kept = reduce_channel(c, tol, s.shift);
-      write_kept(c);
-    }
+    if (channels[i].dropped) return;
+    used[i] = keep_all ? -1 : tolerance(i);
+    reduce_and_write(channels[i], used[i], s.shift);
   };
   std::vector<double> node_error, weights_error;
   const std::vector<double> probes = world_probes(channels);
