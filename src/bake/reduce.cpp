@@ -460,7 +460,7 @@ struct WorldCheck {
   const Sensitivity& sens;
   std::span<ReduceChannel> channels;
   double shift;
-  double floor;                  // a node's peaks below this are not refined (they matter to nobody's bound)
+  double floor;                  // a node's peaks below this, and below half the largest, are not refined
   bool smooth;                   // some channel may peak inside its candidate intervals: refine peaks
   Sensitivity* learn = nullptr;  // raise its reach and parent gain to the truth's at every probe
 
@@ -492,9 +492,11 @@ struct WorldCheck {
     const size_t nodes = rig.nodes.size();
     std::vector<Peak> peaks;
     std::vector<std::pair<float, size_t>> local;
+    // Near the bound for its verdict, near the largest for the report's figure.
+    const double least = std::min(floor, 0.5 * *std::max_element(node_error->begin(), node_error->end()));
     for (size_t n = 0; n < nodes; ++n) {
       const double top = (*node_error)[n];
-      if (!(top > floor)) continue;
+      if (!(top > least)) continue;
       local.clear();
       for (size_t p = 1; p + 1 < probes.size(); ++p) {
         const float v = e[p * nodes + n], l = e[(p - 1) * nodes + n], r = e[(p + 1) * nodes + n];
