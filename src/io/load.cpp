@@ -23,6 +23,7 @@
 #include "io/document.h"
 #include "io/error.h"
 #include "io/json_util.h"
+#include "io/meshopt.h"
 #include "io/uri.h"
 
 namespace fs = std::filesystem;
@@ -379,12 +380,12 @@ struct Loader {
     if (v.rfind("2.", 0) != 0) fail(file, "asset.version", "\"" + v + "\" is not glTF 2.x");
   }
 
-  // A required extension changes how the file must be read. gltf-bake reads the geometry and
-  // animation ones it knows; one that compresses buffer data would be read as garbage, so it is
-  // refused; any other is passed through as it is, with a warning.
+  // A required extension changes how the file must be read. gltf-bake reads the geometry,
+  // animation and compression ones it knows; any other is passed through as it is, with a warning.
   void check_required_extensions() {
     static const char* const kRead[] = {"KHR_draco_mesh_compression", "KHR_mesh_quantization", "KHR_texture_transform",
-                                        "KHR_animation_pointer", "KHR_materials_unlit", "KHR_lights_punctual"};
+                                        "KHR_animation_pointer",      "KHR_materials_unlit",   "KHR_lights_punctual",
+                                        "EXT_meshopt_compression",    "KHR_meshopt_compression"};
     const Json* req = member(doc.json, "extensionsRequired");
     if (!req) return;
     if (!req->is_array()) fail(file, "extensionsRequired", "not an array");
@@ -392,9 +393,6 @@ struct Loader {
       const Json& e = (*req)[i];
       if (!e.is_string()) fail(file, "extensionsRequired[" + std::to_string(i) + "]", "not a string");
       const std::string name = e.get<std::string>();
-      if (name == "EXT_meshopt_compression" || name == "KHR_meshopt_compression")
-        fail(file, "extensionsRequired[" + std::to_string(i) + "]",
-             name + " compresses buffer data, which gltf-bake cannot read (decode it first, e.g. gltfpack without -c)");
       bool known = name.rfind("KHR_materials_", 0) == 0;
       for (const char* k : kRead) known = known || name == k;
       if (!known)
@@ -403,17 +401,42 @@ struct Loader {
     }
   }
 
+  // EXT_meshopt_compression's fallback buffers are not read: one flagged `fallback: true`, or one
+  // without a URI (outside a GLB's BIN chunk) in a file that uses the extension. Only compressed
+  // bufferViews may name them; decode_meshopt_views fills them with what those views decode to.
+  std::vector<char> no_data = {};
+  std::vector<uint64_t> declared = {};  // every buffer's byteLength
+
+  bool meshopt_fallback(const Json& buf, size_t i) const {
+    const Json* exts = member(buf, "extensions");
+    for (const char* name : kMeshoptExtensions)
+      if (const Json* e = exts ? member(*exts, name) : nullptr)
+        if (const Json* flag = member(*e, "fallback"); flag && *flag == true) return true;
+    if (member(buf, "uri") || (doc.glb && i == 0 && has_glb_bin)) return false;
+    const Json* used = member(doc.json, "extensionsUsed");
+    for (const char* name : kMeshoptExtensions)
+      if (used && used->is_array() && std::find(used->begin(), used->end(), Json(name)) != used->end()) return true;
+    return false;
+  }
+
   void read_buffers() {
     const Json* buffers = member(doc.json, "buffers");
     size_t count = buffers ? array_size(*buffers, file, "buffers") : 0;
     doc.buffers.resize(count);
+    no_data.assign(count, 0);
+    declared.assign(count, 0);
     for (size_t i = 0; i < count; ++i) {
       std::string place = "buffers[" + std::to_string(i) + "]";
       const Json& buf = (*buffers)[i];
       if (!buf.is_object()) fail(file, place, "not an object");
       uint64_t byte_length = get_uint(buf, "byteLength", file, place, true);
+      declared[i] = byte_length;
       const Json* uri = member(buf, "uri");
       std::span<const uint8_t> bytes;
+      if (meshopt_fallback(buf, i)) {
+        no_data[i] = 1;
+        continue;
+      }
       if (!uri) {
         if (!(doc.glb && i == 0 && has_glb_bin))
           fail(file, place, doc.glb && i == 0 ? "the GLB has no BIN chunk for this buffer" : "has no uri");
@@ -458,9 +481,10 @@ struct Loader {
       if (buffer >= doc.buffers.size()) fail(file, place + ".buffer", "index " + std::to_string(buffer) + " is out of range");
       uint64_t offset = get_uint(v, "byteOffset", file, place, false);
       uint64_t length = get_uint(v, "byteLength", file, place, true);
-      if (offset > doc.buffers[buffer].size() || length > doc.buffers[buffer].size() - offset)
+      const uint64_t size = no_data[buffer] ? declared[buffer] : doc.buffers[buffer].size();
+      if (offset > size || length > size - offset)
         fail(file, place, "bytes " + std::to_string(offset) + ".." + std::to_string(offset + length) + " run past the end of buffer " +
-                              std::to_string(buffer) + " (" + std::to_string(doc.buffers[buffer].size()) + " bytes)");
+                              std::to_string(buffer) + " (" + std::to_string(size) + " bytes)");
       if (const Json* stride = member(v, "byteStride")) {
         if (!stride->is_number_unsigned() || stride->get<uint64_t>() < 4 || stride->get<uint64_t>() > 252)
           fail(file, place + ".byteStride", "must be an integer from 4 to 252");
@@ -695,6 +719,7 @@ Document load(const std::string& path, const LoadOptions& options) {
   loader.check_required_extensions();
   loader.read_buffers();
   loader.check_buffer_views();
+  decode_meshopt_views(doc, loader.no_data);
   loader.read_images();
   // Every command checks Draco data, even those that copy it untouched: a broken stream is a
   // broken file, and tinygltf would skip it silently.

@@ -1,7 +1,8 @@
 #pragma once
 // EXT_meshopt_compression (and KHR_meshopt_compression, the same bitstream) through Debian's
-// libmeshoptimizer: decoding a compressed bufferView for reading, encoding new animation data for
-// writing, and the quaternion filter's exact round trip so a bake can measure what players decode.
+// libmeshoptimizer: decoding every compressed bufferView when a file is loaded, encoding new
+// animation data for writing, and the quaternion filter's exact round trip so a bake can measure
+// what players decode.
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -20,12 +21,29 @@ struct MeshoptView {
   std::string filter = "NONE";                // NONE, OCTAHEDRAL, QUATERNION or EXPONENTIAL
 };
 
+// The extension names that carry this bitstream, in the order a view's extensions are searched.
+inline constexpr const char* kMeshoptExtensions[] = {"EXT_meshopt_compression", "KHR_meshopt_compression"};
+
 // Reads the extension object of bufferViews[index] ("" on success, else the problem).
 std::string parse_meshopt_view(const Json& extension, MeshoptView* out);
 
-// Decodes count * stride bytes into *out. "" on success, else the problem (never a crash: the
-// decoder checks its input). The decoded size is bounded by the caller before allocating.
-std::string decode_meshopt(const MeshoptView& view, std::span<const uint8_t> compressed, std::vector<uint8_t>* out);
+// The fewest compressed bytes that can hold view.count elements in view.mode (the bitstream's
+// header, fixed tail and the least each element or group costs, Appendix A of the extension), so a
+// count is checked against the bytes the file holds before anything is allocated.
+uint64_t meshopt_min_bytes(const MeshoptView& view);
+
+// Decodes view.count * view.stride bytes into out (exactly that size) and applies the filter
+// after checking that its input is what the filter is specified for. "" on success, else the
+// problem (never a crash: the decoder checks its input).
+std::string decode_meshopt(const MeshoptView& view, std::span<const uint8_t> compressed, std::span<uint8_t> out);
+
+// Load step, after buffers and plain bufferView ranges are checked: every compressed bufferView
+// is decoded into the buffer its plain view names, at its byteOffset, so accessors, meshes and
+// the writer read decoded data as from any buffer. no_data[i] marks buffers left unread (fallback
+// buffers, which only compressed views may name; the loader checked plain views' ranges against
+// their declared byteLength). Each decoded buffer counts against doc's memory bound. Throws
+// io::Error naming bufferViews[i].
+void decode_meshopt_views(Document& doc, std::span<const char> no_data);
 
 // ATTRIBUTES-mode encoding of count elements of stride bytes (stride a multiple of 4, at most 256).
 std::vector<uint8_t> encode_meshopt_attributes(std::span<const uint8_t> data, size_t count, size_t stride);
