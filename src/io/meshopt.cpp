@@ -77,7 +77,10 @@ T load(const uint8_t* p) {
 }
 
 // Appendix B: decoding input outside what each filter specifies is undefined (a division by a
-// zero "one", exponents past +-100), so such an element is refused, not decoded into garbage.
+// zero "one", a component past 1.0), so such an element is refused, not decoded into garbage.
+// Exponents: the spec asks encoders for [-100, 100], but libmeshoptimizer 0.18's own encoder
+// writes down to -123 for zeros and tiny values; refused are those whose 2^e has no float
+// exponent, which the decoder would wrap into unrelated values.
 std::string check_filter_input(const MeshoptView& v, std::span<const uint8_t> data) {
   for (size_t i = 0; i < v.count; ++i) {
     const uint8_t* p = data.data() + i * v.stride;
@@ -96,7 +99,7 @@ std::string check_filter_input(const MeshoptView& v, std::span<const uint8_t> da
     } else if (v.filter == "EXPONENTIAL") {
       for (size_t c = 0; c < v.stride / 4; ++c) {
         const int e = load<int32_t>(p + 4 * c) >> 24;
-        if (e < -100 || e > 100) return at + "an exponent lies outside [-100, 100]";
+        if (e < -127 || e > 127) return at + "an exponent lies outside [-127, 127]";
       }
     }
   }
