@@ -19,3 +19,13 @@ foreach(room math io anim bake render)
     target_link_libraries(bench_${room} PRIVATE gb_${room} benchmark::benchmark)
   endif()
 endforeach()
+
+# Animation bytes side by side (issue 11): bake, reduction, meshopt compression and gltfpack over
+# the shared assets. Run: cmake --build build --target bench_size (docs/reduction.md has figures).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_custom_target(bench_size
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/size/bench_size.py --build ${PROJECT_BINARY_DIR}
+            --assets ${PROJECT_SOURCE_DIR}/../shared/assets
+    DEPENDS gltf-bake gltf-bake-gen USES_TERMINAL VERBATIM)
+endif()
