@@ -119,7 +119,8 @@ std::string decode_meshopt(const MeshoptView& v, std::span<const uint8_t> in, st
            " stream libmeshoptimizer " + std::to_string(MESHOPTIMIZER_VERSION / 100) + "." +
            std::to_string(MESHOPTIMIZER_VERSION % 100) + " reads";
   if (rc == -2) return "the compressed data ends before " + std::to_string(v.count) + " elements are decoded (truncated, or a wrong count or byteStride)";
-  if (rc == -3) return "the compressed data goes on after " + std::to_string(v.count) + " elements (a wrong count, byteStride or byteLength)";
+  if (rc == -3)
+    return "the compressed data's length does not match " + std::to_string(v.count) + " elements (truncated, or a wrong count or byteLength)";
   if (rc != 0) return "the compressed data does not decode (meshopt error " + std::to_string(rc) + ")";
   if (std::string why = check_filter_input(v, out); !why.empty()) return why;
   if (v.filter == "OCTAHEDRAL") meshopt_decodeFilterOct(out.data(), v.count, v.stride);

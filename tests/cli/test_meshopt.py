@@ -621,5 +621,50 @@ class Malformed(unittest.TestCase):
             self.assertLess(peak, 48 * 1024, "peak %d KiB" % peak)
 
 
+class DocsExamples(unittest.TestCase):
+    """Every gltf-bake line of docs/reduction.md's sh blocks runs as written (from a folder with
+    data/samples/swing.glb), and prints what the page says it prints."""
+
+    def test_examples_run(self):
+        import re
+        import shlex
+        with open(os.path.join(gbtest.SOURCE, "docs", "reduction.md")) as f:
+            text = f.read()
+        lines = [l for block in re.findall(r"```sh\n(.*?)```", text, re.S) for l in block.splitlines() if l.startswith("gltf-bake ")]
+        self.assertGreaterEqual(len(lines), 8)
+        tmp = tempfile.mkdtemp(prefix="gb_meshopt_docs_")
+        try:
+            os.makedirs(os.path.join(tmp, "data", "samples"))
+            shutil.copy(os.path.join(gbtest.SOURCE, "data", "samples", "swing.glb"), os.path.join(tmp, "data", "samples"))
+            for line in lines:
+                args = shlex.split(line)[1:]
+                p = subprocess.run([os.path.abspath(gbtest.BIN) if os.sep in gbtest.BIN else gbtest.BIN, *args], cwd=tmp,
+                                   capture_output=True, text=True, timeout=300)
+                self.assertEqual(p.returncode, 0, (line, p.stderr))
+                summary = p.stdout + p.stderr
+                if "--report -" in line:
+                    report = json.loads(p.stdout)
+                    a = report["animations"][0]
+                    self.assertTrue(a["bound_held"])
+                    self.assertLessEqual(a["max_world_error"], a["max_error_bound"])
+                    for key in ("max_world_error_node",):
+                        self.assertIn(key, a)
+                    for c in a["channels"]:
+                        for key in ("candidates", "output_keys", "world_error"):
+                            self.assertIn(key, c)
+                    continue
+                if "--fps 25" in line:
+                    self.assertIn("cuts the source's corners", summary)
+                elif "--max-error" in line:
+                    self.assertIn("reduced from", summary)
+                if "--compress meshopt" in line:
+                    out = os.path.join(tmp, args[args.index("-o") + 1])
+                    self.assertIn(EXT, read_glb(out)[0]["extensionsRequired"])
+                    rc, _, err = gbtest.run("sample", out)
+                    self.assertEqual(rc, 0, err)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 if __name__ == "__main__":
     unittest.main()
