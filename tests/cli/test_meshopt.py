@@ -266,7 +266,8 @@ def generated_assets():
 
 
 def shared_assets():
-    found = [p for p in gbtest.shared_assets() if "glTF-Draco" not in p]  # Draco variants: the same animation
+    # Draco and embedded variants hold the same animation as the file beside them.
+    found = [p for p in gbtest.shared_assets() if "glTF-Draco" not in p and "glTF-Embedded" not in p]
     if not found:
         raise unittest.SkipTest("shared assets absent (GB_SHARED_ASSETS)")
     return found
