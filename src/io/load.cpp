@@ -559,8 +559,12 @@ struct Loader {
     Json buffers = Json::array();
     for (size_t i = 0; i < doc.buffers.size(); ++i) {
       const std::string name = "gb-buffer-" + std::to_string(i);
-      external[tinygltf_path(name)] = External{"", doc.buffers[i], true};
-      buffers.push_back({{"byteLength", doc.buffers[i].size()}, {"uri", name}});
+      // A fallback buffer no compressed view decodes into has no bytes; tinygltf refuses an
+      // empty file, and no view reads it, so one zero byte stands in.
+      static const uint8_t kNothing[1] = {0};
+      const auto bytes = doc.buffers[i].empty() ? std::span<const uint8_t>(kNothing) : doc.buffers[i];
+      external[tinygltf_path(name)] = External{"", bytes, true};
+      buffers.push_back({{"byteLength", bytes.size()}, {"uri", name}});
     }
     out["buffers"] = std::move(buffers);
     if (!options.images && out.contains("images"))  // kept for their count; nothing is read

@@ -447,6 +447,24 @@ class GltfpackInput(unittest.TestCase):
                 self.assertLessEqual(mesh_streams(c), mesh_streams(baked))
                 self.assertGreater(len(mesh_streams(c)), 0)
 
+    def test_render_reads_compressed_meshes(self):
+        """render draws a -cc file (meshes through the octahedral filter, indices through the
+        triangle codec), also with a fallback buffer that no view decodes into."""
+        src = self.sources()[0]
+        cc = self.pack(src, "cc.glb", "-cc")
+        doc, binary = read_glb(cc)
+        doc["buffers"].append({"byteLength": 100, "extensions": {EXT: {"fallback": True}}})
+        extra = os.path.join(self.dir, "extra.glb")
+        write_glb(extra, doc, binary)
+        for f in (cc, extra):
+            png = os.path.join(self.dir, "sheet.png")
+            rc, _, err = gbtest.run("render", f, "-o", png, "-q", "--frames", "2")
+            if rc != 0 and "OSMesa" in err:
+                self.skipTest("no OSMesa: " + err.strip())
+            self.assertEqual(rc, 0, (f, err))
+            with open(png, "rb") as fh:
+                self.assertEqual(fh.read(8), b"\x89PNG\r\n\x1a\n")
+
     def test_cc_filters_within_their_bounds(self):
         """-cc adds the quaternion filter for rotations and the exponential one for translations
         and scales: within the quaternion bound of K (read from each key) and half a step of 2^e."""
