@@ -447,6 +447,29 @@ class GltfpackInput(unittest.TestCase):
                 self.assertLessEqual(mesh_streams(c), mesh_streams(baked))
                 self.assertGreater(len(mesh_streams(c)), 0)
 
+    def test_cf_fallback_file_is_not_needed(self):
+        """-cf writes the uncompressed data into a fallback .bin and leaves the extension
+        optional: the compressed views are what is read, so the fallback file may be absent, and
+        it is no dependency."""
+        src = self.sources()[0]
+        plain = self.pack(src, "plain.glb")
+        os.makedirs(os.path.join(self.dir, "cf"))
+        cf = self.pack(src, os.path.join("cf", "a.gltf"), "-cf")
+        with open(cf) as f:
+            doc = json.load(f)
+        self.assertNotIn(EXT, doc.get("extensionsRequired", []))
+        fallback = [b["uri"] for b in doc["buffers"] if b.get("extensions", {}).get(EXT, {}).get("fallback")]
+        self.assertEqual(len(fallback), 1)
+        want = sample_rows(plain)[0]
+        self.assertEqual(sample_rows(cf)[0], want)
+        os.remove(os.path.join(self.dir, "cf", fallback[0]))
+        self.assertEqual(sample_rows(cf)[0], want)
+        dep = os.path.join(self.dir, "b.d")
+        rc, _, err = gbtest.run("bake", cf, "-o", os.path.join(self.dir, "b.glb"), "-q", "--depfile", dep)
+        self.assertEqual(rc, 0, err)
+        with open(dep) as f:
+            self.assertNotIn(fallback[0], f.read())
+
     def test_render_reads_compressed_meshes(self):
         """render draws a -cc file (meshes through the octahedral filter, indices through the
         triangle codec), also with a fallback buffer that no view decodes into."""
