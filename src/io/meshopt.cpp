@@ -115,9 +115,9 @@ std::string decode_meshopt(const MeshoptView& v, std::span<const uint8_t> in, st
   else if (v.mode == "TRIANGLES") rc = meshopt_decodeIndexBuffer(out.data(), v.count, v.stride, in.data(), in.size());
   else rc = meshopt_decodeIndexSequence(out.data(), v.count, v.stride, in.data(), in.size());
   if (rc == -1)
-    return "the compressed data's header byte " + std::to_string(in.empty() ? 0 : in[0]) + " is not that of a " + v.mode +
-           " stream libmeshoptimizer " + std::to_string(MESHOPTIMIZER_VERSION / 100) + "." +
-           std::to_string(MESHOPTIMIZER_VERSION % 100) + " reads";
+    return "the compressed data's header byte " + std::to_string(in.empty() ? 0 : in[0]) + " is not one libmeshoptimizer " +
+           std::to_string(MESHOPTIMIZER_VERSION / 100) + "." + std::to_string(MESHOPTIMIZER_VERSION % 100) + " reads for " +
+           v.mode;
   if (rc == -2) return "the compressed data ends before " + std::to_string(v.count) + " elements are decoded (truncated, or a wrong count or byteStride)";
   if (rc == -3)
     return "the compressed data's length does not match " + std::to_string(v.count) + " elements (truncated, or a wrong count or byteLength)";
