@@ -1,22 +1,38 @@
 #!/usr/bin/env python3
-"""End-to-end benchmark: gltf-bake bake --fps 30 against gltfpack -af 30 on the animation-heavy GLB
-of the project's generator (about 100 nodes x T/R/S x 12,000 LINEAR keys at 120 fps, ~45 MiB).
+"""End-to-end benchmark of `gltf-bake bake --fps 30` on the generator's animation-heavy GLB (100
+nodes x T/R/S x 12,000 LINEAR keys at 120 fps, ~45 MiB): every curve mode side by side in one run,
+each with and without --report, against `cp` of the input (and gltfpack -af 30 when installed).
 
-Runs the two tools alternately (so machine noise hits both alike), reports the median wall time
-of each, their ratio, and each one's peak resident memory (from wait4's rusage, like
-/usr/bin/time -v's "Maximum resident set size"), plus the input size for the 1.5x memory goal.
-Prints figures only; it asserts nothing.
+The commands run in alternation, N rounds (so machine noise hits all alike, each round in a
+rotated order), after one warm-up each (the input sits in the page cache). Per row: the median
+wall time, its ratio to the faithful bake (auto, no --report), the instructions the process
+executes in user space (valgrind --tool=callgrind, deterministic; the kernel's share, page
+faults, write and fsync, is not in it, and `cp` is mostly kernel), peak resident memory, and the
+issue's target with PASS or MISS:
+  faithful               <= 1.0 x cp
+  every other mode       <= 2.0 x faithful
+  any mode with --report <= 3.0 x faithful
+Prints figures and the load average; asserts nothing.
 
-  bench/bake/bench_bake.py --build build [--runs 7] [--file /tmp/gb_bench.glb] [--keep]
+  bench/bake/bench_bake.py --build build [--runs 9] [--file /tmp/gb_bench.glb] [--no-instructions]
 """
 import argparse
 import os
+import re
 import shutil
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+
+MODES = [
+    ("faithful (auto)", []),
+    ("--rotation slerp", ["--rotation", "slerp"]),
+    ("--interp catmull-rom", ["--interp", "catmull-rom"]),
+    ("--rotation euler", ["--rotation", "euler"]),
+    ("--rotation bezier-sphere", ["--rotation", "bezier-sphere"]),
+]
 
 
 def measure(cmd):
@@ -32,12 +48,30 @@ def measure(cmd):
     return wall, usage.ru_maxrss
 
 
+def instructions(cmd, work):
+    """User-space instructions of one run, from callgrind's total (None without valgrind)."""
+    out = os.path.join(work, "callgrind.out")
+    p = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=" + out, *cmd],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    m = re.search(r"Collected\s*:\s*(\d+)", p.stderr)
+    if p.returncode != 0 or not m:
+        return None
+    return int(m.group(1))
+
+
+def fmt_count(n):
+    return "-" if n is None else "%.0fM" % (n / 1e6)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default="build", help="build directory holding gltf-bake and gltf-bake-gen")
-    ap.add_argument("--runs", type=int, default=7)
+    ap.add_argument("--runs", type=int, default=9, help="rounds of alternating runs (the median is printed)")
     ap.add_argument("--file", help="benchmark GLB (made with gltf-bake-gen --bench when missing)")
     ap.add_argument("--fps", default="30")
+    ap.add_argument("--modes", help="comma-separated row numbers of the modes to run (default all)")
+    ap.add_argument("--no-report-rows", action="store_true", help="leave out the --report rows")
+    ap.add_argument("--no-instructions", action="store_true", help="skip the callgrind counts")
     ap.add_argument("--gltfpack", default=shutil.which("gltfpack") or "gltfpack")
     ap.add_argument("--keep", action="store_true", help="keep the outputs")
     args = ap.parse_args()
@@ -49,39 +83,66 @@ def main():
     if not os.path.exists(src):
         subprocess.run([gen, "--bench", src], check=True)
     size = os.path.getsize(src)
-    out_bake = os.path.join(work, "bake.glb")
-    out_pack = os.path.join(work, "gltfpack.glb")
-    have_pack = shutil.which(args.gltfpack) is not None
+    have_valgrind = not args.no_instructions and shutil.which("valgrind") is not None
 
-    bake_cmd = [bake, "bake", src, "-o", out_bake, "--fps", args.fps, "-q"]
-    pack_cmd = [args.gltfpack, "-i", src, "-o", out_pack, "-af", args.fps]
-    # One warm-up each: the input is in the page cache for every measured run.
-    measure(bake_cmd)
-    if have_pack:
-        measure(pack_cmd)
-    b_wall, b_rss, p_wall, p_rss = [], [], [], []
-    for _ in range(args.runs):
-        w, r = measure(bake_cmd)
-        b_wall.append(w)
-        b_rss.append(r)
-        if have_pack:
-            w, r = measure(pack_cmd)
-            p_wall.append(w)
-            p_rss.append(r)
+    # (label, command, kind): kind "faithful", "mode", "report", "cp", "other"
+    rows = []
+    modes = MODES
+    if args.modes:
+        keep = {int(i) for i in args.modes.split(",")}
+        modes = [m for i, m in enumerate(MODES) if i == 0 or i in keep]
+    for i, (label, opts) in enumerate(modes):
+        out = os.path.join(work, "out%d.glb" % i)
+        cmd = [bake, "bake", src, "-o", out, "--fps", args.fps, "-q", *opts]
+        rows.append((label, cmd, "faithful" if i == 0 else "mode"))
+        if not args.no_report_rows:
+            rep = os.path.join(work, "report%d.json" % i)
+            rows.append((label + " --report", cmd + ["--report", rep], "report"))
+    rows.append(("cp of the input", ["cp", src, os.path.join(work, "copy.glb")], "cp"))
+    if shutil.which(args.gltfpack):
+        rows.append(("gltfpack -af " + args.fps, [args.gltfpack, "-i", src, "-o", os.path.join(work, "pack.glb"),
+                                                  "-af", args.fps], "other"))
 
-    mib = 1024.0
-    print("input            %s: %.1f MiB" % (src, size / 1048576.0))
-    print("gltf-bake bake   median %.3f s (min %.3f)  peak RSS %.1f MiB = %.2fx input  output %.1f MiB"
-          % (statistics.median(b_wall), min(b_wall), max(b_rss) / mib, max(b_rss) * 1024.0 / size,
-             os.path.getsize(out_bake) / 1048576.0))
-    if have_pack:
-        print("gltfpack -af %s  median %.3f s (min %.3f)  peak RSS %.1f MiB = %.2fx input  output %.1f MiB"
-              % (args.fps, statistics.median(p_wall), min(p_wall), max(p_rss) / mib, max(p_rss) * 1024.0 / size,
-                 os.path.getsize(out_pack) / 1048576.0))
-        print("ratio            gltf-bake / gltfpack wall = %.2f (goal <= 0.40), peak RSS goal <= 1.50x input"
-              % (statistics.median(b_wall) / statistics.median(p_wall)))
-    else:
-        print("gltfpack not found: only gltf-bake measured")
+    for _, cmd, _ in rows:  # warm-up: page cache, dynamic loader
+        measure(cmd)
+    walls = [[] for _ in rows]
+    rss = [0] * len(rows)
+    for r in range(args.runs):
+        order = list(range(len(rows)))
+        order = order[r % len(order):] + order[:r % len(order)]
+        for i in order:
+            w, m = measure(rows[i][1])
+            walls[i].append(w)
+            rss[i] = max(rss[i], m)
+    counts = [instructions(cmd, work) if have_valgrind and kind != "cp" else None for _, cmd, kind in rows]
+
+    med = [statistics.median(w) for w in walls]
+    faithful = med[0]
+    cp = med[[k for _, _, k in rows].index("cp")]
+    print("input %s: %.1f MiB; %d alternating rounds; load average %s" %
+          (src, size / 1048576.0, args.runs, " ".join("%.2f" % x for x in os.getloadavg())))
+    print("| mode | wall median | min | x faithful | instructions | x faithful | peak RSS | target | |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for i, (label, _, kind) in enumerate(rows):
+        ratio = med[i] / faithful
+        iratio = "-" if counts[i] is None or counts[0] is None else "%.2f" % (counts[i] / counts[0])
+        if kind == "faithful":
+            target, ok = "<= 1.0 x cp (%.2f x)" % (med[i] / cp), med[i] <= cp
+        elif kind == "mode":
+            target, ok = "<= 2.0 x faithful", ratio <= 2.0
+        elif kind == "report":
+            target, ok = "<= 3.0 x faithful", ratio <= 3.0
+        else:
+            target, ok = "", None
+        verdict = "" if ok is None else ("PASS" if ok else "MISS")
+        print("| %s | %.3f s | %.3f s | %.2f | %s | %s | %.0f MiB | %s | %s |" %
+              (label, med[i], min(walls[i]), ratio, fmt_count(counts[i]), iratio, rss[i] / 1024.0, target, verdict))
+    print("faithful bake: peak RSS %.2f x input (goal <= 1.50 x)" % (rss[0] * 1024.0 / size))
+    kinds = [k for _, _, k in rows]
+    if "other" in kinds:
+        print("gltf-bake / gltfpack wall = %.2f (goal <= 0.40)" % (faithful / med[kinds.index("other")]))
+    if not have_valgrind:
+        print("instructions: not counted (--no-instructions or no valgrind)")
     if args.keep:
         print("outputs kept in", work)
     else:
