@@ -322,70 +322,6 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   ab->report.channels.push_back(std::move(cr));
 }
 
-// How far a LINEAR grid of a piecewise-linear curve plays from it: two such curves are furthest
-// apart at a key of one of them, and at the grid's frames they agree, so the source's own key
-// times give the exact figure (degrees for rotations, units otherwise). Rotations are screened
-// with nlerp and the chord (no trigonometry per key), then the few largest measured exactly
-// with slerp and the angle, since nlerp and slerp part only by the cube of a frame's turn.
-double grid_miss(const anim::Track& track, const Plan& plan, std::span<const float> times, std::span<const float> values) {
-  const size_t w = size_t(track.width), n = times.size();
-  const bool rotation = track.path == anim::Path::Rotation, weights = track.path == anim::Path::Weights;
-  double worst = 0;
-  std::pair<double, size_t> top[8] = {};  // rotations: the largest screened (1 - cos^2, key)
-  size_t f = 0;                           // cursor: times[f] <= key time < times[f + 1]
-  double inv = 1 / (double(times[1]) - times[0]);
-  auto frame_of = [&](size_t k, double* s) {
-    const double t = double(track.times[k]) - plan.shift;
-    if (t <= times.front() || t >= times[n - 1]) return false;
-    if (times[f + 1] <= t) {
-      while (f + 1 < n && times[f + 1] <= t) ++f;
-      inv = 1 / (double(times[f + 1]) - times[f]);
-    }
-    *s = (t - times[f]) * inv;
-    return t != times[f];  // on a frame the grid plays the key itself
-  };
-  for (size_t k = 0; k < track.key_count(); ++k) {
-    double s;
-    if (!frame_of(k, &s)) continue;
-    const float* a = &values[f * w];
-    const float* b = &values[(f + 1) * w];
-    const float* v = track.value(k);
-    if (rotation) {
-      const double sb = a[0] * double(b[0]) + a[1] * double(b[1]) + a[2] * double(b[2]) + a[3] * double(b[3]) < 0 ? -1 : 1;
-      double len2 = 0, dot = 0;
-      for (int c = 0; c < 4; ++c) {
-        const double q = (1 - s) * a[c] + s * sb * b[c];
-        len2 += q * q;
-        dot += q * v[c];
-      }
-      const double off = 1 - dot * dot / len2;  // grows with the angle between nlerp and the key
-      if (off > top[7].first) {
-        top[7] = {off, k};
-        for (int i = 7; i > 0 && top[i].first > top[i - 1].first; --i) std::swap(top[i], top[i - 1]);
-      }
-      continue;
-    }
-    double d = 0;
-    for (size_t c = 0; c < w; ++c) {
-      const double e = double(a[c]) + s * (double(b[c]) - a[c]) - v[c];
-      d = weights ? std::max(d, std::fabs(e)) : d + e * e;
-    }
-    worst = std::max(worst, d);
-  }
-  if (!rotation) return weights ? worst : std::sqrt(worst);
-  for (const auto& [off, k] : top) {
-    if (!(off > 0)) break;
-    f = 0;
-    inv = 1 / (double(times[1]) - times[0]);
-    double s = 0;
-    frame_of(k, &s);
-    const glm::dquat qa = math::dquat_from_gltf(&values[f * w]), qb = math::dquat_from_gltf(&values[(f + 1) * w]);
-    worst = std::max(worst, math::rotation_angle_degrees(glm::slerp(qa, glm::dot(qa, qb) < 0 ? -qb : qb, s),
-                                                        math::dquat_from_gltf(track.value(k))));
-  }
-  return worst;
-}
-
 // Reads channel c. Returns true with *track filled when it is to be baked; otherwise it was kept
 // as it was, or its problems were recorded.
 bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Settings& s, anim::Targets* targets,
@@ -434,7 +370,11 @@ void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
   if (b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear && !b.place.use_own &&
       (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) && times.size() > 1)
-    b.report.grid_miss = grid_miss(b.track, plan, times, values);
+    b.report.grid_miss = grid_miss(b.track.times, b.track.values, b.track.width,
+                                   b.track.path == anim::Path::Rotation  ? Miss::Rotation
+                                   : b.track.path == anim::Path::Weights ? Miss::Largest
+                                                                          : Miss::Distance,
+                                   plan.shift, times, values);
   emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
 }
 

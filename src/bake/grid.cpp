@@ -1,8 +1,11 @@
 #include "bake/grid.h"
 
-#include <cstdio>
-
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include "math/quat.h"
 
 namespace bake {
 
@@ -92,6 +95,118 @@ Grid key_grid(const std::vector<float>& keys, double start, double end, double s
   }
   if (end > start) push_end(g, end, shift);
   return g;
+}
+
+namespace {
+
+// The frame interval [times[f], times[f + 1]) a run of source keys falls in: its first frame's
+// values a, the step b - a (rotations: b on a's hemisphere), and 1 / duration.
+template <int W>
+struct Interval {
+  double a[W], step[W], t0 = 0, inv = 0;
+  explicit Interval(size_t) {}
+};
+template <>
+struct Interval<0> {  // any width (morph weights)
+  std::vector<double> a, step;
+  double t0 = 0, inv = 0;
+  explicit Interval(size_t w) : a(w), step(w) {}
+};
+
+// Walks the source keys strictly inside the grid, interval by interval (one cursor, no search),
+// calling at(interval, s, key) for each key that is not on a frame.
+template <int W, class At>
+void each_key_between_frames(std::span<const float> key_times, std::span<const float> key_values, int width,
+                             double shift, std::span<const float> times, std::span<const float> values, bool rotation,
+                             At&& at) {
+  const size_t n = times.size(), keys = key_times.size(), w = size_t(width);
+  size_t k = 0;
+  while (k < keys && !(double(key_times[k]) - shift > times.front())) ++k;
+  Interval<W> iv(w);
+  for (size_t f = 0; f + 1 < n && k < keys; ++f) {
+    const double t1 = times[f + 1];
+    if (!(double(key_times[k]) - shift < t1)) continue;
+    const float* a = &values[f * w];
+    const float* b = &values[(f + 1) * w];
+    double sb = 1;
+    if (rotation) sb = a[0] * double(b[0]) + a[1] * double(b[1]) + a[2] * double(b[2]) + a[3] * double(b[3]) < 0 ? -1 : 1;
+    for (size_t c = 0; c < w; ++c) {
+      iv.a[c] = a[c];
+      iv.step[c] = rotation ? sb * double(b[c]) : double(b[c]) - a[c];  // rotations: (1 - s) a + s b, signed
+    }
+    iv.t0 = times[f];
+    iv.inv = 1 / (t1 - iv.t0);
+    for (double t; k < keys && (t = double(key_times[k]) - shift) < t1; ++k)
+      if (t != iv.t0) at(iv, (t - iv.t0) * iv.inv, &key_values[k * w]);  // on a frame the grid plays the key itself
+  }
+}
+
+template <int W>
+double vector_miss(std::span<const float> key_times, std::span<const float> key_values, int width, bool largest,
+                   double shift, std::span<const float> times, std::span<const float> values) {
+  double worst = 0;
+  const int w = W > 0 ? W : width;
+  each_key_between_frames<W>(key_times, key_values, w, shift, times, values, false,
+                             [&](const Interval<W>& iv, double s, const float* v) {
+                               double d = 0;
+                               for (int c = 0; c < w; ++c) {
+                                 const double e = iv.a[c] + s * iv.step[c] - v[c];
+                                 d = largest ? std::max(d, std::fabs(e)) : d + e * e;
+                               }
+                               worst = std::max(worst, d);
+                             });
+  return largest ? worst : std::sqrt(worst);
+}
+
+// Rotations are screened with nlerp and the chord (no trigonometry per key), then the few largest
+// measured exactly with slerp and the angle, since nlerp and slerp part only by the cube of a
+// frame's turn.
+double rotation_miss(std::span<const float> key_times, std::span<const float> key_values, double shift,
+                     std::span<const float> times, std::span<const float> values) {
+  std::pair<double, const float*> top[8] = {};  // the largest screened (1 - cos^2, key)
+  each_key_between_frames<4>(key_times, key_values, 4, shift, times, values, true,
+                             [&](const Interval<4>& iv, double s, const float* v) {
+                               double len2 = 0, dot = 0;
+                               for (int c = 0; c < 4; ++c) {
+                                 const double q = (1 - s) * iv.a[c] + s * iv.step[c];
+                                 len2 += q * q;
+                                 dot += q * v[c];
+                               }
+                               const double off = 1 - dot * dot / len2;  // grows with the angle between nlerp and the key
+                               if (off > top[7].first) {
+                                 top[7] = {off, v};
+                                 for (int i = 7; i > 0 && top[i].first > top[i - 1].first; --i) std::swap(top[i], top[i - 1]);
+                               }
+                             });
+  double worst = 0;
+  for (const auto& [off, v] : top) {
+    if (!(off > 0)) break;
+    const double t = double(key_times[size_t(v - key_values.data()) / 4]) - shift;
+    const size_t f = size_t(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
+    const double s = (t - times[f]) * (1 / (double(times[f + 1]) - times[f]));
+    const glm::dquat qa = math::dquat_from_gltf(&values[f * 4]), qb = math::dquat_from_gltf(&values[(f + 1) * 4]);
+    worst = std::max(worst, math::rotation_angle_degrees(glm::slerp(qa, glm::dot(qa, qb) < 0 ? -qb : qb, s),
+                                                        math::dquat_from_gltf(v)));
+  }
+  return worst;
+}
+
+}  // namespace
+
+double grid_miss(std::span<const float> key_times, std::span<const float> key_values, int width, Miss kind, double shift,
+                 std::span<const float> times, std::span<const float> values) {
+  if (times.size() < 2 || width < 1 || key_values.size() != key_times.size() * size_t(width) ||
+      values.size() != times.size() * size_t(width))
+    return 0;
+  if (kind == Miss::Rotation) return width == 4 ? rotation_miss(key_times, key_values, shift, times, values) : 0;
+  const bool largest = kind == Miss::Largest;
+  switch (width) {
+    case 1: return vector_miss<1>(key_times, key_values, 1, largest, shift, times, values);
+    case 3: return vector_miss<3>(key_times, key_values, 3, largest, shift, times, values);
+    case 4: return vector_miss<4>(key_times, key_values, 4, largest, shift, times, values);
+    default: break;
+  }
+  return vector_miss<0>(key_times, key_values, width, largest, shift, times, values);  // morph weights of many targets
 }
 
 }  // namespace bake

@@ -1,5 +1,6 @@
 #pragma once
 // The frame grid of one baked animation.
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,5 +34,15 @@ Grid key_grid(const std::vector<float>& keys, double start, double end, double s
 // Both grids' frames in one (key reduction's candidates: the frame grid and a track's own key
 // times). Where a frame and a key are written as the same float, the key's sample time wins.
 Grid merge_grids(const Grid& frames, const Grid& keys);
+
+// How far a LINEAR grid of a piecewise-linear source plays from it. Two such curves are furthest
+// apart at a key of one of them, and at the grid's frames they agree, so the source's keys give
+// the exact figure. Source key k is at key_times[k] (source timeline: written time + shift) with
+// width floats at key_values[k * width]; the grid's frames are `times` (written, at least 2) with
+// `values`, played LINEAR (slerp for rotations). Distance: Euclidean; Largest: the largest
+// difference of one component (morph weights); Rotation: degrees, unit quaternions x, y, z, w.
+enum class Miss { Distance, Largest, Rotation };
+double grid_miss(std::span<const float> key_times, std::span<const float> key_values, int width, Miss kind, double shift,
+                 std::span<const float> times, std::span<const float> values);
 
 }  // namespace bake
