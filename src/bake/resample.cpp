@@ -169,10 +169,15 @@ std::vector<double> probe_times(const DeviationJob& j) {
     if (j.output == Interpolation::Step) t.push_back(std::nextafter(b, a));
   }
   // A source key and the instant before it: a STEP curve jumps there, a linear one turns.
+  const size_t probes = t.size();
   for (double e : j.extra)
-    for (double x : {e - j.shift, std::nextafter(e - j.shift, -INFINITY)})
+    for (double x : {std::nextafter(e - j.shift, -INFINITY), e - j.shift})
       if (x >= j.key_times.front() && x <= j.key_times.back()) t.push_back(x);
-  std::sort(t.begin(), t.end());
+  // Both runs are ascending as made (a sort of the whole took a quarter of a --report bake):
+  // merged, they are what sorting gives.
+  const auto mid = t.begin() + ptrdiff_t(probes);
+  if (std::is_sorted(t.begin(), mid) && std::is_sorted(mid, t.end())) std::inplace_merge(t.begin(), mid, t.end());
+  else std::sort(t.begin(), t.end());
   t.erase(std::unique(t.begin(), t.end()), t.end());
   return t;
 }
@@ -191,21 +196,30 @@ bool DeviationJob::run() const {
   std::vector<float> played(written.size() * w), expected(written.size() * w);
   if (!interp::SampleJob{&player, written, played, {}}.run() || !interp::SampleJob{curve, held, expected, {}}.run())
     return false;
-  double worst = 0;
+  // The largest deviation is found on cheap monotone stand-ins (squared distance, squared ratio
+  // of the angle's atan2), so the figure is the same bits as measuring every probe fully.
+  double worst = 0, worst_sq = 0, worst_ratio2 = 0;
   for (size_t i = 0; i < written.size(); ++i) {
     const float* p = &played[i * w];
     const float* e = &expected[i * w];
-    double dev = 0;
     if (curve->kind == interp::Kind::Rotation) {
-      dev = math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(e));
+      // The angle is 2 atan2(|d.xyz|, |d.w|) of d = conj(p) e, increasing with their ratio; a
+      // probe whose squared ratio is short of the largest by far more than atan2's rounding
+      // cannot be the largest (past 1e3, near 180 degrees, every probe is measured).
+      const glm::dquat d = glm::conjugate(math::dquat_from_gltf(p)) * math::dquat_from_gltf(e);
+      const double v2 = d.x * d.x + d.y * d.y + d.z * d.z, w2 = d.w * d.w;
+      if (v2 < worst_ratio2 * (1 - 2e-6) * w2 && v2 < 1e6 * w2) continue;
+      worst_ratio2 = std::max(worst_ratio2, v2 / w2);
+      worst = std::max(worst, math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(e)));
     } else if (weights) {
-      for (size_t c = 0; c < w; ++c) dev = std::max(dev, std::fabs(double(p[c]) - e[c]));
+      for (size_t c = 0; c < w; ++c) worst = std::max(worst, std::fabs(double(p[c]) - e[c]));
     } else {
-      for (size_t c = 0; c < w; ++c) dev += (double(p[c]) - e[c]) * (double(p[c]) - e[c]);
-      dev = std::sqrt(dev);
+      double sq = 0;
+      for (size_t c = 0; c < w; ++c) sq += (double(p[c]) - e[c]) * (double(p[c]) - e[c]);
+      worst_sq = std::max(worst_sq, sq);  // sqrt is monotone and correctly rounded: sqrt of the largest
     }
-    worst = std::max(worst, dev);
   }
+  if (curve->kind != interp::Kind::Rotation && !weights) worst = std::sqrt(worst_sq);
   *result = worst;
   return true;
 }
