@@ -359,7 +359,8 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
 
 // The plain bake of one channel: read, prepare, emit, drop.
 void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Plan& plan, const Settings& s,
-                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors) {
+                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors,
+                  MissQueue* misses) {
   anim::Track track;
   if (!read_channel(d, clip, c, s, targets, &track, ab, r, errors)) return;
   const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
@@ -368,14 +369,17 @@ void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   std::vector<float> times = b.place.grid().times;
   std::vector<float> values = std::move(b.values);
   // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
-  if (b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear && !b.place.use_own &&
-      (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) && times.size() > 1)
-    b.report.grid_miss = grid_miss(b.track.times, b.track.values, b.track.width,
-                                   b.track.path == anim::Path::Rotation  ? Miss::Rotation
-                                   : b.track.path == anim::Path::Weights ? Miss::Largest
-                                                                          : Miss::Distance,
-                                   plan.shift, times, values);
+  const bool miss = b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear &&
+                    !b.place.use_own && (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) &&
+                    times.size() > 1;
+  std::vector<float> frames = miss ? values : std::vector<float>();  // as resampled, before emit edits them
   emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
+  if (miss)
+    misses->add(ab->report.channels.size() - 1, std::move(b.track.times), std::move(b.track.values), b.track.width,
+                b.track.path == anim::Path::Rotation  ? Miss::Rotation
+                : b.track.path == anim::Path::Weights ? Miss::Largest
+                                                       : Miss::Distance,
+                plan.shift, ab->out.samplers.back().times, std::move(frames));
 }
 
 // The reduced bake of one animation: every channel prepared on its candidates, reduced together
@@ -579,10 +583,12 @@ void BakeJob::run() const {
                                " off with every candidate kept): raise --fps or use --output cubicspline");
       } else {
         anim::Targets targets;  // duplicates are found across the animation's channels
+        MissQueue misses(second_core());  // the figures are the same with or without its thread
         for (size_t c = 0; c < clip.channels.size(); ++c) {
-          bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors);
+          bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors, &misses);
           if (s.progress) s.progress(++done_channels, total_channels);
         }
+        for (const auto& [i, figure] : misses.finish()) ab.report.channels[i].grid_miss = figure;
       }
     }
     r.report.animations.push_back(std::move(ab.report));

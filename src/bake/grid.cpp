@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <utility>
 
+#include <sched.h>
+
 #include "math/quat.h"
 
 namespace bake {
@@ -141,9 +143,9 @@ void each_key_between_frames(std::span<const float> key_times, std::span<const f
   }
 }
 
-template <int W>
-double vector_miss(std::span<const float> key_times, std::span<const float> key_values, int width, bool largest,
-                   double shift, std::span<const float> times, std::span<const float> values) {
+template <int W, bool Largest>
+double vector_miss(std::span<const float> key_times, std::span<const float> key_values, int width, double shift,
+                   std::span<const float> times, std::span<const float> values) {
   double worst = 0;
   const int w = W > 0 ? W : width;
   each_key_between_frames<W>(key_times, key_values, w, shift, times, values, false,
@@ -151,11 +153,25 @@ double vector_miss(std::span<const float> key_times, std::span<const float> key_
                                double d = 0;
                                for (int c = 0; c < w; ++c) {
                                  const double e = iv.a[c] + s * iv.step[c] - v[c];
-                                 d = largest ? std::max(d, std::fabs(e)) : d + e * e;
+                                 d = Largest ? std::max(d, std::fabs(e)) : d + e * e;
                                }
                                worst = std::max(worst, d);
                              });
-  return largest ? worst : std::sqrt(worst);
+  return Largest ? worst : std::sqrt(worst);
+}
+
+template <int W>
+double vector_miss(std::span<const float> key_times, std::span<const float> key_values, int width, bool largest,
+                   double shift, std::span<const float> times, std::span<const float> values) {
+  return largest ? vector_miss<W, true>(key_times, key_values, width, shift, times, values)
+                 : vector_miss<W, false>(key_times, key_values, width, shift, times, values);
+}
+
+// One screened rotation key into the eight largest so far (sorted, ties keep the earlier key).
+using Top8 = std::pair<double, const float*>[8];
+[[gnu::noinline]] void insert_top(Top8& top, double off, const float* v) {
+  top[7] = {off, v};
+  for (int i = 7; i > 0 && top[i].first > top[i - 1].first; --i) std::swap(top[i], top[i - 1]);
 }
 
 // Rotations are screened with nlerp and the chord (no trigonometry per key), then the few largest
@@ -163,7 +179,8 @@ double vector_miss(std::span<const float> key_times, std::span<const float> key_
 // frame's turn.
 double rotation_miss(std::span<const float> key_times, std::span<const float> key_values, double shift,
                      std::span<const float> times, std::span<const float> values) {
-  std::pair<double, const float*> top[8] = {};  // the largest screened (1 - cos^2, key)
+  Top8 top = {};  // the largest screened (1 - cos^2, key)
+  double least = 0;  // top[7].first
   each_key_between_frames<4>(key_times, key_values, 4, shift, times, values, true,
                              [&](const Interval<4>& iv, double s, const float* v) {
                                double len2 = 0, dot = 0;
@@ -173,9 +190,9 @@ double rotation_miss(std::span<const float> key_times, std::span<const float> ke
                                  dot += q * v[c];
                                }
                                const double off = 1 - dot * dot / len2;  // grows with the angle between nlerp and the key
-                               if (off > top[7].first) {
-                                 top[7] = {off, v};
-                                 for (int i = 7; i > 0 && top[i].first > top[i - 1].first; --i) std::swap(top[i], top[i - 1]);
+                               if (off > least) {
+                                 insert_top(top, off, v);
+                                 least = top[7].first;
                                }
                              });
   double worst = 0;
@@ -207,6 +224,65 @@ double grid_miss(std::span<const float> key_times, std::span<const float> key_va
     default: break;
   }
   return vector_miss<0>(key_times, key_values, width, largest, shift, times, values);  // morph weights of many targets
+}
+
+bool second_core() {
+  cpu_set_t set;
+  return ::sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 1;
+}
+
+MissQueue::MissQueue(bool thread) {
+  if (thread) thread_ = std::thread([this] { work(); });
+}
+
+MissQueue::~MissQueue() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+double MissQueue::measure(const Task& t) {
+  return grid_miss(t.key_times, t.key_values, t.width, t.kind, t.shift, t.times, t.values);
+}
+
+void MissQueue::add(size_t tag, std::vector<float>&& key_times, std::vector<float>&& key_values, int width, Miss kind,
+                    double shift, std::span<const float> times, std::vector<float>&& values) {
+  Task t{tag, std::move(key_times), std::move(key_values), std::move(values), width, kind, shift, times};
+  if (!thread_.joinable()) {
+    done_.emplace_back(tag, measure(t));
+    return;
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [this] { return waiting_.size() < 2; });
+  waiting_.push_back(std::move(t));
+  changed_.notify_all();
+}
+
+void MissQueue::work() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    changed_.wait(lock, [this] { return stop_ || !waiting_.empty(); });
+    if (waiting_.empty()) return;  // stopping, nothing left
+    Task t = std::move(waiting_.front());
+    waiting_.pop_front();
+    ++busy_;
+    changed_.notify_all();
+    lock.unlock();
+    const double figure = measure(t);
+    lock.lock();
+    done_.emplace_back(t.tag, figure);
+    --busy_;
+    changed_.notify_all();
+  }
+}
+
+std::vector<std::pair<size_t, double>> MissQueue::finish() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [this] { return waiting_.empty() && busy_ == 0; });
+  return std::exchange(done_, {});
 }
 
 }  // namespace bake
