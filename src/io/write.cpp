@@ -269,6 +269,7 @@ std::string depfile_rule(const std::string& target, std::span<const std::string>
 std::string validate(const Document& doc, std::span<const AnimationOut> animations, const WriteOptions& options) {
   const Json* source = animations_of(doc);
   size_t source_count = source ? source->size() : 0;
+  std::span<const float> checked_times;
   for (size_t a = 0; a < animations.size(); ++a) {
     const AnimationOut& anim = animations[a];
     std::string place = "animation " + std::to_string(a);
@@ -292,10 +293,13 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
       if (smp.times.empty()) return sp + ": no keys";
       if (cubic && smp.times.size() < 2) return sp + ": CUBICSPLINE needs at least 2 keys";
       if (smp.width < 1 || smp.width > 4) return sp + ": components per element must be 1 to 4";
-      for (size_t k = 0; k < smp.times.size(); ++k) {
+      // Samplers of one animation mostly share one timeline: it is checked once.
+      const bool checked = smp.times.data() == checked_times.data() && smp.times.size() == checked_times.size();
+      for (size_t k = 0; k < smp.times.size() && !checked; ++k) {
         if (!std::isfinite(smp.times[k]) || smp.times[k] < 0) return sp + ": key time is negative or not finite";
         if (k > 0 && !(smp.times[k] > smp.times[k - 1])) return sp + ": key times are not strictly increasing";
       }
+      checked_times = smp.times;
       size_t per_key = size_t(smp.width) * (cubic ? 3 : 1);
       if (smp.values.size() % (smp.times.size() * per_key) != 0) return sp + ": output count does not match the keys";
       // Exponent bits all ones: infinite or NaN. Integer OR without early exit, so it vectorizes.
