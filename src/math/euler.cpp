@@ -68,8 +68,18 @@ glm::dvec3 decompose(const glm::dmat3& r, int u, int v, int w, bool zero_first) 
   }
   // c from what a and b leave over, R_w(c) = R_v(-b) R_u(-a) R: near lock a is ill-conditioned and
   // this absorbs its error, so the three angles reproduce R to rounding.
-  glm::dmat3 rest = glm::transpose(axis_matrix(u, a) * axis_matrix(v, b)) * r;
-  return {wrap(a), b, axis_angle(rest, w)};
+  // Only the four entries of rest = (R_u(a) R_v(b))^T R that axis_angle reads, each summed as
+  // glm's matrix product sums it, so c is the same bits (a third of a euler curve's build).
+  const glm::dmat3 ra = axis_matrix(u, a), rb = axis_matrix(v, b);
+  const int p = (w + 1) % 3, q = (w + 2) % 3;
+  double mp[3], mq[3];  // columns p and q of R_u(a) R_v(b)
+  for (int k = 0; k < 3; ++k) {
+    mp[k] = ra[0][k] * rb[p][0] + ra[1][k] * rb[p][1] + ra[2][k] * rb[p][2];
+    mq[k] = ra[0][k] * rb[q][0] + ra[1][k] * rb[q][1] + ra[2][k] * rb[q][2];
+  }
+  // rest[i][j] = sum_k M[j][k] r[i][k]; axis_angle reads rest(row, col) = rest[col][row].
+  auto rest = [&](const double* col_j, int i) { return col_j[0] * r[i][0] + col_j[1] * r[i][1] + col_j[2] * r[i][2]; };
+  return {wrap(a), b, wrap(std::atan2(rest(mq, p) - rest(mp, q), rest(mp, p) + rest(mq, q)))};
 }
 
 }  // namespace
