@@ -8,11 +8,14 @@ rotated order), after one warm-up each (the input sits in the page cache). Per r
 wall time, its ratio to the faithful bake (auto, no --report), the instructions the process
 executes in user space (valgrind --tool=callgrind, deterministic; the kernel's share, page
 faults, write and fsync, is not in it, and `cp` is mostly kernel), peak resident memory, and the
-issue's target with PASS or MISS:
+issue's target with PASS or MISS (a row "cp, then sync" shows what making the copy durable costs,
+as the bake does with fsync before its rename):
   faithful               <= 1.0 x cp
   every other mode       <= 2.0 x faithful
   any mode with --report <= 3.0 x faithful
-Prints figures and the load average; asserts nothing.
+The wall table is printed first; with instructions a second table follows (valgrind runs each
+command once more, minutes per row on a busy machine). Prints figures and the load average;
+asserts nothing.
 
   bench/bake/bench_bake.py --build build [--runs 9] [--file /tmp/gb_bench.glb] [--no-instructions]
 """
@@ -99,6 +102,9 @@ def main():
             rep = os.path.join(work, "report%d.json" % i)
             rows.append((label + " --report", cmd + ["--report", rep], "report"))
     rows.append(("cp of the input", ["cp", src, os.path.join(work, "copy.glb")], "cp"))
+    # The bake makes its output durable before renaming it into place (fsync); cp does not.
+    synced = os.path.join(work, "copy-synced.glb")
+    rows.append(("cp, then sync of the copy", ["sh", "-c", 'cp "$0" "$1" && sync "$1"', src, synced], "info"))
     if shutil.which(args.gltfpack):
         rows.append(("gltfpack -af " + args.fps, [args.gltfpack, "-i", src, "-o", os.path.join(work, "pack.glb"),
                                                   "-af", args.fps], "other"))
@@ -114,13 +120,25 @@ def main():
             w, m = measure(rows[i][1])
             walls[i].append(w)
             rss[i] = max(rss[i], m)
-    counts = [instructions(cmd, work) if have_valgrind and kind != "cp" else None for _, cmd, kind in rows]
-
     med = [statistics.median(w) for w in walls]
+    print_table(rows, walls, med, rss, [None] * len(rows), src, size, args.runs)
+    if have_valgrind:  # slow (minutes per row under valgrind): the wall figures come first
+        counts = [instructions(cmd, work) if kind not in ("cp", "info") else None for _, cmd, kind in rows]
+        print()
+        print_table(rows, walls, med, rss, counts, src, size, args.runs)
+    else:
+        print("instructions: not counted (--no-instructions or no valgrind)")
+    if args.keep:
+        print("outputs kept in", work)
+    else:
+        shutil.rmtree(work, True)
+
+
+def print_table(rows, walls, med, rss, counts, src, size, runs):
     faithful = med[0]
     cp = med[[k for _, _, k in rows].index("cp")]
     print("input %s: %.1f MiB; %d alternating rounds; load average %s" %
-          (src, size / 1048576.0, args.runs, " ".join("%.2f" % x for x in os.getloadavg())))
+          (src, size / 1048576.0, runs, " ".join("%.2f" % x for x in os.getloadavg())))
     print("| mode | wall median | min | x faithful | instructions | x faithful | peak RSS | target | |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for i, (label, _, kind) in enumerate(rows):
@@ -141,12 +159,7 @@ def main():
     kinds = [k for _, _, k in rows]
     if "other" in kinds:
         print("gltf-bake / gltfpack wall = %.2f (goal <= 0.40)" % (faithful / med[kinds.index("other")]))
-    if not have_valgrind:
-        print("instructions: not counted (--no-instructions or no valgrind)")
-    if args.keep:
-        print("outputs kept in", work)
-    else:
-        shutil.rmtree(work, True)
+    sys.stdout.flush()
 
 
 if __name__ == "__main__":
