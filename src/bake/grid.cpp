@@ -256,7 +256,7 @@ void MissQueue::add(size_t tag, std::vector<float>&& key_times, std::vector<floa
     return;
   }
   std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [this] { return waiting_.size() < 2; });
+  changed_.wait(lock, [this] { return waiting_.size() < kWaiting; });
   waiting_.push_back(std::move(t));
   changed_.notify_all();
 }

@@ -53,7 +53,8 @@ double grid_miss(std::span<const float> key_times, std::span<const float> key_va
 // Grid misses measured on a second thread while the bake reads and resamples the next channels
 // (a quarter of a plain bake's work). Each figure depends on its own channel only, so the
 // figures, and everything made from them, are the same with the thread or without it. At most
-// two channels wait, so their copied keys never add up.
+// kWaiting channels wait (a few MiB of copied keys at most), enough that the two threads rarely
+// wait for each other.
 // Whether this process may run on more than one processor (its affinity mask: taskset and cgroup
 // cpusets count), so a second thread can run beside the first.
 bool second_core();
@@ -80,6 +81,7 @@ class MissQueue {
     double shift;
     std::span<const float> times;
   };
+  static constexpr size_t kWaiting = 8;
   static double measure(const Task& t);
   void work();
   std::mutex mutex_;
