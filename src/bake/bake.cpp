@@ -347,70 +347,6 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   ab->report.channels.push_back(std::move(cr));
 }
 
-// How far a LINEAR grid of a piecewise-linear curve plays from it: two such curves are furthest
-// apart at a key of one of them, and at the grid's frames they agree, so the source's own key
-// times give the exact figure (degrees for rotations, units otherwise). Rotations are screened
-// with nlerp and the chord (no trigonometry per key), then the few largest measured exactly
-// with slerp and the angle, since nlerp and slerp part only by the cube of a frame's turn.
-double grid_miss(const anim::Track& track, const Plan& plan, std::span<const float> times, std::span<const float> values) {
-  const size_t w = size_t(track.width), n = times.size();
-  const bool rotation = track.path == anim::Path::Rotation, weights = track.path == anim::Path::Weights;
-  double worst = 0;
-  std::pair<double, size_t> top[8] = {};  // rotations: the largest screened (1 - cos^2, key)
-  size_t f = 0;                           // cursor: times[f] <= key time < times[f + 1]
-  double inv = 1 / (double(times[1]) - times[0]);
-  auto frame_of = [&](size_t k, double* s) {
-    const double t = double(track.times[k]) - plan.shift;
-    if (t <= times.front() || t >= times[n - 1]) return false;
-    if (times[f + 1] <= t) {
-      while (f + 1 < n && times[f + 1] <= t) ++f;
-      inv = 1 / (double(times[f + 1]) - times[f]);
-    }
-    *s = (t - times[f]) * inv;
-    return t != times[f];  // on a frame the grid plays the key itself
-  };
-  for (size_t k = 0; k < track.key_count(); ++k) {
-    double s;
-    if (!frame_of(k, &s)) continue;
-    const float* a = &values[f * w];
-    const float* b = &values[(f + 1) * w];
-    const float* v = track.value(k);
-    if (rotation) {
-      const double sb = a[0] * double(b[0]) + a[1] * double(b[1]) + a[2] * double(b[2]) + a[3] * double(b[3]) < 0 ? -1 : 1;
-      double len2 = 0, dot = 0;
-      for (int c = 0; c < 4; ++c) {
-        const double q = (1 - s) * a[c] + s * sb * b[c];
-        len2 += q * q;
-        dot += q * v[c];
-      }
-      const double off = 1 - dot * dot / len2;  // grows with the angle between nlerp and the key
-      if (off > top[7].first) {
-        top[7] = {off, k};
-        for (int i = 7; i > 0 && top[i].first > top[i - 1].first; --i) std::swap(top[i], top[i - 1]);
-      }
-      continue;
-    }
-    double d = 0;
-    for (size_t c = 0; c < w; ++c) {
-      const double e = double(a[c]) + s * (double(b[c]) - a[c]) - v[c];
-      d = weights ? std::max(d, std::fabs(e)) : d + e * e;
-    }
-    worst = std::max(worst, d);
-  }
-  if (!rotation) return weights ? worst : std::sqrt(worst);
-  for (const auto& [off, k] : top) {
-    if (!(off > 0)) break;
-    f = 0;
-    inv = 1 / (double(times[1]) - times[0]);
-    double s = 0;
-    frame_of(k, &s);
-    const glm::dquat qa = math::dquat_from_gltf(&values[f * w]), qb = math::dquat_from_gltf(&values[(f + 1) * w]);
-    worst = std::max(worst, math::rotation_angle_degrees(glm::slerp(qa, glm::dot(qa, qb) < 0 ? -qb : qb, s),
-                                                        math::dquat_from_gltf(track.value(k))));
-  }
-  return worst;
-}
-
 // Reads channel c. Returns true with *track filled when it is to be baked; otherwise it was kept
 // as it was, or its problems were recorded.
 bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Settings& s, anim::Targets* targets,
@@ -445,18 +381,20 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   return true;
 }
 
-// The plain bake of one read track: prepare, emit.
+// The plain bake of one read track: prepare, emit; the grid miss goes to `misses` (null: none,
+// as for a property baked inside a reduction, whose keys go where the curve needs them).
 void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Track&& track, const Plan& plan, const Settings& s,
-                AnimationBake* ab, Result* r) {
+                AnimationBake* ab, Result* r, MissQueue* misses) {
   const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
   Prepared b;
   prepare(std::move(track), plan, s, d, cplace, &b);
   std::vector<float> times = b.place.grid().times;
   std::vector<float> values = std::move(b.values);
   // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
-  if (b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear && !b.place.use_own &&
-      (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) && times.size() > 1)
-    b.report.grid_miss = grid_miss(b.track, plan, times, values), b.report.key_rate = key_rate(b.track.times);
+  const bool miss = misses && b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear &&
+                    !b.place.use_own && (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) &&
+                    times.size() > 1;
+  if (miss) b.report.key_rate = key_rate(b.track.times);
   if (s.max_error && b.track.is_property()) {
     // No world-space bound for a colour or a field of view: the weights' absolute bound instead.
     b.report.candidates = times.size();
@@ -467,14 +405,23 @@ void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Trac
                      : e <= s.max_error_weights ? "reduced within --max-error-weights"
                                                 : "--max-error-weights not held with every candidate (" + io::number(e, 3) + "): raise --fps");
   }
+  std::vector<float> frames = miss ? values : std::vector<float>();  // as resampled, before emit edits them
   emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
+  if (miss)
+    misses->add(ab->report.channels.size() - 1, std::move(b.track.times), std::move(b.track.values), b.track.width,
+                b.track.path == anim::Path::Rotation  ? Miss::Rotation
+                : b.track.path == anim::Path::Weights ? Miss::Largest
+                                                       : Miss::Distance,
+                plan.shift, ab->out.samplers.back().times, std::move(frames));
 }
 
 // The plain bake of one channel: read, prepare, emit, drop.
 void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Plan& plan, const Settings& s,
-                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors) {
+                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors,
+                  MissQueue* misses) {
   anim::Track track;
-  if (read_channel(d, clip, c, s, targets, &track, ab, r, errors)) bake_track(d, clip, std::move(track), plan, s, ab, r);
+  if (read_channel(d, clip, c, s, targets, &track, ab, r, errors))
+    bake_track(d, clip, std::move(track), plan, s, ab, r, misses);
 }
 
 // The reduced bake of one animation: every channel prepared on its candidates, reduced together
@@ -488,7 +435,7 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     anim::Track track;
     const bool read = read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors);
     if (read && track.is_property()) {
-      bake_track(d, clip, std::move(track), plan, s, ab, r);  // a material, camera or light: bake/pointer.h
+      bake_track(d, clip, std::move(track), plan, s, ab, r, nullptr);  // a material, camera or light: bake/pointer.h
     } else if (read) {
       const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
       prepare(std::move(track), plan, s, d, cplace, &prepared.emplace_back());
@@ -689,10 +636,12 @@ void BakeJob::run() const {
                                " off with every candidate kept): raise --fps or use --output cubicspline");
       } else {
         anim::Targets targets;  // duplicates are found across the animation's channels
+        MissQueue misses(second_core());  // the figures are the same with or without its thread
         for (size_t c = 0; c < clip.channels.size(); ++c) {
-          bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors);
+          bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors, &misses);
           if (s.progress) s.progress(++done_channels, total_channels);
         }
+        for (const auto& [i, figure] : misses.finish()) ab.report.channels[i].grid_miss = figure;
       }
     }
     r.report.animations.push_back(std::move(ab.report));

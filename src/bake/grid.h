@@ -1,7 +1,12 @@
 #pragma once
 // The frame grid of one baked animation.
+#include <condition_variable>
+#include <deque>
+#include <mutex>
 #include <span>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 namespace bake {
@@ -39,5 +44,58 @@ Grid merge_grids(const Grid& frames, const Grid& keys);
 // key time within 1/100 of a frame (which absorbs float storage and exporters that round times to
 // 4 decimals); 0 when none does or there are fewer than two keys.
 int key_rate(std::span<const float> times);
+
+// How far a LINEAR grid of a piecewise-linear source plays from it. Two such curves are furthest
+// apart at a key of one of them, and at the grid's frames they agree, so the source's keys give
+// the exact figure. Source key k is at key_times[k] (source timeline: written time + shift) with
+// width floats at key_values[k * width]; the grid's frames are `times` (written, at least 2) with
+// `values`, played LINEAR (slerp for rotations). Distance: Euclidean; Largest: the largest
+// difference of one component (morph weights); Rotation: degrees, unit quaternions x, y, z, w.
+enum class Miss { Distance, Largest, Rotation };
+double grid_miss(std::span<const float> key_times, std::span<const float> key_values, int width, Miss kind, double shift,
+                 std::span<const float> times, std::span<const float> values);
+
+// Grid misses measured on a second thread while the bake reads and resamples the next channels
+// (a quarter of a plain bake's work). Each figure depends on its own channel only, so the
+// figures, and everything made from them, are the same with the thread or without it. At most
+// kWaiting channels wait (a few MiB of copied keys at most), enough that the two threads rarely
+// wait for each other.
+// Whether this process may run on more than one processor (its affinity mask: taskset and cgroup
+// cpusets count), so a second thread can run beside the first.
+bool second_core();
+
+class MissQueue {
+ public:
+  explicit MissQueue(bool thread);  // false: measure in add()
+  ~MissQueue();
+  MissQueue(const MissQueue&) = delete;
+  MissQueue& operator=(const MissQueue&) = delete;
+  // The miss of one channel, filed under `tag`; it takes the keys and the frames' values (copies
+  // of what the bake goes on to edit), and `times` must stay valid until finish().
+  void add(size_t tag, std::vector<float>&& key_times, std::vector<float>&& key_values, int width, Miss kind,
+           double shift, std::span<const float> times, std::vector<float>&& values);
+  // Every (tag, figure) added so far, in the order added.
+  std::vector<std::pair<size_t, double>> finish();
+
+ private:
+  struct Task {
+    size_t tag;
+    std::vector<float> key_times, key_values, values;
+    int width;
+    Miss kind;
+    double shift;
+    std::span<const float> times;
+  };
+  static constexpr size_t kWaiting = 8;
+  static double measure(const Task& t);
+  void work();
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Task> waiting_;
+  size_t busy_ = 0;  // tasks taken but not done
+  bool stop_ = false;
+  std::vector<std::pair<size_t, double>> done_;
+  std::thread thread_;
+};
 
 }  // namespace bake
