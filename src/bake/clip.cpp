@@ -494,10 +494,10 @@ const Settings& clip_track(anim::Track* track, const Plan& plan, const Settings&
   const std::string file = io::display_name(d);
   const Settings& out = s;
   const ClipSettings& c = s.clip;
-  const bool root = c.root_motion != RootMotion::Keep && track->node == plan.clip.root && !track->is_pointer();
+  const bool root = c.root_motion != RootMotion::Keep && track->node == plan.clip.root;  // node pointers resolve to their node and path
   const bool travel = root && track->path == anim::Path::Translation;
   const bool yaw = root && c.root_motion == RootMotion::InPlaceYaw && track->path == anim::Path::Rotation && track->width == 4;
-  bool blend = c.loop_blend > 0 && !track->is_pointer() && track->key_count() > 0;
+  bool blend = c.loop_blend > 0 && track->key_count() > 0;
   if (!travel && !yaw && !blend) return out;
   edit->mode = interp::mode_name(anim::resolve_mode(*track, s.curves));
   if (track->path == anim::Path::Rotation && edit->mode == "linear") edit->mode = "slerp";

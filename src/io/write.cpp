@@ -34,9 +34,14 @@ const char* const kKnownExtensions[] = {
     "KHR_node_selectability", "KHR_node_visibility", "KHR_texture_basisu", "KHR_texture_transform", "KHR_xmp_json_ld",
     "EXT_lights_image_based", "EXT_mesh_gpu_instancing", "EXT_texture_avif", "EXT_texture_webp",
     "KHR_interactivity", "KHR_implicit_shapes", "KHR_physics_rigid_bodies", "KHR_audio_emitter",
+    "EXT_meshopt_compression", "KHR_meshopt_compression",  // views decoded on load; kept ones renumbered
 };
 
 size_t align4(size_t n) { return (n + 3) & ~size_t(3); }
+
+// About the JSON a compressed view adds (its extension object): compress only when the stream
+// saves more than that, so channels of a few keys do not grow.
+constexpr size_t kViewJsonCost = 128;
 
 bool is_int(const Json& j) { return j.is_number_integer() || j.is_number_unsigned(); }
 
@@ -436,7 +441,14 @@ struct Renumbered {
       view["byteLength"] = bytes;
       return view;
     }
-    layout.owned.push_back(encode_meshopt_attributes(std::span<const uint8_t>(data, bytes), bytes / stride, stride));
+    std::vector<uint8_t> packed = encode_meshopt_attributes(std::span<const uint8_t>(data, bytes), bytes / stride, stride);
+    if (!quaternion_filter && packed.size() + kViewJsonCost >= bytes) {
+      view["buffer"] = 0;
+      view["byteOffset"] = layout.add(data, bytes);
+      view["byteLength"] = bytes;
+      return view;
+    }
+    layout.owned.push_back(std::move(packed));
     Json ext = Json::object();
     ext["buffer"] = 0;
     ext["byteOffset"] = layout.add(layout.owned.back().data(), layout.owned.back().size());
@@ -778,6 +790,12 @@ std::string finish_document(Json& out, Renumbered&& r, Json&& animations, bool q
   } else {
     out.erase("buffers");
   }
+  if (r.fallback_size == 0)  // no view stays compressed: a player needs no meshopt decoder
+    for (const char* key : {"extensionsUsed", "extensionsRequired"})
+      if (Json* list = child(out, key); list && list->is_array()) {
+        for (const char* name : kMeshoptExtensions) list->erase(std::remove(list->begin(), list->end(), Json(name)), list->end());
+        if (list->empty()) out.erase(key);
+      }
   if (r.fallback_size > 0) {
     // The buffer compressed views stand for; it holds no data, so the extension is required.
     Json fallback = {{"byteLength", r.fallback_size}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}};

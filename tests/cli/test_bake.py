@@ -117,6 +117,10 @@ class Track:
         self.path = t["path"]
         if self.path == "pointer":
             self.pointer = t["extensions"]["KHR_animation_pointer"]["pointer"]
+            # A node's TRS or weights through a pointer plays as that path (slerp for rotations).
+            parts = self.pointer.split("/")
+            if len(parts) == 4 and parts[1] == "nodes" and parts[3] in ("translation", "rotation", "scale", "weights"):
+                self.node, self.path = int(parts[2]), parts[3]
         self.interp = s.get("interpolation", "LINEAR")
         self.times = [e[0] for e in g.accessor(s["input"])]
         flat = [c for e in g.accessor(s["output"]) for c in e]
@@ -607,19 +611,27 @@ class Writing(Env):
         self.assertLessEqual(len(o.json["accessors"]), len(s.json["accessors"]) - sum(
             1 for i in range(len(s.json["accessors"])) if i in {x for a in s.json["animations"] for smp in a["samplers"] for x in (smp["input"], smp["output"])}) + anim_accessors)
 
-    def test_pointer_channels_are_kept_and_reported(self):
+    def test_pointer_channels_are_baked_as_their_property(self):
+        """pointer.gltf animates a material's baseColorFactor (vec4 in [0, 1]) through
+        KHR_animation_pointer: --interp applies to it, the grid is the bake's, and Catmull-Rom's
+        overshoot is clamped into the colour's range (docs/pointers.md)."""
         src = self.data("pointer.gltf")
         out = self.out("p.glb")
         stdout, _ = bake(self, src, out, "--interp", "catmull-rom", "--report", "-", "-q")
         validate(self, out, src)
         report = json.loads(stdout)
-        kept = [c for c in report["animations"][0]["channels"] if c["kept"]]
-        self.assertEqual(len(kept), 1)
-        self.assertEqual(kept[0]["path"], "pointer")
-        s, o = by_target(Gltf(src), 0), by_target(Gltf(out), 0)
-        pk = [k for k in s if k[0] == "pointer"][0]
-        self.assertEqual(o[pk].times, s[pk].times)
-        self.assertEqual(o[pk].v, s[pk].v)
+        channels = report["animations"][0]["channels"]
+        self.assertFalse([c for c in channels if c["kept"]], channels)
+        pointers = [c for c in channels if c.get("pointer", "").startswith("/materials/")]
+        self.assertEqual(len(pointers), 1, channels)
+        self.assertEqual(pointers[0]["mode"], "catmull-rom")
+        self.assertEqual(pointers[0]["pointer_type"], "float4")
+        o = by_target(Gltf(out), 0)
+        pk = [k for k in o if k[0] == "pointer"][0]
+        self.assertEqual(len(o[pk].times), report["animations"][0]["frames"])
+        for v in o[pk].v:
+            for c in v:
+                self.assertTrue(0 <= c <= 1, v)
 
     def test_gltf_output_with_bin_or_embedded(self):
         src = self.data("hierarchy.glb")

@@ -158,7 +158,7 @@ class EdgeCases(unittest.TestCase):
         code, _, err = run("diff", p, p)
         self.assertEqual(code, 2)
 
-    def test_unknown_required_extensions_warn_and_meshopt_is_refused(self):
+    def test_unknown_required_extensions_warn_and_meshopt_is_read(self):
         d = gltf([0, 1], [0, 0, 0, 1, 1, 1], extra={"extensionsUsed": ["KHR_bogus"], "extensionsRequired": ["KHR_bogus"]})
         code, out, err = run("inspect", self.write("bogus.gltf", d))
         self.assertEqual(code, 0, err)
@@ -166,8 +166,7 @@ class EdgeCases(unittest.TestCase):
         d = gltf([0, 1], [0, 0, 0, 1, 1, 1], extra={"extensionsUsed": ["EXT_meshopt_compression"],
                                                     "extensionsRequired": ["EXT_meshopt_compression"]})
         code, _, err = run("inspect", self.write("meshopt.gltf", d))
-        self.assertEqual(code, 1)
-        self.assertIn("EXT_meshopt_compression compresses buffer data", err)
+        self.assertEqual(code, 0, err)  # declared, no view compressed: nothing to decode
 
 
 if __name__ == "__main__":

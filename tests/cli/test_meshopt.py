@@ -166,13 +166,23 @@ SIZES = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5125: 4, 5126: 4}
 WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 
 
+def target_path(target):
+    """The path a channel drives; a KHR_animation_pointer to a node's TRS or weights drives that
+    path (so its rotations go through the quaternion filter like any other)."""
+    pointer = target.get("extensions", {}).get("KHR_animation_pointer", {}).get("pointer", "")
+    parts = pointer.split("/")
+    if len(parts) == 4 and parts[1] == "nodes" and parts[3] in ("translation", "rotation", "scale", "weights"):
+        return parts[3]
+    return target.get("path")
+
+
 def animation_data(path):
     """Per animation, per sampler: [(accessor, bytes, filter or None) of input, of output, path]."""
     doc, binary = read_glb(path)
     found = []
     for a in doc.get("animations", []):
         samplers = []
-        paths = {c["sampler"]: c["target"].get("path") for c in a["channels"]}
+        paths = {c["sampler"]: target_path(c["target"]) for c in a["channels"]}
         for k, s in enumerate(a["samplers"]):
             parts = []
             for key in ("input", "output"):

@@ -94,10 +94,6 @@ SHARED_OPTIONS = [
 ]
 
 
-# Inputs gltf-bake refuses on purpose (exit 1, docs/cli-bake.md), should the shared assets hold one.
-REFUSED_BY_DESIGN = ["EXT_meshopt_compression"]
-
-
 class Case:
     def __init__(self, name, src, curve, bake_only, output=None, quantize=None, shared=False):
         self.name, self.src, self.curve, self.bake_only = name, src, curve, bake_only
@@ -243,8 +239,6 @@ class Matrix:
         base = os.path.join(self.dir, "o%d" % i)
         r.out = base + ".glb"
         r.rc, _, r.err = gbtest.run("bake", r.case.src, "-o", r.out, *r.case.bake_flags())
-        if r.rc == 1 and r.case.shared and any(x in r.err for x in REFUSED_BY_DESIGN):
-            return  # an input gltf-bake refuses on purpose (docs/cli-bake.md): nothing to play
         if r.rc != 0:
             r.problem("bake", "exit %d: %s" % (r.rc, r.err.strip()[:300]))
             return
