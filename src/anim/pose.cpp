@@ -81,6 +81,12 @@ void read_nodes(const RigSource& src, Rig* rig) {
     node.skin = index_member(n, "skin", src.array("skins").size(), src.file, place);
     node.camera = index_member(n, "camera", src.array("cameras").size(), src.file, place);
     if (node.mesh >= 0) {
+      // Every node on a mesh holds its morph weights, and so does every pose: many nodes on a mesh
+      // of many targets count against the document's bound before they are made.
+      if (!io::spend(src.doc, targets[node.mesh] * sizeof(float)))
+        io::fail(src.file, place, "the morph weights of its mesh's " + std::to_string(targets[node.mesh]) +
+                                      " targets, held by every node on it, pass the memory bound for a file of " +
+                                      std::to_string(src.doc.input_bytes) + " bytes (48 MiB + 7 x its size)");
       node.weights.assign(targets[node.mesh], 0.0f);
       const std::vector<float>& mw = mesh_weights[node.mesh];
       std::copy_n(mw.begin(), std::min(mw.size(), node.weights.size()), node.weights.begin());
@@ -185,6 +191,7 @@ Rig read_rig(const io::Document& doc) {
   read_hierarchy(src, &rig);
   read_roots(src, &rig);
   read_skins(src, &rig);
+  rig.pose_budget = doc.budget() - std::min(doc.budget(), doc.spent);
   return rig;
 }
 
@@ -273,8 +280,26 @@ void update_world(const Rig& rig, Pose* pose) {
   }
 }
 
+namespace {
+
+// What one Pose of the rig holds once PoseJob has filled it (vectors' own storage included).
+double pose_bytes(const Rig& rig) {
+  double bytes = sizeof(Pose) + double(rig.nodes.size()) * (sizeof(Trs) + sizeof(std::vector<float>) + sizeof(glm::mat4));
+  for (const Rig::Node& n : rig.nodes) bytes += double(n.weights.size()) * sizeof(float);
+  for (const Rig::Skin& s : rig.skins) bytes += sizeof(std::vector<glm::mat4>) + double(s.joints.size()) * sizeof(glm::mat4);
+  return bytes;
+}
+
+}  // namespace
+
 std::string PoseJob::validate() const {
   if (!rig) return "no rig";
+  // Poses at every time of every node: a deep hierarchy sampled at many times is refused before
+  // anything is filled, within what the document's memory bound had left for it.
+  if (const double need = double(poses.size() + 1) * pose_bytes(*rig); need > double(rig->pose_budget))
+    return std::to_string(poses.size()) + " poses of " + std::to_string(rig->nodes.size()) + " nodes would need " +
+           std::to_string(uint64_t(need / (1 << 20)) + 1) +
+           " MiB, past the memory bound for this file (48 MiB + 7 x its size): sample fewer times";
   for (const Sampled& s : tracks) {
     if (!s.track) return "a sampled track without its track";
     if (s.values.size() != poses.size() * size_t(s.track->width)) return "sampled values do not match the pose count";

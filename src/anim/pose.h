@@ -44,6 +44,9 @@ struct Rig {
   std::vector<int> order;  // every node, each after its parent
   std::vector<int> roots;  // the drawn scene's roots: scene, else scenes[0], else every parentless node
   std::vector<Skin> skins;
+  // Bytes of poses a PoseJob may fill: what the document's memory bound (io::spend) had left
+  // when the rig was read. A rig made by hand has no bound.
+  uint64_t pose_budget = UINT64_MAX;
 };
 
 // Reads the hierarchy, rest transforms and skins. Throws io::Error ("FILE: nodes[i]: ...") on

@@ -329,14 +329,66 @@ Primitive read_primitive(const tinygltf::Model& m, const std::string& file, cons
   return p;
 }
 
+// read_meshes' memory bound: 48 MiB + 7 x the bytes of the model's buffers, the document's own
+// formula (io::Document::budget) over what its accessors can read. Every primitive's floats and
+// indices, and every further copy of an image that several textures share, count against it before
+// they are made, so accessors read over and over (many morph targets or primitives on one
+// POSITION) or a small mesh unwelded through a long index list get an error, not gigabytes.
+struct Budget {
+  const std::string& file;
+  double buffer_bytes = 0, left = 0;
+  void spend(double bytes, const std::string& place, const char* what) {
+    if (bytes <= left) {
+      left -= bytes;
+      return;
+    }
+    io::fail(file, place, std::string(what) + " would need " + std::to_string(uint64_t(bytes / (1 << 20)) + 1) +
+                              " MiB, past the memory bound for " + std::to_string(uint64_t(buffer_bytes)) +
+                              " bytes of buffers (48 MiB + 7 x their size)");
+  }
+};
+
+// The most that reading one primitive allocates, from its accessors' counts before any is read:
+// attributes (with the temporaries of colours and skins), morph targets, indices as lists, and
+// the copies of every attribute through the index list when flat normals unweld it.
+double primitive_bytes(const tinygltf::Model& m, const tinygltf::Primitive& src, int pos) {
+  auto count = [&](int a) { return a >= 0 && size_t(a) < m.accessors.size() ? double(m.accessors[size_t(a)].count) : 0.0; };
+  auto has = [&](const char* name) { return find_attr(src.attributes, name) >= 0; };
+  const double v = count(pos), targets = double(src.targets.size());
+  const double skin = has("JOINTS_0") && has("WEIGHTS_0") ? (has("JOINTS_1") && has("WEIGHTS_1") ? 8 : 4) : 0;
+  double width = 3 + (has("COLOR_0") ? 4 : 0) + 2 * skin + 3 * targets;  // per vertex after reading
+  for (const auto& [name, a] : src.attributes)
+    if (name.rfind("TEXCOORD_", 0) == 0) width += 2;
+  const bool normals = has("NORMAL");
+  double per_vertex = width + (normals ? 3 + 3 * targets : 0) + 3 + 2 * skin;  // + one temporary read
+  const double n = src.indices >= 0 ? count(src.indices) : v;
+  double list = n;  // glTF 3.7.2.1: strips and fans become lists of up to 3 indices per vertex
+  if (src.mode == TINYGLTF_MODE_TRIANGLE_STRIP || src.mode == TINYGLTF_MODE_TRIANGLE_FAN) list = 3 * std::max(0.0, n - 2);
+  if (src.mode == TINYGLTF_MODE_LINE_STRIP || src.mode == TINYGLTF_MODE_LINE_LOOP) list = 2 * n;
+  const bool triangles = src.mode < TINYGLTF_MODE_POINTS || src.mode > TINYGLTF_MODE_LINE_STRIP;  // as to_list reads it
+  const double unwelded = !normals && triangles ? list * width : 0;
+  return 4 * (v * per_vertex + 2 * n + list + unwelded);
+}
+
 }  // namespace
 
 Meshes read_meshes(const tinygltf::Model& m, const std::string& file) {
+  Budget budget{file};
+  for (const tinygltf::Buffer& b : m.buffers) budget.buffer_bytes += double(b.data.size());
+  budget.left = double(48 << 20) + 7 * budget.buffer_bytes;
   Meshes out;
   out.materials.resize(m.materials.size());
   for (size_t i = 0; i < m.materials.size(); ++i) read_material(m.materials[i], &out.materials[i]);
   out.textures.resize(m.textures.size());
-  for (size_t i = 0; i < m.textures.size(); ++i) out.textures[i] = read_texture(m, m.textures[i]);
+  std::vector<char> image_read(m.images.size(), 0);
+  for (size_t i = 0; i < m.textures.size(); ++i) {
+    // The loader bounds the decoded images; a texture that shares one with another is one more copy.
+    if (const int src = m.textures[i].source; src >= 0 && size_t(src) < m.images.size() && image_read[size_t(src)]++)
+      budget.spend(4.0 * std::max(0, m.images[size_t(src)].width) * std::max(0, m.images[size_t(src)].height),
+                   "textures[" + std::to_string(i) + "]",
+                   "another copy of the image it shares");
+    out.textures[i] = read_texture(m, m.textures[i]);
+  }
   out.by_mesh.resize(m.meshes.size());
   for (size_t mi = 0; mi < m.meshes.size(); ++mi) {
     for (size_t pi = 0; pi < m.meshes[mi].primitives.size(); ++pi) {
@@ -347,6 +399,8 @@ Meshes read_meshes(const tinygltf::Model& m, const std::string& file) {
         out.warnings.push_back(io::where(file, place, "no POSITION, not drawn"));
         continue;
       }
+      budget.spend(primitive_bytes(m, src, pos), "meshes[" + std::to_string(mi) + "].primitives[" + std::to_string(pi) + "]",
+                   "its vertices, morph targets and indices");
       Primitive p = read_primitive(m, file, src, pos, int(out.materials.size()));
       p.mesh = int(mi);
       p.index = int(pi);

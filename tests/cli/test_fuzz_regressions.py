@@ -24,6 +24,9 @@ from gbtest import BIN, SOURCE
 FUZZ = os.path.join(SOURCE, "tests", "fuzz")
 TIME = shutil.which("time", path="/usr/bin:/bin") or "/usr/bin/time"  # GNU time (scripts/setup.sh)
 MIB = 1 << 20
+# render's bound sits on top of what OSMesa and llvmpipe take themselves: 85 MiB peak for a 1 KiB
+# file and a 64x70 sheet here (tests/fuzz/ref.gltf), so render may take this much more.
+MESA = 128 * MIB
 
 
 def run_measured(args, timeout=120):
@@ -97,8 +100,8 @@ class Regressions(unittest.TestCase):
                     rc, err, peak = run_measured(args)
                     check_outcome(self, args, rc, err)
                     size = os.path.getsize(paths["{in}"])
-                    if command[0] != "render":  # render's bound sits on top of Mesa's own (~50 MiB)
-                        self.assertLessEqual(peak, 64 * MIB + 8 * size, f"gltf-bake {' '.join(args)}: {peak >> 20} MiB")
+                    bound = 64 * MIB + 8 * size + (MESA if command[0] == "render" else 0)
+                    self.assertLessEqual(peak, bound, f"gltf-bake {' '.join(args)}: {peak >> 20} MiB")
 
 
 # ----------------------------------------------------------------------------------------------
