@@ -46,7 +46,7 @@ struct Reader {
   bool check_times(const std::vector<float>& t) {
     // One branch-free pass for the common, valid case; the loop below only runs to say what is wrong.
     bool ok = !t.empty() && t[0] >= 0 && t[0] <= FLT_MAX;
-    for (size_t k = 1; k < t.size(); ++k) ok &= (t[k] > t[k - 1]) & (t[k] <= FLT_MAX);
+    for (size_t k = 1; k < t.size(); ++k) ok &= int(t[k] > t[k - 1]) & int(t[k] <= FLT_MAX);
     if (ok) return true;
     for (size_t k = 0; k < t.size(); ++k) {
       if (!std::isfinite(t[k])) {
