@@ -21,15 +21,26 @@ foreach(t ${gb_targets})
 endforeach()
 
 # One executable per target: fuzz_<name>.cpp plus the shared driver (temp files, quiet output,
-# the command lines a regression replays).
+# the command lines a regression replays, the CPU limit per input). The targets that run the
+# command line (inspect, bake, sample) link every command and commands.cpp; the in-process ones
+# only the rooms they reach, so they build early and stay small.
+set(GB_FUZZ_LIBS_render gb_render)
+set(GB_FUZZ_LIBS_load gb_anim)
+set(GB_FUZZ_LIBS_interp gb_interp nlohmann_json::nlohmann_json)
 file(GLOB GB_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 set(GB_FUZZ_TARGETS "")
 foreach(src ${GB_FUZZ_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/driver.cpp)
+  string(REPLACE "fuzz_" "" short ${name})
+  if(DEFINED GB_FUZZ_LIBS_${short})
+    add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/driver.cpp)
+    target_link_libraries(${name} PRIVATE ${GB_FUZZ_LIBS_${short}})
+  else()
+    add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/driver.cpp ${CMAKE_CURRENT_SOURCE_DIR}/commands.cpp)
+    target_link_libraries(${name} PRIVATE gb_cli)
+  endif()
   target_compile_options(${name} PRIVATE ${GB_WARNINGS} ${GB_FUZZ_SANITIZE} -fsanitize=fuzzer)
   target_link_options(${name} PRIVATE ${GB_FUZZ_SANITIZE} -fsanitize=fuzzer)
-  target_link_libraries(${name} PRIVATE gb_cli)
   target_compile_definitions(${name} PRIVATE GB_FUZZ_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   list(APPEND GB_FUZZ_TARGETS ${name})
 endforeach()

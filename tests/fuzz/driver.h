@@ -1,7 +1,8 @@
 #pragma once
 // What every fuzz target shares: a folder of this process's own, the fuzz input written there as a
-// file, command lines run in-process through cli::run, and the export of a case as the files a
-// regression replays (tests/fuzz/README.md).
+// file, command lines run in-process through cli::run (commands.cpp, linked only into the targets
+// that run the CLI), the export of a case as the files a regression replays, and the CPU time
+// limit of an input (tests/fuzz/README.md).
 //
 // A command line names its files by placeholders, so the same line runs here, in the export and in
 // tests/cli/test_fuzz_regressions.py: {in} the input file, {dir} the folder it is in (outputs go
@@ -19,6 +20,9 @@ using Command = std::vector<std::string>;
 // (the loader goes by the magic; the name only reads better). Returns its path.
 std::string write_input(std::string_view bytes);
 
+// A command line's argument with its placeholders replaced ({in} by `in`).
+std::string expand(const std::string& arg, const std::string& in);
+
 // Runs each command (placeholders replaced) through cli::run on `file` (the fuzz input, or the
 // part of it after the option bytes), checks each outcome, then empties the folder of what they
 // wrote. With GB_FUZZ_EXPORT=PATH/STEM in the environment it first writes STEM.gltf or STEM.glb
@@ -32,5 +36,12 @@ void export_case(std::string_view input, std::string_view file, const std::vecto
 
 // Removes everything in this process's folder but ref.gltf.
 void clean();
+
+// The time limit of an input, in CPU seconds of this process (GB_FUZZ_CPU_SECONDS, default 1):
+// libFuzzer's -timeout counts wall-clock time, which a process starved on a shared machine passes
+// on inputs that take milliseconds. A target calls begin_input() first and end_input() last;
+// end_input() aborts, as a crash, when the input took longer. run_commands does both.
+void begin_input();
+void end_input();
 
 }  // namespace fuzz

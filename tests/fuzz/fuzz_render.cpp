@@ -41,6 +41,7 @@ void render_bounds(const std::string& path) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string_view file(reinterpret_cast<const char*>(data), size);
+  fuzz::begin_input();
   fuzz::export_case(file, file, {{"render", "{in}", "-o", "{dir}/sheet.png", "--frames", "3", "--tile", "32x32", "--labels",
                             "off", "--grid", "off"}});
   std::string path = fuzz::write_input(file);
@@ -54,5 +55,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::abort();
   }
   fuzz::clean();
+  fuzz::end_input();
   return 0;
 }

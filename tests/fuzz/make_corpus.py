@@ -8,7 +8,10 @@ and images become data URIs, since a fuzz input is one file), valid and malforme
 writes CORPUS_DIR/<target>/<name> for inspect and render (the file itself), bake (4 option bytes
 first, see fuzz_bake.cpp) and sample (2 option bytes first, see fuzz_sample.cpp). Each file gets the
 default options and two more sets picked from a hash of its name, so runs are repeatable. Files
-larger than MAX_SIZE are left out: the fuzzer's time goes to many small inputs."""
+larger than MAX_SIZE are left out: the fuzzer's time goes to many small inputs. load (the fast
+in-process loader target) gets the files up to LOAD_MAX_SIZE, its -max_len; interp gets curves
+written here, every mode it takes on vectors and rotations, with and without tangents and loops (the
+layout of fuzz_interp.cpp)."""
 import base64
 import hashlib
 import json
@@ -16,6 +19,8 @@ import os
 import sys
 
 MAX_SIZE = 96 * 1024
+LOAD_MAX_SIZE = 16 * 1024
+MODES = 8  # the modes of fuzz_interp.cpp
 
 
 def inline(path):
@@ -50,6 +55,25 @@ def option_sets(name, width):
     return [bytes(width), digest[:width], digest[width:2 * width]]
 
 
+def interp_seeds():
+    """fuzz_interp inputs: 8 choice bytes, then keys of 1-byte time steps and 1-byte values."""
+    seeds = {}
+    for mode in range(MODES):
+        for flags in (0b0000_0110, 0b0000_0001, 0b0001_0001, 0b1000_0001, 0b1000_0110, 0b0001_0000):
+            rotation, tangents, width = flags & 1, flags & 16, 4 if flags & 1 else 1 + ((flags >> 1) & 7)
+            choices = bytes([mode, flags, 128, 128, 128, 255, 0, 0])
+            keys = b""
+            for k in range(6):
+                keys += bytes([16 if k == 0 else 63])
+                # a unit quaternion turning about z for rotations (x y z w), a ramp for vectors
+                vals = [128, 128, 128 + 8 * k, 128 + 32 - 8 * k] if rotation else [128 + 16 * k + 4 * i for i in range(width)]
+                keys += bytes(vals)
+                if tangents:
+                    keys += bytes([128 + 4 * k] * width * 2)
+            seeds["m%d_f%02x" % (mode, flags)] = choices + keys
+    return seeds
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
@@ -66,18 +90,21 @@ def main():
                 if data is not None:
                     files.append((os.path.relpath(p, src), data))
     files = [(n, d) for n, d in sorted(files) if len(d) <= MAX_SIZE]
-    for target in ("inspect", "render", "bake", "sample"):
+    for target in ("inspect", "render", "bake", "sample", "load", "interp"):
         os.makedirs(os.path.join(out, target), exist_ok=True)
     for name, data in files:
         flat = name.replace(os.sep, "_")
-        for target in ("inspect", "render"):
+        for target in ("inspect", "render") + (("load",) if len(data) <= LOAD_MAX_SIZE else ()):
             with open(os.path.join(out, target, flat), "wb") as f:
                 f.write(data)
         for target, width in (("bake", 4), ("sample", 2)):
             for i, opts in enumerate(option_sets(flat, width)):
                 with open(os.path.join(out, target, "%s.%d" % (flat, i)), "wb") as f:
                     f.write(opts + data)
-    print("make_corpus: %d files from %s, %d inputs in %s" % (len(files), src, len(files) * 8, out))
+    for name, data in interp_seeds().items():
+        with open(os.path.join(out, "interp", name), "wb") as f:
+            f.write(data)
+    print("make_corpus: %d files from %s, %d inputs in %s" % (len(files), src, sum(len(fs) for _, _, fs in os.walk(out)), out))
 
 
 if __name__ == "__main__":
