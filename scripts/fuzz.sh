@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The short fuzz run of CI (tests/fuzz/README.md): builds the libFuzzer targets with clang, ASan and
 # UBSan in build-fuzz, seeds them from the generator, and runs each for GB_FUZZ_SECONDS (default
-# 20; 4 targets, so 80 s in all). Fails on any crash, sanitizer report, leak, timeout (1 s per
-# input) or out-of-memory (512 MiB). What a failing target found is in build-fuzz/fuzz-artifacts/.
+# 20; 6 targets, so 2 minutes in all). Fails on any crash, sanitizer report, leak, timeout (1 s of
+# CPU per input, GB_FUZZ_CPU_SECONDS; checked by the targets themselves) or out-of-memory (512 MiB).
+# What a failing target found is in build-fuzz/fuzz-artifacts/.
 #
 #   scripts/fuzz.sh                      every target, GB_FUZZ_SECONDS each
 #   scripts/fuzz.sh bake sample          only these
@@ -11,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${GB_FUZZ_SECONDS:-20}
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(inspect bake sample render)
+[ ${#targets[@]} -gt 0 ] || targets=(inspect bake sample render load interp)
 seed=${GB_FUZZ_SEED:-$(( 0x$(git rev-parse --short=7 HEAD 2>/dev/null || echo 1) ))}
 
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
@@ -23,27 +24,59 @@ rm -rf "$seeds" build-fuzz/fuzz-gen
 ASAN_OPTIONS=detect_leaks=0 build-fuzz/gltf-bake-gen --out build-fuzz/fuzz-gen >/dev/null
 python3 tests/fuzz/make_corpus.py build-fuzz/fuzz-gen "$seeds"
 
+# Prints the pending finding of target $1 whose "known" text (a line of its sanitizer or libFuzzer
+# report, e.g. the frame that allocates) the log $2 holds; fails when there is none.
+known_finding() {
+  local spec text
+  for spec in tests/fuzz/pending/"$1"/*.json; do
+    [ -e "$spec" ] || continue
+    text=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1])).get("known", ""))' "$spec")
+    if [ -n "$text" ] && grep -qF -- "$text" "$2"; then
+      echo "${spec%.json}"
+      return 0
+    fi
+  done
+  return 1
+}
+
 passed=0
 failed=0
 for t in "${targets[@]}"; do
   corpus=build-fuzz/fuzz-corpus/$t
   artifacts=build-fuzz/fuzz-artifacts/$t
   mkdir -p "$corpus" "$artifacts" "$seeds/$t"
-  # The committed findings run first, as seeds (their .input files are the fuzz inputs as found).
-  for f in tests/fuzz/regressions/"$t"/*.input; do [ -e "$f" ] && cp "$f" "$seeds/$t/"; done
   log=build-fuzz/fuzz-$t.log
-  # Leaks are looked for in a second pass over the corpus (each input once): while one leak is known
-  # (driver.cpp), checking during the run would scan the heap after every input.
-  # The outer timeout is a backstop: libFuzzer's timeout handler allocates inside a signal handler and
-  # can deadlock on ASan's allocator lock when the alarm lands in malloc.
-  if timeout -s KILL $((seconds + 240)) build-fuzz/tests/fuzz/fuzz_"$t" -max_total_time="$seconds" -timeout=1 -rss_limit_mb=512 -seed="$seed" \
-      -max_len=100000 -detect_leaks=0 -dict=tests/fuzz/gltf.dict -artifact_prefix="$artifacts/" -print_final_stats=1 \
-      "$corpus" "$seeds/$t" >"$log" 2>&1 &&
-    timeout -s KILL 600 build-fuzz/tests/fuzz/fuzz_"$t" -runs=0 -timeout=5 -rss_limit_mb=512 -detect_leaks=1 \
-      -artifact_prefix="$artifacts/" "$corpus" "$seeds/$t" >>"$log" 2>&1; then
+  : >"$log"
+  # The fast in-process targets take small inputs (libFuzzer cuts longer seeds to -max_len).
+  case $t in load) max_len=16384 ;; interp) max_len=1024 ;; *) max_len=100000 ;; esac
+  # The committed findings run first, each once and whole (their .input files are the fuzz inputs
+  # as found, often longer than -max_len), then join the seeds.
+  regressions=(tests/fuzz/regressions/"$t"/*.input)
+  if [ -e "${regressions[0]}" ]; then
+    if ! timeout -s KILL 600 build-fuzz/tests/fuzz/fuzz_"$t" -timeout=30 -rss_limit_mb=512 -detect_leaks=1 \
+        "${regressions[@]}" >>"$log" 2>&1; then
+      failed=$((failed + 1))
+      echo "fuzz: $t FAILED on a committed regression (tests/fuzz/regressions/$t), the report:"
+      grep -v '^#[0-9]' "$log" | tail -n 60
+      continue
+    fi
+    cp "${regressions[@]}" "$seeds/$t/"
+  fi
+  # -timeout is wall-clock, so only a backstop for hangs: a process starved of CPU on a shared
+  # machine passes 1 s on inputs that take 20 ms. The targets stop on 1 s of CPU themselves.
+  # The outer timeout is the backstop's backstop: libFuzzer's timeout handler allocates inside a
+  # signal handler and can deadlock on ASan's allocator lock when the alarm lands in malloc.
+  if timeout -s KILL $((seconds + 300)) build-fuzz/tests/fuzz/fuzz_"$t" -max_total_time="$seconds" -timeout=30 \
+      -rss_limit_mb=512 -seed="$seed" -max_len="$max_len" -detect_leaks=1 -dict=tests/fuzz/gltf.dict \
+      -artifact_prefix="$artifacts/" -print_final_stats=1 "$corpus" "$seeds/$t" >>"$log" 2>&1; then
     passed=$((passed + 1))
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | head -n 1)
     echo "fuzz: $t: $runs inputs in ${seconds} s, corpus $(ls "$corpus" | wc -l), nothing found"
+  elif known=$(known_finding "$t" "$log"); then
+    # A finding already committed to tests/fuzz/pending (its fix belongs to someone else) does not
+    # turn CI red; any other does.
+    passed=$((passed + 1))
+    echo "fuzz: $t: found again the known, unfixed $known (seed $seed); nothing new"
   else
     failed=$((failed + 1))
     echo "fuzz: $t FAILED (seed $seed); the input is in $artifacts, the report:"
