@@ -51,7 +51,7 @@ void check_outcome(const Command& c, int rc, const std::string& err) {
   if (!problem) return;
   std::string line;
   for (const std::string& a : c) line += " " + a;
-  std::fprintf(stderr, "fuzz: gltf-bake%s gave %s (exit %d): %s\n", line.c_str(), problem, rc, err.c_str());
+  report("fuzz: gltf-bake" + line + " gave " + problem + " (exit " + std::to_string(rc) + "): " + err);
   std::abort();
 }
 

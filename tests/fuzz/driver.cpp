@@ -75,6 +75,7 @@ double cpu_seconds() {
 }
 
 double input_started = 0;
+int report_fd = 2;  // a copy of stderr made before libFuzzer closes it
 
 }  // namespace
 
@@ -87,8 +88,15 @@ void end_input() {
   }();
   const double took = cpu_seconds() - input_started;
   if (took <= limit) return;
-  std::fprintf(stderr, "fuzz: the input took %.2f s of CPU, more than the %.2f s an input may take\n", took, limit);
+  char line[160];
+  std::snprintf(line, sizeof line, "fuzz: the input took %.2f s of CPU, more than the %.2f s an input may take", took, limit);
+  report(line);
   std::abort();
+}
+
+void report(const std::string& line) {
+  const std::string text = line + "\n";
+  if (::write(report_fd, text.data(), text.size()) < 0) return;
 }
 
 void export_case(std::string_view input, std::string_view file, const std::vector<Command>& commands) {
@@ -107,6 +115,7 @@ void export_case(std::string_view input, std::string_view file, const std::vecto
 // copy of stderr for their reports), so a run of millions of inputs does not print millions of
 // error lines.
 extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
+  fuzz::report_fd = ::dup(2);  // libFuzzer closes 2 later (-close_fd_mask)
   bool given = std::getenv("GB_FUZZ_VERBOSE") != nullptr;
   for (int i = 1; i < *argc; ++i) given = given || std::strncmp((*argv)[i], "-close_fd_mask=", 15) == 0;
   if (!given) {

@@ -44,4 +44,9 @@ void clean();
 void begin_input();
 void end_input();
 
+// A line for the run's log: to the stderr libFuzzer reports on (-close_fd_mask=3 closes the
+// process's own), so that the reason of an abort stands next to the stack (and fuzz.sh can match
+// it against a pending finding's "known" line).
+void report(const std::string& line);
+
 }  // namespace fuzz

@@ -16,6 +16,7 @@
 #include <iterator>
 #include <vector>
 
+#include "driver.h"
 #include "interp/curve.h"
 
 namespace {
@@ -97,7 +98,9 @@ bool read_case(Reader r, Case* c) {
 }
 
 [[noreturn]] void fail(const char* what, double t, size_t i) {
-  std::fprintf(stderr, "fuzz_interp: %s at t = %.17g (component %zu)\n", what, t, i);
+  char line[200];
+  std::snprintf(line, sizeof line, "fuzz_interp: %s at t = %.17g (component %zu)", what, t, i);
+  fuzz::report(line);
   std::abort();
 }
 

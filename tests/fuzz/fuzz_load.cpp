@@ -36,7 +36,7 @@ void load_and_pose(const std::string& path) {
 }
 
 [[noreturn]] void stop(const char* what, const char* message) {
-  std::fprintf(stderr, "fuzz_load: %s: %s\n", what, message);
+  fuzz::report(std::string("fuzz_load: ") + what + ": " + message);
   std::abort();
 }
 

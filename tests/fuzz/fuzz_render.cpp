@@ -51,7 +51,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // a one-line message, as `render` prints it
   } catch (const std::exception& e) {
     // cli::run would print "internal error": a bug, not a message about the file.
-    std::fprintf(stderr, "fuzz: internal error: %s\n", e.what());
+    fuzz::report(std::string("fuzz: internal error: ") + e.what());
     std::abort();
   }
   fuzz::clean();
