@@ -53,8 +53,9 @@ for t in "${targets[@]}"; do
   # as found, often longer than -max_len), then join the seeds.
   regressions=(tests/fuzz/regressions/"$t"/*.input)
   if [ -e "${regressions[0]}" ]; then
-    if ! timeout -s KILL 600 build-fuzz/tests/fuzz/fuzz_"$t" -timeout=30 -rss_limit_mb=512 -detect_leaks=1 \
-        "${regressions[@]}" >>"$log" 2>&1; then
+    # They are large (up to 600 KB, the fuzzing's inputs 100 KB): 30 s of CPU each under ASan.
+    if ! GB_FUZZ_CPU_SECONDS=30 timeout -s KILL 600 build-fuzz/tests/fuzz/fuzz_"$t" -timeout=120 -rss_limit_mb=512 \
+        -detect_leaks=1 "${regressions[@]}" >>"$log" 2>&1; then
       failed=$((failed + 1))
       echo "fuzz: $t FAILED on a committed regression (tests/fuzz/regressions/$t), the report:"
       grep -v '^#[0-9]' "$log" | tail -n 60

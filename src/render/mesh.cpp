@@ -460,8 +460,10 @@ void place(const glm::mat4& m, const glm::mat3& nm, bool normals, size_t v, floa
 
 // Same joints and weights as the n before (a zero weight equals a negative zero: both are skipped).
 bool same_influences(const uint32_t* js, const float* ws, size_t n) {
+  const uint32_t* js_before = js - n;  // ws[k - n] with k < n wraps the unsigned index (UB)
+  const float* ws_before = ws - n;
   for (size_t k = 0; k < n; ++k)
-    if (ws[k] != ws[k - n] || js[k] != js[k - n]) return false;
+    if (ws[k] != ws_before[k] || js[k] != js_before[k]) return false;
   return true;
 }
 
