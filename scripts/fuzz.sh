@@ -19,6 +19,11 @@ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_CO
   -DCMAKE_CXX_COMPILER=clang++ -DGB_FUZZ=ON -DBUILD_TESTING=OFF -DGB_BUILD_BENCH=OFF >/dev/null
 cmake --build build-fuzz -j2 --target fuzz_all gltf-bake-gen
 
+# ASan keeps 256 MiB of freed memory in quarantine by default, and it counts in the 512 MiB of
+# -rss_limit_mb: an input of 20000 nodes (regressions/sample/deep_chain, 16 MiB in the normal build)
+# churned past the limit on one run in two. 64 MiB still catches a use after free of recent memory.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-quarantine_size_mb=64}
+
 seeds=build-fuzz/fuzz-seeds
 rm -rf "$seeds" build-fuzz/fuzz-gen
 ASAN_OPTIONS=detect_leaks=0 build-fuzz/gltf-bake-gen --out build-fuzz/fuzz-gen >/dev/null
