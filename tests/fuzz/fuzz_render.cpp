@@ -41,6 +41,7 @@ void render_bounds(const std::string& path) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string_view file(reinterpret_cast<const char*>(data), size);
+  fuzz::begin_input();
   fuzz::export_case(file, file, {{"render", "{in}", "-o", "{dir}/sheet.png", "--frames", "3", "--tile", "32x32", "--labels",
                             "off", "--grid", "off"}});
   std::string path = fuzz::write_input(file);
@@ -50,9 +51,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // a one-line message, as `render` prints it
   } catch (const std::exception& e) {
     // cli::run would print "internal error": a bug, not a message about the file.
-    std::fprintf(stderr, "fuzz: internal error: %s\n", e.what());
+    fuzz::report(std::string("fuzz: internal error: ") + e.what());
     std::abort();
   }
   fuzz::clean();
+  fuzz::end_input();
   return 0;
 }
