@@ -364,7 +364,7 @@ void inspect_file(const Flags& f, const std::string& file, const std::string& js
   try {
     doc = io::load(file, options);
   } catch (const io::Error& e) {
-    if (f.json) run->out = json_lead + Json({{"file", file == "-" ? "<stdin>" : file}, {"error", e.what()}}).dump(2) + json_tail;
+    if (f.json) run->out = json_lead + Json({{"file", file == "-" ? "<stdin>" : file}, {"error", e.what()}}).dump(2, ' ', false, Json::error_handler_t::replace) + json_tail;
     throw;
   }
   anim::Animations anims = anim::read_animations(doc);
@@ -374,7 +374,7 @@ void inspect_file(const Flags& f, const std::string& file, const std::string& js
   } catch (const io::Error& e) {
     anims.problems.push_back({true, e.what()});
   }
-  run->out = f.json ? json_lead + inspect_json(doc, anims).dump(2) + json_tail : inspect_table(doc, anims, f.verbosity.verbose);
+  run->out = f.json ? json_lead + inspect_json(doc, anims).dump(2, ' ', false, Json::error_handler_t::replace) + json_tail : inspect_table(doc, anims, f.verbosity.verbose);
   run->bytes_in = asset_bytes(doc);
   for (const anim::Problem& p : anims.problems)
     if (p.error) {

@@ -185,9 +185,11 @@ io::Json pointer_json(const anim::Track& t, const float* v) {
 }
 
 // The times to sample a clip at: --times (inside --range when both are given), else the frame
-// grid of --fps over the clip or the range.
+// grid of --fps over the clip or the range. A grid's cost counts against the document's memory
+// bound before it is made: per time the grid (12 bytes), each track's sampled values, and a pose
+// slot (PoseJob refuses the poses themselves), so a small file claiming a clip of 1e6 s is a line.
 std::vector<double> sample_times(const Flags& f, const anim::Clip& clip, bool has_range, double range_a, double range_b,
-                                 const std::string& file) {
+                                 const io::Document& doc, const std::string& file) {
   std::vector<double> times;
   if (!f.times_text.empty()) {
     times = parse_times(f.times_text);
@@ -198,6 +200,13 @@ std::vector<double> sample_times(const Flags& f, const anim::Clip& clip, bool ha
   const double a = has_range ? range_a : clip.start, b = has_range ? range_b : clip.end;
   if (std::string why = bake::check_frame_count(a, b, f.fps); !why.empty())
     throw io::Error(file + ": animations[" + std::to_string(clip.index) + "]: " + why);
+  double per_time = 12 + 8 + sizeof(anim::Pose);
+  for (const anim::Track& t : clip.tracks) per_time += 4.0 * t.width;
+  const double bytes = bake::frame_count(a, b, f.fps) * per_time;
+  if (!(bytes < 1e18) || !io::spend(doc, uint64_t(bytes)))
+    throw io::Error(file + ": animations[" + std::to_string(clip.index) + "]: sampling it at " + io::number(f.fps, 6) +
+                    " fps would need " + io::number(bytes / (1 << 20), 4) +
+                    " MiB, past the memory bound for this file (48 MiB + 7 x its size): lower --fps, or give --range or --times");
   return bake::make_grid(a, b, f.fps).samples;
 }
 
@@ -296,7 +305,7 @@ void run_sample(const Flags& f) {
     if (has_range)
       if (std::string w = range_warning(file, clip.index, clip.name, range_a, range_b, clip.start, clip.end); !w.empty())
         warnings.push_back(w);
-    const std::vector<double> times = sample_times(f, clip, has_range, range_a, range_b, file);
+    const std::vector<double> times = sample_times(f, clip, has_range, range_a, range_b, doc, file);
     rows += times.size() * nodes_to_print(f, rig, clip, file).size();
     const std::vector<int> nodes = nodes_to_print(f, rig, clip, file);
     std::vector<anim::Sampled> sampled;

@@ -110,7 +110,7 @@ bool copy_times(std::span<const float> t, std::vector<double>* knots) {
 
 bool no_zero_quaternion(std::span<const float> v) {
   uint32_t bad = 0;
-  for (size_t i = 0; i + 4 <= v.size(); i += 4) bad |= (v[i] == 0) & (v[i + 1] == 0) & (v[i + 2] == 0) & (v[i + 3] == 0);
+  for (size_t i = 0; i + 4 <= v.size(); i += 4) bad |= int(v[i] == 0) & int(v[i + 1] == 0) & int(v[i + 2] == 0) & int(v[i + 3] == 0);
   return !bad;
 }
 

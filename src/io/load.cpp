@@ -363,7 +363,20 @@ struct Loader {
     if (!ok) {
       // Turn nlohmann's byte offset into a line and column a user can jump to.
       auto [line, col] = line_column(text, std::clamp<size_t>(builder.error_byte, 1, size + 1) - 1);
-      const std::string& what = builder.error;
+      // nlohmann quotes the text it last read, raw: a byte that is not UTF-8 would make the message
+      // itself unprintable as JSON (inspect --json) and garble a terminal, so such bytes read \xNN.
+      std::string what;
+      for (unsigned char ch : builder.error) {
+        if (ch >= 0x20 && ch < 0x7f) {
+          what += char(ch);
+        } else {
+          static const char kHex[] = "0123456789abcdef";
+          what += std::string("\\x") + kHex[ch >> 4] + kHex[ch & 15];
+        }
+      }
+      // ... and all of a long token: its last 40 characters say where, the line and column say the rest.
+      if (size_t q = what.find("last read: '"); q != std::string::npos && what.size() > q + 12 + 40 + 1)
+        what = what.substr(0, q + 12) + "..." + what.substr(what.size() - 41);
       size_t cut = what.find("syntax error");
       if (cut == std::string::npos) fail(file, "JSON", what);  // e.g. a number too large for a double
       fail(file, "JSON line " + std::to_string(line) + " column " + std::to_string(col), what.substr(cut));
