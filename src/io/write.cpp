@@ -394,22 +394,43 @@ Liveness find_live(const Document& doc, Json& out, std::span<const AnimationOut>
   return live;
 }
 
-// Views used only by skins' inverse bind matrices must not have byteStride (validator error
-// SKIN_IBM_ACCESSOR_WITH_BYTESTRIDE); a stride of exactly 64 bytes means the same data without it.
-std::vector<char> views_only_for_inverse_binds(Json& out, const Json& accessors, const Liveness& live) {
+// Views whose byteStride the spec forbids and that can lose it without a byte moving: every live
+// accessor on the view is an inverse-bind-matrix or animation-sampler accessor (glTF 2.0, 3.6.2.4:
+// those views must not define byteStride) and the stride is each one's element size (tightly
+// packed already). Exporters write such strides (Fox.gltf: 64 for its matrices, 4 and 16 for its
+// keys); a file written by us validates even where the animations are kept as they were.
+std::vector<char> views_to_unstride(const Document& doc, Json& out, const Json& accessors, const Json& views,
+                                    const Liveness& live) {
   const size_t n_acc = accessors.size(), n_view = live.views.size();
-  std::vector<char> ibm_acc(n_acc, 0);
-  std::vector<int> only(n_view, 0);  // 0 unused, 1 only by inverse binds, -1 by anything else
+  std::vector<char> tight_user(n_acc, 0);  // an IBM or sampler accessor
+  auto mark = [&](const Json* index) {
+    if (index && is_int(*index) && index->get<int64_t>() >= 0 && size_t(index->get<int64_t>()) < n_acc)
+      tight_user[size_t(index->get<int64_t>())] = 1;
+  };
   if (Json* skins = child(out, "skins"); skins && skins->is_array())
-    for (Json& skin : *skins)
-      if (Json* ibm = child(skin, "inverseBindMatrices");
-          ibm && is_int(*ibm) && ibm->get<int64_t>() >= 0 && size_t(ibm->get<int64_t>()) < n_acc)
-        ibm_acc[size_t(ibm->get<int64_t>())] = 1;
+    for (Json& skin : *skins) mark(child(skin, "inverseBindMatrices"));
+  if (const Json* anims = member(doc.json, "animations"); anims && anims->is_array())
+    for (const Json& a : *anims)
+      if (const Json* samplers = member(a, "samplers"); samplers && samplers->is_array())
+        for (const Json& sm : *samplers) mark(member(sm, "input")), mark(member(sm, "output"));
+  auto element_size = [](const Json& acc) -> size_t {
+    static const std::pair<const char*, size_t> kTypes[] = {{"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4}, {"MAT4", 16}};
+    const size_t c = io::component_size(acc.value("componentType", 0));
+    const std::string type = acc.value("type", std::string());
+    for (const auto& [name, n] : kTypes)
+      if (type == name && (n != 16 || c == 4)) return n * c;  // MAT4 of bytes or shorts has padded columns
+    return 0;
+  };
+  std::vector<int> only(n_view, 0);  // 0 unused, 1 only by such accessors at the stride, -1 otherwise
   for (size_t i = 0; i < n_acc; ++i)
     if (live.accessors[i])
       for_each_view_ref_of_accessor(accessors[i], [&](const Json& v) {
-        int64_t b = v.get<int64_t>();
-        if (b >= 0 && size_t(b) < n_view) only[size_t(b)] = ibm_acc[i] && only[size_t(b)] >= 0 ? 1 : -1;
+        const int64_t b = v.get<int64_t>();
+        if (b < 0 || size_t(b) >= n_view) return;
+        const Json* stride = member(views[size_t(b)], "byteStride");
+        const bool fits = tight_user[i] && stride && is_int(*stride) && stride->get<int64_t>() > 0 &&
+                          size_t(stride->get<int64_t>()) == element_size(accessors[i]);
+        only[size_t(b)] = fits && only[size_t(b)] >= 0 ? 1 : -1;
       });
   std::vector<char> out_flags(n_view);
   for (size_t b = 0; b < n_view; ++b) out_flags[b] = only[b] == 1;
@@ -521,7 +542,7 @@ Renumbered renumber(const Document& doc, Json& out, const Json& accessors, const
   r.compress = compress;
   r.accessor_map.assign(n_acc, -1);
   r.view_map.assign(n_view, -1);
-  const std::vector<char> ibm_only = views_only_for_inverse_binds(out, accessors, live);
+  const std::vector<char> unstride = views_to_unstride(doc, out, accessors, views, live);
   for (size_t b = 0; b < n_view; ++b) {
     if (!live.views[b]) {
       result->removed_buffer_views++;
@@ -541,10 +562,10 @@ Renumbered renumber(const Document& doc, Json& out, const Json& accessors, const
     size_t at = layout->add(doc.buffers[buffer].data() + offset, length);
     view["buffer"] = 0;
     if (at != 0 || view.contains("byteOffset")) view["byteOffset"] = at;
-    if (ibm_only[b] && view.contains("byteStride") && view["byteStride"] == 64) {
+    if (unstride[b]) {
+      result->notes.push_back("bufferViews[" + std::to_string(b) + "]: byteStride " + view["byteStride"].dump() +
+                              " dropped (inverse bind matrices and animation keys must be tightly packed; same data)");
       view.erase("byteStride");
-      result->notes.push_back("bufferViews[" + std::to_string(b) +
-                              "]: byteStride 64 dropped (inverse bind matrices must be tightly packed; same data)");
     }
     r.view_map[b] = int64_t(r.views.size());
     r.views.push_back(std::move(view));

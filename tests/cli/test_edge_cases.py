@@ -168,6 +168,44 @@ class EdgeCases(unittest.TestCase):
         code, _, err = run("inspect", self.write("meshopt.gltf", d))
         self.assertEqual(code, 0, err)  # declared, no view compressed: nothing to decode
 
+    def test_tight_strides_on_kept_animation_views_are_dropped_and_others_kept(self):
+        """The spec forbids byteStride on animation sampler views (exporters write it anyway). A
+        stride equal to the element size (4 for times, 12 for VEC3) goes, with the bytes as they
+        were; an interleaved one (24 over VEC3) cannot go without moving bytes and stays."""
+        d = gltf([0, 1], [0, 0, 0, 1, 2, 3])
+        d["bufferViews"][0]["byteStride"] = 4
+        d["bufferViews"][1]["byteStride"] = 12
+        d["animations"].append({"name": "b", "samplers": [{"input": 0, "output": 1}],
+                                "channels": [{"sampler": 0, "target": {"node": 1, "path": "translation"}}]})
+        out = os.path.join(self.tmp, "out.gltf")
+        code, _, err = run("bake", self.write("strided.gltf", d), "-o", out, "--animation", "b", "--embed")
+        self.assertEqual(code, 0, err)
+        self.assertIn("byteStride 4 dropped", err)
+        self.assertIn("byteStride 12 dropped", err)
+        with open(out) as f:
+            o = json.load(f)
+        kept = o["animations"][0]
+        self.assertEqual(kept["name"], "a")
+        data = base64.b64decode(o["buffers"][0]["uri"].split(",", 1)[1])
+        for acc, want in ((kept["samplers"][0]["input"], [0, 1]), (kept["samplers"][0]["output"], [0, 0, 0, 1, 2, 3])):
+            view = o["bufferViews"][o["accessors"][acc]["bufferView"]]
+            self.assertNotIn("byteStride", view)
+            at = view.get("byteOffset", 0) + o["accessors"][acc].get("byteOffset", 0)
+            self.assertEqual(list(struct.unpack_from(f"<{len(want)}f", data, at)), want)
+        # Interleaved: times and values share one view of stride 24 (VEC3 at 0, a float at 12).
+        b = struct.pack("<3f3f", 0, 0, 0, 1, 2, 3) + struct.pack("<2f", 0, 1)
+        d = gltf([0, 1], [0, 0, 0, 1, 2, 3])
+        d["buffers"][0] = {"byteLength": len(b), "uri": "data:application/octet-stream;base64," + base64.b64encode(b).decode()}
+        d["bufferViews"] = [{"buffer": 0, "byteOffset": 24, "byteLength": 8}, {"buffer": 0, "byteLength": 24, "byteStride": 24}]
+        d["accessors"][1]["count"] = 1
+        d["accessors"][0]["count"] = 1
+        d["accessors"][0]["min"], d["accessors"][0]["max"] = [0], [0]
+        d["animations"].append({"name": "b", "samplers": [{"input": 0, "output": 1}],
+                                "channels": [{"sampler": 0, "target": {"node": 1, "path": "translation"}}]})
+        code, _, err = run("bake", self.write("interleaved.gltf", d), "-o", out, "--animation", "b", "--embed")
+        self.assertEqual(code, 0, err)
+        self.assertNotIn("byteStride 24 dropped", err)
+
 
 if __name__ == "__main__":
     unittest.main()
