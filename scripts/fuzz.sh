@@ -15,6 +15,10 @@ targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(inspect bake sample render load interp)
 seed=${GB_FUZZ_SEED:-$(( 0x$(git rev-parse --short=7 HEAD 2>/dev/null || echo 1) ))}
 
+# A build-fuzz configured from another source tree (a copy, a moved clone) would stop cmake: start it afresh.
+if [ -f build-fuzz/CMakeCache.txt ] && ! grep -qx "CMAKE_HOME_DIRECTORY:INTERNAL=$PWD" build-fuzz/CMakeCache.txt; then
+  rm -rf build-fuzz
+fi
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
   -DCMAKE_CXX_COMPILER=clang++ -DGB_FUZZ=ON -DBUILD_TESTING=OFF -DGB_BUILD_BENCH=OFF >/dev/null
 cmake --build build-fuzz -j2 --target fuzz_all gltf-bake-gen
