@@ -472,10 +472,10 @@ void upload_posed(const GpuModel::Prim& g, const PosedInstance& posed) {
 }
 
 void draw_primitive(const Renderer& r, const Meshes& meshes, const GpuModel& gpu, int primitive, bool mirrored,
-                    float line_shade) {
+                    float line_shade, const Material* material) {
   static const Material kDefault{};
   const Primitive& p = meshes.primitives[primitive];
-  const Material& m = p.material >= 0 ? meshes.materials[p.material] : kDefault;
+  const Material& m = material ? *material : p.material >= 0 ? meshes.materials[p.material] : kDefault;
   glBindVertexArray(gpu.prims[primitive].vao);
   glUniform4fv(r.u.base_color, 1, &m.base_color[0]);
   glUniform1i(r.u.alpha_mode, int(m.alpha));
@@ -507,6 +507,8 @@ std::string DrawJob::validate() const {
   if (gpu->prims.size() != meshes->primitives.size()) return "model not uploaded";
   if (pose->world.size() != rig->nodes.size()) return "pose does not match the rig";
   if (posed->size() != instances.size()) return "posed vertices do not match the instances";
+  if (!materials.empty() && materials.size() != meshes->materials.size()) return "tile materials do not match the model";
+  if (!hidden.empty() && hidden.size() != rig->nodes.size()) return "tile visibility does not match the rig";
   for (size_t k = 0; k < instances.size(); ++k) {
     const Instance& i = instances[k];
     if (i.node < 0 || size_t(i.node) >= rig->nodes.size() || i.primitive < 0 ||
@@ -528,11 +530,14 @@ std::string DrawJob::run() const {
   const float line_shade = luma > 0.5f ? 0.2f : 1.0f;
   for (size_t k : draw_order(*meshes, instances, *pose, view.view)) {
     const Instance& inst = instances[k];
+    if (!hidden.empty() && hidden[inst.node]) continue;  // KHR_node_visibility
     // A mirroring world matrix flips the winding (glTF 3.7.4); skinned meshes keep CCW.
     const bool skinned = rig->nodes[inst.node].skin >= 0 && meshes->primitives[inst.primitive].influences > 0;
     const bool mirrored = !skinned && glm::determinant(glm::mat3(pose->world[inst.node])) < 0;
     upload_posed(gpu->prims[inst.primitive], (*posed)[k]);
-    draw_primitive(r, *meshes, *gpu, inst.primitive, mirrored, line_shade);
+    const int mat = meshes->primitives[inst.primitive].material;
+    draw_primitive(r, *meshes, *gpu, inst.primitive, mirrored, line_shade,
+                   mat >= 0 && !materials.empty() ? &materials[mat] : nullptr);
   }
   glDepthMask(GL_TRUE);
   glDisable(GL_CULL_FACE);

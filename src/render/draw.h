@@ -110,8 +110,9 @@ void end_tile(const Renderer& r, int slot);
 void upload_posed(const GpuModel::Prim& g, const PosedInstance& posed);
 // One uploaded primitive with its material's state. `mirrored`: the world matrix flips winding;
 // `line_shade` darkens points and lines (see DrawJob::run).
+// `material`: drawn instead of the primitive's own (an animated one, render/animated.h) when given.
 void draw_primitive(const Renderer& r, const Meshes& meshes, const GpuModel& gpu, int primitive, bool mirrored,
-                    float line_shade);
+                    float line_shade, const Material* material = nullptr);
 
 // One tile: cleared to the background, the grid, opaque and masked primitives, then blended ones
 // back to front, then polylines, resolved into the atlas at `slot`. Nothing is read back here:
@@ -129,6 +130,10 @@ struct DrawJob {
   Grid grid;
   std::span<const Polyline> polylines;
   int slot = 0;
+  // The tile's animated materials and hidden nodes (render/animated.h Look); empty: the meshes'
+  // own materials, every node drawn.
+  std::span<const Material> materials;
+  std::span<const char> hidden;
 
   std::string validate() const;
   std::string run() const;  // "" or a GL error

@@ -8,6 +8,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "io/json_util.h"
+#include "render/animated.h"
 #include "render/context.h"
 #include "render/draw.h"
 
@@ -94,6 +95,7 @@ struct Frames {
   std::vector<Instance> instances;
   std::vector<Posed> posed;       // per tile time; empty past SheetJob::posed_bytes (posed when drawn)
   std::vector<Polyline> trails;
+  std::vector<Look> looks;        // per tile time: animated materials and visibility
 };
 
 size_t posed_bytes(const Meshes& meshes, std::span<const Instance> instances) {
@@ -107,6 +109,8 @@ size_t posed_bytes(const Meshes& meshes, std::span<const Instance> instances) {
 std::string pose_subject(const Subject& s, const anim::CurveSettings& curves, std::span<const double> times, bool keep,
                          Frames* f, glm::vec3* lo, glm::vec3* hi) {
   if (std::string e = subject_poses(s, curves, times, &f->poses); !e.empty()) return e;
+  if (std::string e = tile_looks(*s.doc, *s.rig, *s.meshes, s.clip, curves, times, &f->looks); !e.empty())
+    return s.doc->path + ": " + e;
   Posed scratch;
   if (keep) f->posed.resize(times.size());
   for (size_t i = 0; i < times.size(); ++i) {
@@ -254,7 +258,8 @@ std::string draw_tile(const SheetJob& job, Gpu& g, Frames& f, size_t i, size_t s
                            : orbit;
   const glm::vec4 bg = glm::vec4(job.background.r, job.background.g, job.background.b, job.background.a) / 255.0f;
   DrawJob d{&g.renderer, subject.rig, subject.meshes, &g.models[s], f.instances, &f.poses[i], posed,
-            View{view.view, view.projection, key_light(view.view)}, bg, grid, f.trails, slot};
+            View{view.view, view.projection, key_light(view.view)}, bg, grid, f.trails, slot,
+            f.looks[i].materials, f.looks[i].hidden};
   if (std::string e = d.validate(); !e.empty()) return e;
   return d.run();
 }
