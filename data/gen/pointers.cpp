@@ -178,6 +178,41 @@ Asset visibility_scene() {
   return a;
 }
 
+// What render draws of pointers: an unlit slab facing +Z under a holder node, static colour
+// (0.2, 0.6, 0.2). Animation 0 turns its baseColorFactor from red to blue (LINEAR, keys at 0 and
+// 2); animation 1 hides the holder, and so the slab, between 1 and 2 (STEP bool keys true, false,
+// true at 0, 1, 2). No manifest entry: the checker decodes no bool outputs.
+Asset tint_scene() {
+  Asset a = new_asset();
+  use_extension(a, "KHR_materials_unlit", false);
+  use_extension(a, "KHR_node_visibility", false);
+  use_extension(a, "KHR_animation_pointer", false);
+  const int mat = add_material(a, "tint", 0.2f, 0.6f, 0.2f, true);
+  a.json["materials"][mat]["extensions"]["KHR_materials_unlit"] = Json::object();
+  const int mesh = add_mesh(a, "slab", make_box(0.5f, 0.5f, 0.02f), mat);
+  const int slab = add_node(a, {{"name", "slab"}, {"mesh", mesh}});
+  const int holder = add_node(a, {{"name", "holder"}, {"children", {slab}},
+                                  {"extensions", {{"KHR_node_visibility", {{"visible", true}}}}}});
+  set_scene(a, {holder});
+  const int times = add_floats(a, {0, 2}, "SCALAR", true);
+  const int colours = add_floats(a, {1, 0, 0, 1, 0, 0, 1, 1}, "VEC4", false);
+  auto target = [](const std::string& ptr) {
+    return Json{{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", ptr}}}}}};
+  };
+  push(a, "animations", {{"name", "red_to_blue"},
+                         {"channels", {{{"sampler", 0}, {"target", target("/materials/0/pbrMetallicRoughness/baseColorFactor")}}}},
+                         {"samplers", {{{"input", times}, {"interpolation", "LINEAR"}, {"output", colours}}}}});
+  const int blink_times = add_floats(a, {0, 1, 2}, "SCALAR", true);
+  const std::vector<uint8_t> visible = {1, 0, 1};
+  const int view = add_view_of(a, visible);
+  const int output = push(a, "accessors", {{"bufferView", view}, {"componentType", kUByte}, {"count", 3}, {"type", "SCALAR"}});
+  const std::string ptr = "/nodes/" + std::to_string(holder) + "/extensions/KHR_node_visibility/visible";
+  push(a, "animations", {{"name", "blink"},
+                         {"channels", {{{"sampler", 0}, {"target", target(ptr)}}}},
+                         {"samplers", {{{"input", blink_times}, {"interpolation", "STEP"}, {"output", output}}}}});
+  return a;
+}
+
 // Pointers a reader cannot resolve, each beside one that it can: a missing material, a property
 // the Object Model does not list, a VEC2 output on a float3 property, a bool on LINEAR floats,
 // and a second channel on one property. Valid JSON, loadable: bake keeps those channels as they were.
@@ -218,6 +253,7 @@ void write_pointer_assets(Out& out) {
                                          "kinds.bin", anims));
   }
   write_gltf(out.dir / "pointers" / "visibility.gltf", visibility_scene(), "visibility.bin");
+  write_gltf(out.dir / "pointers" / "tint.gltf", tint_scene(), "tint.bin");
   {
     Json anims = Json::array();
     write_gltf(out.dir / "pointers" / "lenient.gltf", lenient_scene(anims), "lenient.bin");
