@@ -181,7 +181,9 @@ Asset visibility_scene() {
 // What render draws of pointers: an unlit slab facing +Z under a holder node, static colour
 // (0.2, 0.6, 0.2). Animation 0 turns its baseColorFactor from red to blue (LINEAR, keys at 0 and
 // 2); animation 1 hides the holder, and so the slab, between 1 and 2 (STEP bool keys true, false,
-// true at 0, 1, 2). No manifest entry: the checker decodes no bool outputs.
+// true at 0, 1, 2); animation 2 raises the MASK material's alphaCutoff from 0.5 to 1.5 (LINEAR,
+// keys at 0 and 2), past the slab's alpha 1 after t = 1. No manifest entry: the checker decodes
+// no bool outputs.
 Asset tint_scene() {
   Asset a = new_asset();
   use_extension(a, "KHR_materials_unlit", false);
@@ -189,6 +191,8 @@ Asset tint_scene() {
   use_extension(a, "KHR_animation_pointer", false);
   const int mat = add_material(a, "tint", 0.2f, 0.6f, 0.2f, true);
   a.json["materials"][mat]["extensions"]["KHR_materials_unlit"] = Json::object();
+  a.json["materials"][mat]["alphaMode"] = "MASK";
+  a.json["materials"][mat]["alphaCutoff"] = 0.5;
   const int mesh = add_mesh(a, "slab", make_box(0.5f, 0.5f, 0.02f), mat);
   const int slab = add_node(a, {{"name", "slab"}, {"mesh", mesh}});
   const int holder = add_node(a, {{"name", "holder"}, {"children", {slab}},
@@ -210,6 +214,10 @@ Asset tint_scene() {
   push(a, "animations", {{"name", "blink"},
                          {"channels", {{{"sampler", 0}, {"target", target(ptr)}}}},
                          {"samplers", {{{"input", blink_times}, {"interpolation", "STEP"}, {"output", output}}}}});
+  const int cutoffs = add_floats(a, {0.5f, 1.5f}, "SCALAR", false);
+  push(a, "animations", {{"name", "cut"},
+                         {"channels", {{{"sampler", 0}, {"target", target("/materials/0/alphaCutoff")}}}},
+                         {"samplers", {{{"input", times}, {"interpolation", "LINEAR"}, {"output", cutoffs}}}}});
   return a;
 }
 

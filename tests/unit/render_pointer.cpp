@@ -1,5 +1,6 @@
 // What render draws of KHR_animation_pointer channels (pointers/tint.gltf from gltf-bake-gen): an
-// unlit slab's animated baseColorFactor, and KHR_node_visibility hiding a node with its child.
+// unlit slab's animated baseColorFactor and alphaCutoff, and KHR_node_visibility hiding a node
+// with its child.
 // Expectations come from the key values, LINEAR interpolation and the sRGB transfer function,
 // written here independently of render's shader.
 #include <cmath>
@@ -94,6 +95,20 @@ TEST(RenderPointer, HiddenHolderHidesItsChildSlab) {
   EXPECT_EQ(hidden[1], 255);
   EXPECT_EQ(hidden[2], 255);
   expect_colour(centre(im, tile, 2), 0.2, 0.6, 0.2, "t = 2, shown again");
+}
+
+TEST(RenderPointer, AnimatedAlphaCutoffDiscardsTheSlab) {
+  Asset a;
+  if (!load_tint(&a)) GTEST_SKIP() << "no generated assets";
+  const int tile = 64;
+  // alphaCutoff 0.5 + t / 2 under MASK, the slab's alpha 1: kept at t = 0.5 (0.75), discarded at
+  // t = 1.5 (1.25).
+  const render::Image im = render_row(a, 2, {0.5, 1.5}, tile);
+  expect_colour(centre(im, tile, 0), 0.2, 0.6, 0.2, "t = 0.5, cutoff 0.75");
+  const uint8_t* cut = centre(im, tile, 1);
+  EXPECT_EQ(cut[0], 255);
+  EXPECT_EQ(cut[1], 255);
+  EXPECT_EQ(cut[2], 255);
 }
 
 }  // namespace
