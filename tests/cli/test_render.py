@@ -216,5 +216,46 @@ class SharedAssets(unittest.TestCase):
             run("render", path, "-o", out, "--frames", 2, "--tile", "64x36", "--camera", "CameraStatic", check=0)
 
 
+class Pointers(Base):
+    """pointers/tint.gltf: an unlit slab whose baseColorFactor goes (1,0,0) at 0 s to (0,0,1) at 2 s."""
+
+    def setUp(self):
+        super().setUp()
+        self.tint = os.path.join(TESTDATA, "pointers", "tint.gltf")
+
+    def centres(self, *args):
+        png = decode_png(self.render("--tile", "48x48", "--labels", "off", "--grid", "off", "--camera", "0,0", *args,
+                                     path=self.tint))
+        return [tuple(png[2][24][(i * 48 + 24) * 4:(i * 48 + 24) * 4 + 3]) for i in range(png[0] // 48)]
+
+    def test_interp_applies_to_material_pointers(self):
+        # STEP holds the first key until the last: red at 0 and 1 s, blue at 2 s. LINEAR mixes at 1 s.
+        red, mid, blue = self.centres("--frames", 3, "--interp", "step")
+        self.assertEqual(red, mid)
+        self.assertTrue(red[0] > 240 and red[2] < 15 and blue[2] > 240 and blue[0] < 15, (red, blue))
+        _, mixed, _ = self.centres("--frames", 3)
+        self.assertTrue(150 < mixed[0] < 220 and 150 < mixed[2] < 220 and mixed[1] < 15, mixed)
+
+    def test_the_render_examples_of_docs_pointers_md_run(self):
+        gen = os.environ.get("GB_GEN", "")
+        if not gen or not os.path.exists(gen):
+            self.skipTest("gltf-bake-gen not built")
+        import gbtest
+        with open(os.path.join(gbtest.SOURCE, "docs", "pointers.md")) as f:
+            text = f.read()
+        block = text[text.index("## What render draws"):]
+        script = block[block.index("```sh\n") + 6:block.index("```", block.index("```sh\n") + 6)]
+        bin_dir = os.path.join(self.tmp.name, "bin")
+        os.makedirs(bin_dir)
+        os.symlink(os.path.abspath(BIN), os.path.join(bin_dir, "gltf-bake"))
+        os.symlink(os.path.abspath(gen), os.path.join(bin_dir, "gltf-bake-gen"))
+        env = dict(os.environ, PATH=bin_dir + os.pathsep + os.environ.get("PATH", ""))
+        p = subprocess.run(["bash", "-e", "-c", script], cwd=self.tmp.name, env=env, capture_output=True, text=True,
+                           timeout=300)
+        self.assertEqual(p.returncode, 0, p.stdout[-2000:] + p.stderr[-2000:])
+        for name in ("tint.png", "blink.png"):
+            self.assertTrue(os.path.exists(os.path.join(self.tmp.name, name)), name)
+
+
 if __name__ == "__main__":
     unittest.main()
