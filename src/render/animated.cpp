@@ -63,34 +63,41 @@ bool draws_property(const anim::Track& t) {
   return p == kBaseColor || p == kCutoff || p == kVisible;
 }
 
-std::string tile_looks(const io::Document& doc, const anim::Rig& rig, const Meshes& meshes, const anim::Clip* clip,
-                       const anim::CurveSettings& curves, std::span<const double> times, std::vector<Look>* out) {
-  out->assign(times.size(), Look{});
-  std::vector<char> hidden = static_hidden(doc, rig.nodes.size());
+std::string sample_looks(const io::Document& doc, const anim::Rig& rig, const anim::Clip* clip,
+                         const anim::CurveSettings& curves, std::span<const double> times, Looks* out) {
+  out->hidden = static_hidden(doc, rig.nodes.size());
+  out->drawn.tracks.clear();
+  out->sampled.clear();
   // Only the drawn tracks are sampled: a property render ignores cannot fail a sheet.
-  anim::Clip drawn;
   if (clip)
     for (const anim::Track& t : clip->tracks)
-      if (draws_property(t)) drawn.tracks.push_back(t);
-  bool any_hidden = false;
-  for (char h : hidden) any_hidden = any_hidden || h;
-  if (drawn.tracks.empty() && !any_hidden) return "";
-  std::vector<anim::Sampled> sampled;
-  if (std::string e = anim::sample_clip(drawn, curves, times, &sampled, true); !e.empty()) return e;
-  bool materials = false;
-  for (anim::Sampled& s : sampled) {
+      if (draws_property(t)) out->drawn.tracks.push_back(t);
+  out->any = out->materials = false;
+  for (char h : out->hidden) out->any = out->any || h;
+  out->any = out->any || !out->drawn.tracks.empty();
+  if (out->drawn.tracks.empty()) return "";
+  if (std::string e = anim::sample_clip(out->drawn, curves, times, &out->sampled, true); !e.empty()) return e;
+  for (anim::Sampled& s : out->sampled) {
     // Clamped into the property's range as bake writes it (and sample prints it).
     anim::clamp_to_property(s.track->property, s.track->values, s.track->width, io::Interpolation::Linear, {}, s.values);
-    materials = materials || s.track->property.property != kVisible;
-  }
-  for (size_t k = 0; k < times.size(); ++k) {
-    Look& look = (*out)[k];
-    if (materials) look.materials = meshes.materials;
-    look.hidden = hidden;
-    for (const anim::Sampled& s : sampled) apply(*s.track, s.values.data() + k * size_t(s.track->width), &look);
-    hide_descendants(rig, &look.hidden);
+    out->materials = out->materials || s.track->property.property != kVisible;
   }
   return "";
+}
+
+void look_at(const Looks& looks, const anim::Rig& rig, const Meshes& meshes, size_t i, Look* out) {
+  if (!looks.any) {
+    out->materials.clear();
+    out->hidden.clear();
+    return;
+  }
+  // Each track rewrites its own field every tile and nothing else changes, so a look reused for
+  // the next tile copies the materials once, not once per tile.
+  if (!looks.materials) out->materials.clear();
+  else if (out->materials.size() != meshes.materials.size()) out->materials = meshes.materials;
+  out->hidden = looks.hidden;
+  for (const anim::Sampled& s : looks.sampled) apply(*s.track, s.values.data() + i * size_t(s.track->width), out);
+  hide_descendants(rig, &out->hidden);
 }
 
 }  // namespace render

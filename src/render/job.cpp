@@ -95,7 +95,8 @@ struct Frames {
   std::vector<Instance> instances;
   std::vector<Posed> posed;       // per tile time; empty past SheetJob::posed_bytes (posed when drawn)
   std::vector<Polyline> trails;
-  std::vector<Look> looks;        // per tile time: animated materials and visibility
+  Looks looks;                    // animated materials and visibility at the tile times
+  Look look;                      // the tile being drawn's
 };
 
 size_t posed_bytes(const Meshes& meshes, std::span<const Instance> instances) {
@@ -109,7 +110,7 @@ size_t posed_bytes(const Meshes& meshes, std::span<const Instance> instances) {
 std::string pose_subject(const Subject& s, const anim::CurveSettings& curves, std::span<const double> times, bool keep,
                          Frames* f, glm::vec3* lo, glm::vec3* hi) {
   if (std::string e = subject_poses(s, curves, times, &f->poses); !e.empty()) return e;
-  if (std::string e = tile_looks(*s.doc, *s.rig, *s.meshes, s.clip, curves, times, &f->looks); !e.empty())
+  if (std::string e = sample_looks(*s.doc, *s.rig, s.clip, curves, times, &f->looks); !e.empty())
     return s.doc->path + ": " + e;
   Posed scratch;
   if (keep) f->posed.resize(times.size());
@@ -256,10 +257,11 @@ std::string draw_tile(const SheetJob& job, Gpu& g, Frames& f, size_t i, size_t s
   const Framing view = job.camera.kind == CameraSpec::Kind::Node
                            ? node_camera(job.subjects[0], job.camera.node, first_subject.poses[i], aspect)
                            : orbit;
+  look_at(f.looks, *subject.rig, *subject.meshes, i, &f.look);
   const glm::vec4 bg = glm::vec4(job.background.r, job.background.g, job.background.b, job.background.a) / 255.0f;
   DrawJob d{&g.renderer, subject.rig, subject.meshes, &g.models[s], f.instances, &f.poses[i], posed,
             View{view.view, view.projection, key_light(view.view)}, bg, grid, f.trails, slot,
-            f.looks[i].materials, f.looks[i].hidden};
+            f.look.materials, f.look.hidden};
   if (std::string e = d.validate(); !e.empty()) return e;
   return d.run();
 }
