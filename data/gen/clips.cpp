@@ -90,14 +90,6 @@ Asset walk_scene(Json& anims) {
   return a;
 }
 
-Json entry(const char* file, const char* bin, const char* purpose, Json anims) {
-  Json e = file_entry(file, true, true);
-  e["purpose"] = purpose;
-  e["dependencies"] = {bin};
-  e["animations"] = std::move(anims);
-  return e;
-}
-
 }  // namespace
 
 void write_clip_assets(Out& out) {
@@ -105,18 +97,16 @@ void write_clip_assets(Out& out) {
   {
     Json anims = Json::array();
     write_gltf(out.dir / "clips" / "take.gltf", take_scene(anims), "take.bin");
-    out.manifest.push_back(entry("clips/take.gltf", "take.bin",
-                                 "one take of three analytic moves for --split: rise 0..1 s, a quarter turn 1..2.5 s, "
-                                 "a hop 2.5..4 s that ends where it starts",
-                                 anims));
+    out.manifest.push_back(asset_entry("clips/take.gltf", true,
+                                       "one take of three analytic moves for --split: rise 0..1 s, a quarter turn 1..2.5 s, "
+                                       "a hop 2.5..4 s that ends where it starts", "take.bin", anims));
   }
   {
     Json anims = Json::array();
     write_gltf(out.dir / "clips" / "walk.gltf", walk_scene(anims), "walk.bin");
-    out.manifest.push_back(entry("clips/walk.gltf", "walk.bin",
-                                 "a 2 s walk under a Z-up armature (rotated -90 deg about X, scale 0.5) whose hips "
-                                 "drift forward and turn: for --loop-blend and --root-motion",
-                                 anims));
+    out.manifest.push_back(asset_entry("clips/walk.gltf", true,
+                                       "a 2 s walk under a Z-up armature (rotated -90 deg about X, scale 0.5) whose hips "
+                                       "drift forward and turn: for --loop-blend and --root-motion", "walk.bin", anims));
   }
 }
 

@@ -546,6 +546,14 @@ Json file_entry(const std::string& file, bool valid, bool loads) {
   return {{"file", file}, {"valid", valid}, {"loads", loads}};
 }
 
+Json asset_entry(const std::string& file, bool valid, const char* purpose, const std::string& bin, Json anims) {
+  Json e = file_entry(file, valid, true);
+  e["purpose"] = purpose;
+  e["dependencies"] = {bin};
+  e["animations"] = std::move(anims);
+  return e;
+}
+
 uint64_t Rng::next() {
   // splitmix64 (Steele, Lea, Flood 2014).
   uint64_t z = (state += 0x9E3779B97F4A7C15ull);

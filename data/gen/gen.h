@@ -170,6 +170,9 @@ struct Out {
 // A file's manifest entry: name (relative to the output folder, '/' separated), validator
 // verdict, whether our loader must read it, and its animations.
 Json file_entry(const std::string& file, bool valid, bool loads);
+// The entry of a generated .gltf that loads, with its .bin beside it: file_entry plus the purpose,
+// the dependency and the animations.
+Json asset_entry(const std::string& file, bool valid, const char* purpose, const std::string& bin, Json anims);
 
 void write_accessor_assets(Out& out);
 void write_draco_assets(Out& out);

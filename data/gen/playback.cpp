@@ -310,14 +310,6 @@ Asset textured_scene(Json& anims, const std::string& image_uri) {
   return a;
 }
 
-Json playback_entry(const std::string& file, const char* purpose, const std::string& bin, Json anims) {
-  Json e = file_entry(file, true, true);
-  e["purpose"] = purpose;
-  e["dependencies"] = {bin};
-  e["animations"] = anims;
-  return e;
-}
-
 }  // namespace
 
 void write_playback_assets(Out& out) {
@@ -325,20 +317,20 @@ void write_playback_assets(Out& out) {
   {
     Json anims = Json::array();
     write_gltf(out.dir / "playback" / "flips.gltf", flips_scene(anims), "flips.bin");
-    out.manifest.push_back(playback_entry("playback/flips.gltf",
-                                          "open LINEAR tracks: rotation keys alternating hemisphere (one exact q, -q "
-                                          "pair), a spin with 150-200 degree steps, a STEP rotation with flips, a "
-                                          "two-key 170-degree turn starting late at w = -1, translation, scale and "
-                                          "signed weights",
-                                          "flips.bin", anims));
+    out.manifest.push_back(asset_entry("playback/flips.gltf", true,
+                                       "open LINEAR tracks: rotation keys alternating hemisphere (one exact q, -q "
+                                       "pair), a spin with 150-200 degree steps, a STEP rotation with flips, a "
+                                       "two-key 170-degree turn starting late at w = -1, translation, scale and "
+                                       "signed weights",
+                                       "flips.bin", anims));
   }
   {
     Json anims = Json::array();
     write_gltf(out.dir / "playback" / "flips_closed.gltf", closed_scene(anims), "flips_closed.bin");
-    Json e = playback_entry("playback/flips_closed.gltf",
-                            "every track closes at t = 2 with a bit copy of its first key: flipping rotation keys, a "
-                            "whole turn in 120-degree steps, a circle, weights",
-                            "flips_closed.bin", anims);
+    Json e = asset_entry("playback/flips_closed.gltf", true,
+                         "every track closes at t = 2 with a bit copy of its first key: flipping rotation keys, a "
+                         "whole turn in 120-degree steps, a circle, weights",
+                         "flips_closed.bin", anims);
     e["closed"] = true;
     e["period"] = 2.0;
     out.manifest.push_back(e);
@@ -346,18 +338,18 @@ void write_playback_assets(Out& out) {
   {
     Json anims = Json::array();
     write_gltf(out.dir / "playback" / "flips_cubic.gltf", cubic_scene(anims), "flips_cubic.bin");
-    out.manifest.push_back(playback_entry("playback/flips_cubic.gltf",
-                                          "CUBICSPLINE tracks with analytic tangents: a 540-degree spin (keys past "
-                                          "the far hemisphere), a sway, translation, weights",
-                                          "flips_cubic.bin", anims));
+    out.manifest.push_back(asset_entry("playback/flips_cubic.gltf", true,
+                                       "CUBICSPLINE tracks with analytic tangents: a 540-degree spin (keys past "
+                                       "the far hemisphere), a sway, translation, weights",
+                                       "flips_cubic.bin", anims));
   }
   {
     std::vector<uint8_t> png = checker_png();
     write_bytes(out.dir / "playback" / "textured" / "checker.png", png.data(), png.size());
     Json anims = Json::array();
     write_gltf(out.dir / "playback" / "textured" / "textured.gltf", textured_scene(anims, "checker.png"), "textured.bin");
-    Json e = playback_entry("playback/textured/textured.gltf",
-                            "a textured box whose PNG (4x4 checker) sits beside the .gltf", "textured.bin", anims);
+    Json e = asset_entry("playback/textured/textured.gltf", true,
+                         "a textured box whose PNG (4x4 checker) sits beside the .gltf", "textured.bin", anims);
     e["dependencies"].push_back("checker.png");
     e["images"] = {{{"uri", "checker.png"}, {"byteLength", png.size()}}};
     out.manifest.push_back(e);

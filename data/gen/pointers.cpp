@@ -12,11 +12,8 @@ namespace gen {
 namespace {
 
 Json pointer_entry(const std::string& file, bool valid, const char* purpose, const std::string& bin, Json anims) {
-  Json e = file_entry(file, valid, true);
-  e["purpose"] = purpose;
-  e["dependencies"] = {bin};
+  Json e = asset_entry(file, valid, purpose, bin, std::move(anims));
   e["extensionsUsed"] = {"KHR_animation_pointer"};
-  e["animations"] = anims;
   return e;
 }
 

@@ -226,14 +226,6 @@ Asset loop_scene(Json& anims) {
   return a;
 }
 
-Json entry(const char* file, const char* bin, const char* purpose, Json anims) {
-  Json e = file_entry(file, true, true);
-  e["purpose"] = purpose;
-  e["dependencies"] = {bin};
-  e["animations"] = std::move(anims);
-  return e;
-}
-
 }  // namespace
 
 void write_reduce_assets(Out& out) {
@@ -241,28 +233,25 @@ void write_reduce_assets(Out& out) {
   {
     Json anims = Json::array();
     write_gltf(out.dir / "reduce" / "chain.gltf", chain_scene(anims), "chain.bin");
-    out.manifest.push_back(entry("reduce/chain.gltf", "chain.bin",
-                                 "a 12-link chain along +x (rest scale (1, 2, 0.5) on link 3, rest rotation 90 deg "
-                                 "about x on link 6): a slow CUBICSPLINE root sway, LINEAR sways on links 1-10, a "
-                                 "scale on link 5 and a translation on the tip",
-                                 anims));
+    out.manifest.push_back(asset_entry("reduce/chain.gltf", true,
+                                       "a 12-link chain along +x (rest scale (1, 2, 0.5) on link 3, rest rotation 90 deg "
+                                       "about x on link 6): a slow CUBICSPLINE root sway, LINEAR sways on links 1-10, a "
+                                       "scale on link 5 and a translation on the tip", "chain.bin", anims));
   }
   {
     Json anims = Json::array();
     write_gltf(out.dir / "reduce" / "features.gltf", features_scene(anims), "features.bin");
-    out.manifest.push_back(entry("reduce/features.gltf", "features.bin",
-                                 "one animation per case: constant channels (rest value and another value), STEP with "
-                                 "repeated values, a fast spin with sign flips over a child, morph weights, a 24 fps "
-                                 "source with a corner at every key",
-                                 anims));
+    out.manifest.push_back(asset_entry("reduce/features.gltf", true,
+                                       "one animation per case: constant channels (rest value and another value), STEP with "
+                                       "repeated values, a fast spin with sign flips over a child, morph weights, a 24 fps "
+                                       "source with a corner at every key", "features.bin", anims));
   }
   {
     Json anims = Json::array();
     write_gltf(out.dir / "reduce" / "loop.gltf", loop_scene(anims), "loop.bin");
-    Json e = entry("reduce/loop.gltf", "loop.bin",
-                   "a closed 2 s loop, keys every 0.25 s: a whole turn about a tilted axis over a child arm whose "
-                   "scale pulses, a circle; the last key of each track is a bit copy of the first",
-                   anims);
+    Json e = asset_entry("reduce/loop.gltf", true,
+                         "a closed 2 s loop, keys every 0.25 s: a whole turn about a tilted axis over a child arm whose "
+                         "scale pulses, a circle; the last key of each track is a bit copy of the first", "loop.bin", anims);
     e["closed"] = true;
     e["period"] = 2.0;
     out.manifest.push_back(e);

@@ -74,10 +74,7 @@ void keep_channel(const anim::ChannelOutline& c, int index, const std::string& w
 // MiB + 7 x the input's bytes), so a tiny file that claims a clip of a million seconds gets an
 // error instead of gigabytes of frames.
 void spend(const io::Document& d, double bytes, const std::string& place) {
-  if (bytes < 1e18 && io::spend(d, uint64_t(bytes))) return;
-  io::fail(io::display_name(d), place,
-           "its keys would need " + io::number(bytes / (1 << 20), 4) + " MiB, past the memory bound for a file of " +
-               std::to_string(d.input_bytes) + " bytes (48 MiB + 7 x its size): lower --fps or trim with --range");
+  io::spend_or_fail(d, bytes, place, "its keys", "lower --fps or trim with --range");
 }
 
 Plan plan_animation(const io::Document& d, const anim::ClipOutline& clip, const Settings& s, Result* r) {

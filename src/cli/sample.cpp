@@ -203,10 +203,8 @@ std::vector<double> sample_times(const Flags& f, const anim::Clip& clip, bool ha
   double per_time = 12 + 8 + sizeof(anim::Pose);
   for (const anim::Track& t : clip.tracks) per_time += 4.0 * t.width;
   const double bytes = bake::frame_count(a, b, f.fps) * per_time;
-  if (!(bytes < 1e18) || !io::spend(doc, uint64_t(bytes)))
-    throw io::Error(file + ": animations[" + std::to_string(clip.index) + "]: sampling it at " + io::number(f.fps, 6) +
-                    " fps would need " + io::number(bytes / (1 << 20), 4) +
-                    " MiB, past the memory bound for this file (48 MiB + 7 x its size): lower --fps, or give --range or --times");
+  io::spend_or_fail(doc, bytes, "animations[" + std::to_string(clip.index) + "]",
+                    "sampling it at " + io::number(f.fps, 6) + " fps", "lower --fps, or give --range or --times");
   return bake::make_grid(a, b, f.fps).samples;
 }
 

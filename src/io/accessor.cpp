@@ -9,6 +9,7 @@
 #include "io/error.h"
 #include "io/gltf.h"
 #include "io/json_util.h"
+#include "io/text.h"
 
 namespace io {
 
@@ -233,6 +234,14 @@ bool spend(const Document& doc, uint64_t bytes) {
     if (bytes > doc.budget() || before > doc.budget() - bytes) return false;
   } while (!spent.compare_exchange_weak(before, before + bytes, std::memory_order_relaxed));
   return true;
+}
+
+void spend_or_fail(const Document& doc, double bytes, const std::string& place, const std::string& what,
+                   const std::string& remedy) {
+  if (bytes < 1e18 && spend(doc, uint64_t(bytes))) return;
+  fail(display_name(doc), place,
+       what + " would need " + number(bytes / (1 << 20), 4) + " MiB, past the memory bound for a file of " +
+           std::to_string(doc.input_bytes) + " bytes (48 MiB + 7 x its size): " + remedy);
 }
 
 std::vector<float> read_accessor_floats(const Document& doc, int accessor) { return decode_accessor(doc, accessor, false); }

@@ -57,6 +57,10 @@ Document load(const std::string& path, const LoadOptions& options = {});
 
 // Counts bytes against doc.budget(); false, and nothing counted, when they would pass it.
 bool spend(const Document& doc, uint64_t bytes);
+// spend(), or io::Error "FILE: PLACE: WHAT would need X MiB, past the memory bound for a file of N
+// bytes (48 MiB + 7 x its size): REMEDY". bytes is a double so a product of file counts cannot wrap.
+void spend_or_fail(const Document& doc, double bytes, const std::string& place, const std::string& what,
+                   const std::string& remedy);
 
 // Accessor decoding, bounds-checked against bufferView and buffer before any read, applying
 // byteStride, byteOffset, normalized integer decoding (KHR_mesh_quantization formulas) and sparse

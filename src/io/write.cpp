@@ -409,7 +409,7 @@ std::vector<char> views_to_unstride(const Document& doc, Json& out, const Json& 
   };
   if (Json* skins = child(out, "skins"); skins && skins->is_array())
     for (Json& skin : *skins) mark(child(skin, "inverseBindMatrices"));
-  if (const Json* anims = member(doc.json, "animations"); anims && anims->is_array())
+  if (const Json* anims = animations_of(doc))
     for (const Json& a : *anims)
       if (const Json* samplers = member(a, "samplers"); samplers && samplers->is_array())
         for (const Json& sm : *samplers) mark(member(sm, "input")), mark(member(sm, "output"));

@@ -22,25 +22,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Asset {
-  io::Document doc;
-  anim::Animations anims;
-  anim::Rig rig;
-  render::Meshes meshes;
-};
-
-bool load_asset(const std::string& name, Asset* a) {
-  const fs::path path = fs::path(GB_TESTDATA) / name;
-  if (!fs::exists(path)) return false;
-  io::LoadOptions o;
-  o.meshes = true;
-  o.images = true;
-  a->doc = io::load(path.string(), o);
-  a->anims = anim::read_animations(a->doc);
-  a->rig = anim::read_rig(a->doc);
-  a->meshes = render::read_meshes(*a->doc.model, path.string());
-  return true;
-}
+using rendertest::Asset;
+using rendertest::load_asset;
 
 // One row of `frames` tiles over the first clip, no labels or grid: pixels are the model's only.
 render::Image render_row(const Asset& a, int frames, int tile, bool decorations = false,

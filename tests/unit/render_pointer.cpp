@@ -4,7 +4,6 @@
 // Expectations come from the key values, LINEAR interpolation and the sRGB transfer function,
 // written here independently of render's shader.
 #include <cmath>
-#include <filesystem>
 
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
@@ -12,29 +11,13 @@
 #include "anim/pose.h"
 #include "anim/read.h"
 #include "render/job.h"
+#include "render_util.h"
 
 namespace {
 
-namespace fs = std::filesystem;
+using rendertest::Asset;
 
-struct Asset {
-  io::Document doc;
-  anim::Animations anims;
-  anim::Rig rig;
-  render::Meshes meshes;
-};
-
-bool load_tint(Asset* a) {
-  const fs::path path = fs::path(GB_TESTDATA) / "pointers" / "tint.gltf";
-  if (!fs::exists(path)) return false;
-  io::LoadOptions o;
-  o.meshes = true;
-  a->doc = io::load(path.string(), o);
-  a->anims = anim::read_animations(a->doc);
-  a->rig = anim::read_rig(a->doc);
-  a->meshes = render::read_meshes(*a->doc.model, path.string());
-  return true;
-}
+bool load_tint(Asset* a) { return rendertest::load_asset("pointers/tint.gltf", a); }
 
 // One row of tiles of clip `clip` at `times`, looking straight down -Z at the slab.
 render::Image render_row(const Asset& a, int clip, const std::vector<double>& times, int tile) {
