@@ -16,14 +16,23 @@ layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
 layout(location = 3) in vec4 a_color;
+layout(location = 4) in vec2 a_uv_emissive;
 uniform mat4 u_view_projection;
 uniform float u_point_size;
+uniform vec3 u_uv_base[2], u_uv_emissive[2];  // rows of KHR_texture_transform's T * R * S
+uniform int u_emissive_uv;                     // 1: the emissive texture's own set, 0: a_uv
+out vec3 v_position;
 out vec3 v_normal;
 out vec2 v_uv;
+out vec2 v_uv_emissive;
 out vec4 v_color;
 void main() {
+  v_position = a_position;
   v_normal = a_normal;
-  v_uv = a_uv;
+  vec3 uv = vec3(a_uv, 1.0);
+  v_uv = vec2(dot(u_uv_base[0], uv), dot(u_uv_base[1], uv));
+  vec3 ue = vec3(u_emissive_uv != 0 ? a_uv_emissive : a_uv, 1.0);
+  v_uv_emissive = vec2(dot(u_uv_emissive[0], ue), dot(u_uv_emissive[1], ue));
   v_color = a_color;
   gl_Position = u_view_projection * vec4(a_position, 1.0);
   gl_PointSize = u_point_size;
@@ -31,21 +40,41 @@ void main() {
 )";
 
 const char* kFragment = R"(#version 330 core
+in vec3 v_position;
 in vec3 v_normal;
 in vec2 v_uv;
+in vec2 v_uv_emissive;
 in vec4 v_color;
 uniform vec4 u_base_color;
 uniform sampler2D u_texture;
+uniform sampler2D u_emissive_texture;
+uniform vec3 u_emissive;  // emissiveFactor * emissiveStrength
+uniform float u_metallic;
+uniform float u_roughness;
 uniform int u_alpha_mode;   // 0 opaque, 1 mask, 2 blend
 uniform float u_cutoff;
 uniform int u_lit;
 uniform float u_shade;  // unlit points and lines: darkened on a light background so they show
 uniform vec3 u_light;
+uniform vec4 u_eye;     // the eye (w 1), or the direction towards an orthographic viewer (w 0)
 out vec4 o_color;
 // sRGB transfer function (IEC 61966-2-1).
 vec3 to_srgb(vec3 c) {
   c = clamp(c, 0.0, 1.0);
   return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(0.0031308, c));
+}
+// What the key light reflects per unit of n.l: diffuse (1 - metallic) * base plus normalized
+// Blinn-Phong F0 (e + 8) / 8 (n.h)^e (Real-Time Rendering 3rd ed. 7.6, with the 1/pi of both terms
+// in the light), F0 = mix(0.04, base, metallic), e = 2 / alpha^2 - 2 with alpha = roughness^2
+// (Walter et al. 2007). At roughness 1, e = 0: the lobe is flat and a metal reflects its base
+// colour as the diffuse term would, so rough materials look as the Lambert shading did.
+vec3 key_reflection(vec3 base, vec3 n, vec3 v) {
+  float r = max(u_roughness, 0.2);  // sharper highlights are narrower than a pixel of a tile
+  float a = r * r;
+  float e = 2.0 / (a * a) - 2.0;
+  float nh = max(dot(n, normalize(u_light + v)), 1e-4);
+  vec3 f0 = mix(vec3(0.04), base, u_metallic);
+  return (1.0 - u_metallic) * base + f0 * ((e + 8.0) / 8.0) * pow(nh, e);
 }
 void main() {
   vec4 c = u_base_color * v_color * texture(u_texture, v_uv);
@@ -54,10 +83,13 @@ void main() {
   if (u_lit != 0) {
     vec3 n = normalize(v_normal);
     if (!gl_FrontFacing) n = -n;  // only double-sided back faces get here
-    // Lambert key light plus a sky/ground ambient so that unlit sides still read as shape.
+    // Key light plus a sky/ground ambient (the stand-in for an environment, which metals reflect
+    // too) so that unlit sides still read as shape; then what the surface emits.
     float key = max(dot(n, u_light), 0.0);
     float sky = 0.5 + 0.5 * n.y;
-    rgb *= 0.22 + 0.18 * sky + 0.7 * key;
+    vec3 v = normalize(u_eye.w > 0.5 ? u_eye.xyz - v_position : u_eye.xyz);
+    rgb = c.rgb * (0.22 + 0.18 * sky) + 0.7 * key * key_reflection(c.rgb, n, v);
+    rgb += u_emissive * texture(u_emissive_texture, v_uv_emissive).rgb;
   }
   o_color = vec4(to_srgb(rgb * u_shade), u_alpha_mode == 2 ? c.a : 1.0);
 }
@@ -243,6 +275,7 @@ std::string make_program(Renderer* r) {
   auto at = [&](const char* name) { return glGetUniformLocation(r->program, name); };
   r->u = {at("u_view_projection"), at("u_light"), at("u_texture"), at("u_point_size"), at("u_base_color"),
           at("u_alpha_mode"),      at("u_cutoff"), at("u_lit"),    at("u_shade")};
+  find_material_uniforms(r->program, &r->mu);
   return "";
 }
 
@@ -399,6 +432,7 @@ std::string upload_model(const Meshes& meshes, GpuModel* out) {
     glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
     glEnableVertexAttribArray(3);
     glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(2 * sizeof(float)));
+    upload_emissive_uv(p, &g.emissive_uv_vbo);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(p.indices.size() * sizeof(uint32_t)), p.indices.data(),
                  GL_STATIC_DRAW);
@@ -410,8 +444,8 @@ std::string upload_model(const Meshes& meshes, GpuModel* out) {
 void destroy_model(GpuModel& g) {
   for (auto& p : g.prims) {
     glDeleteVertexArrays(1, &p.vao);
-    GLuint bufs[4] = {p.position_vbo, p.normal_vbo, p.static_vbo, p.ebo};
-    glDeleteBuffers(4, bufs);
+    GLuint bufs[5] = {p.position_vbo, p.normal_vbo, p.static_vbo, p.ebo, p.emissive_uv_vbo};
+    glDeleteBuffers(5, bufs);
   }
   for (GLuint t : g.textures)
     if (t) glDeleteTextures(1, &t);
@@ -451,6 +485,7 @@ void begin_tile(const Renderer& r, const View& view, glm::vec4 background) {
   const glm::mat4 vp = view.projection * view.view;
   glUniformMatrix4fv(r.u.view_projection, 1, GL_FALSE, &vp[0][0]);
   glUniform3fv(r.u.light, 1, &view.light[0]);
+  set_view_uniforms(r, view);
 }
 
 void end_tile(const Renderer& r, int slot) {
@@ -482,6 +517,7 @@ void draw_primitive(const Renderer& r, const Meshes& meshes, const GpuModel& gpu
   glUniform1f(r.u.cutoff, m.cutoff);
   glUniform1i(r.u.lit, m.unlit || p.topology != Topology::Triangles ? 0 : 1);
   glUniform1f(r.u.shade, p.topology == Topology::Triangles ? 1.0f : line_shade);
+  set_material(r, gpu, p, m);
   const bool textured = !p.uv.empty() && m.texture >= 0 && size_t(m.texture) < gpu.textures.size() && gpu.textures[m.texture];
   glBindTexture(GL_TEXTURE_2D, textured ? gpu.textures[m.texture] : r.white_texture);
   glFrontFace(mirrored ? GL_CW : GL_CCW);

@@ -11,6 +11,7 @@
 #include <glm/glm.hpp>
 
 #include "anim/pose.h"
+#include "render/material.h"
 #include "render/mesh.h"
 #include "render/sheet.h"
 
@@ -64,6 +65,7 @@ struct Grid {
 struct GpuModel {
   struct Prim {
     unsigned vao = 0, position_vbo = 0, normal_vbo = 0, static_vbo = 0, ebo = 0;
+    unsigned emissive_uv_vbo = 0;  // the emissive texture's own UV set, when it has one
   };
   std::vector<Prim> prims;         // parallel to Meshes::primitives
   std::vector<unsigned> textures;  // parallel to Meshes::textures, 0 when unusable
@@ -82,6 +84,7 @@ struct Renderer {
   int samples = 4;
   unsigned program = 0;
   Uniforms u;
+  MaterialUniforms mu;  // render/material.h
   unsigned msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   unsigned resolve_fbo = 0, resolve_color = 0;
   unsigned line_vao = 0, line_vbo = 0;

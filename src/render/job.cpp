@@ -44,8 +44,9 @@ float nice_step(float x) {
   return (m < 1.5f ? 1.0f : m < 3.5f ? 2.0f : m < 7.5f ? 5.0f : 10.0f) * p;
 }
 
-// A glTF camera node's view and projection (glTF 3.10: the camera looks down its local -Z).
-Framing node_camera(const Subject& s, int node, const anim::Pose& pose, float aspect) {
+// A glTF camera node's view and projection (glTF 3.10: the camera looks down its local -Z), its
+// lens as animated at time index i (render/animated.h).
+Framing node_camera(const Subject& s, int node, const anim::Pose& pose, float aspect, const Looks& looks, size_t i) {
   Framing f;
   glm::mat4 w = pose.world[node];
   // Scale on a camera node would skew the view: keep only its orthonormal frame.
@@ -54,21 +55,14 @@ Framing node_camera(const Subject& s, int node, const anim::Pose& pose, float as
   glm::mat4 frame(glm::vec4(x, 0), glm::vec4(y, 0), glm::vec4(z, 0), w[3]);
   f.view = glm::inverse(frame);
   f.eye = glm::vec3(w[3]);
-  const io::Json& cam = (*io::member(s.doc->json, "cameras"))[s.rig->nodes[node].camera];
-  auto num = [](const io::Json* o, const char* k, double d) {
-    const io::Json* v = o ? io::member(*o, k) : nullptr;
-    return v && v->is_number() ? v->get<double>() : d;
-  };
-  if (const io::Json* o = io::member(cam, "orthographic")) {
-    const float xm = float(num(o, "xmag", 1)), ym = float(num(o, "ymag", 1));
-    f.projection = glm::ortho(-xm, xm, -ym, ym, float(num(o, "znear", 0.01)), float(num(o, "zfar", 100)));
-  } else {
-    const io::Json* p = io::member(cam, "perspective");
-    const float yfov = float(num(p, "yfov", 0.8)), znear = float(num(p, "znear", 0.01));
-    const io::Json* zfar = p ? io::member(*p, "zfar") : nullptr;
-    f.projection = zfar && zfar->is_number() ? glm::perspective(yfov, aspect, znear, zfar->get<float>())
-                                             : glm::infinitePerspective(yfov, aspect, znear);
-  }
+  const int camera = s.rig->nodes[node].camera;
+  Lens lens = read_lens(s.doc->json, camera);
+  lens_at(looks, camera, i, &lens);
+  if (lens.orthographic)
+    f.projection = glm::ortho(-lens.xmag, lens.xmag, -lens.ymag, lens.ymag, lens.znear, lens.zfar);
+  else
+    f.projection = lens.zfar > 0 ? glm::perspective(lens.yfov, aspect, lens.znear, lens.zfar)
+                                 : glm::infinitePerspective(lens.yfov, aspect, lens.znear);
   return f;
 }
 
@@ -255,7 +249,8 @@ std::string draw_tile(const SheetJob& job, Gpu& g, Frames& f, size_t i, size_t s
   const Posed* posed = f.posed.empty() ? scratch : &f.posed[i];
   const float aspect = float(job.tile_width) / float(job.tile_height);
   const Framing view = job.camera.kind == CameraSpec::Kind::Node
-                           ? node_camera(job.subjects[0], job.camera.node, first_subject.poses[i], aspect)
+                           ? node_camera(job.subjects[0], job.camera.node, first_subject.poses[i], aspect,
+                                         first_subject.looks, i)
                            : orbit;
   look_at(f.looks, *subject.rig, *subject.meshes, i, &f.look);
   const glm::vec4 bg = glm::vec4(job.background.r, job.background.g, job.background.b, job.background.a) / 255.0f;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 #include <tiny_gltf.h>
@@ -106,17 +107,64 @@ double value_number(const tinygltf::Value& v, const char* key, double fallback) 
   return v.Get(key).GetNumberAsDouble();
 }
 
+// A textureInfo's KHR_texture_transform (offset, scale, rotation, texCoord), identity without one.
+UvTransform read_transform(const tinygltf::TextureInfo& info) {
+  UvTransform t;
+  t.tex_coord = info.texCoord;
+  auto ext = info.extensions.find("KHR_texture_transform");
+  if (ext == info.extensions.end()) return t;
+  const tinygltf::Value& tt = ext->second;
+  t.tex_coord = int(value_number(tt, "texCoord", t.tex_coord));
+  t.rotation = float(value_number(tt, "rotation", 0));
+  auto pair = [&](const char* key, glm::vec2* out) {
+    if (tt.Has(key) && tt.Get(key).ArrayLen() == 2)
+      *out = glm::vec2(float(tt.Get(key).Get(0).GetNumberAsDouble()), float(tt.Get(key).Get(1).GetNumberAsDouble()));
+  };
+  pair("offset", &t.offset);
+  pair("scale", &t.scale);
+  return t;
+}
+
 void read_material(const tinygltf::Material& src, Material* out) {
   const auto& pbr = src.pbrMetallicRoughness;
   if (pbr.baseColorFactor.size() == 4)
     out->base_color = glm::vec4(float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]),
                                 float(pbr.baseColorFactor[2]), float(pbr.baseColorFactor[3]));
   out->texture = pbr.baseColorTexture.index;
+  out->texture_transform = read_transform(pbr.baseColorTexture);
+  out->metallic = float(pbr.metallicFactor);
+  out->roughness = float(pbr.roughnessFactor);
+  if (src.emissiveFactor.size() == 3)
+    out->emissive = glm::vec3(float(src.emissiveFactor[0]), float(src.emissiveFactor[1]), float(src.emissiveFactor[2]));
+  if (auto e = src.extensions.find("KHR_materials_emissive_strength"); e != src.extensions.end())
+    out->emissive_strength = float(value_number(e->second, "emissiveStrength", 1));
+  out->emissive_texture = src.emissiveTexture.index;
+  out->emissive_transform = read_transform(src.emissiveTexture);
   if (src.alphaMode == "MASK") out->alpha = AlphaMode::Mask;
   if (src.alphaMode == "BLEND") out->alpha = AlphaMode::Blend;
   out->cutoff = float(src.alphaCutoff);
   out->double_sided = src.doubleSided;
   out->unlit = src.extensions.count("KHR_materials_unlit") != 0;
+}
+
+// Texture transforms that a KHR_animation_pointer channel of any animation moves are not baked
+// into the UVs: render applies them per tile (render/animated.h).
+void mark_animated_transforms(const tinygltf::Model& m, std::vector<Material>& materials) {
+  static const std::string kBase = "/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform/";
+  static const std::string kEmissive = "/emissiveTexture/extensions/KHR_texture_transform/";
+  for (const tinygltf::Animation& a : m.animations)
+    for (const tinygltf::AnimationChannel& c : a.channels) {
+      auto ext = c.target_extensions.find("KHR_animation_pointer");
+      if (ext == c.target_extensions.end() || !ext->second.Has("pointer") || !ext->second.Get("pointer").IsString()) continue;
+      const std::string& ptr = ext->second.Get("pointer").Get<std::string>();
+      if (ptr.rfind("/materials/", 0) != 0) continue;
+      const unsigned long i = std::strtoul(ptr.c_str() + 11, nullptr, 10);
+      const size_t end = ptr.find('/', 11);
+      if (end == std::string::npos || i >= materials.size()) continue;
+      const std::string rest = ptr.substr(end);
+      if (rest.rfind(kBase, 0) == 0) materials[i].texture_transform.baked = false;
+      if (rest.rfind(kEmissive, 0) == 0) materials[i].emissive_transform.baked = false;
+    }
 }
 
 Texture read_texture(const tinygltf::Model& m, const tinygltf::Texture& t) {
@@ -195,6 +243,7 @@ void unweld(Primitive& p) {
   };
   expand(p.positions, 3);
   expand(p.uv, 2);
+  expand(p.emissive_uv, 2);
   expand(p.colors, 4);
   expand(p.weights, p.influences);
   expand_u(p.joints, p.influences);
@@ -209,35 +258,42 @@ void unweld(Primitive& p) {
   for (size_t i = 0; i < p.indices.size(); ++i) p.indices[i] = uint32_t(i);
 }
 
-// The base colour texture's UV set, through KHR_texture_transform when present.
-void read_uv(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, Primitive& p) {
-  const tinygltf::TextureInfo& info = m.materials[p.material].pbrMetallicRoughness.baseColorTexture;
-  int set = info.texCoord;
-  auto ext = info.extensions.find("KHR_texture_transform");
-  const tinygltf::Value* tt = ext == info.extensions.end() ? nullptr : &ext->second;
-  if (tt) set = int(value_number(*tt, "texCoord", set));
-  const std::string name = "TEXCOORD_" + std::to_string(set);
-  const int a = find_attr(src.attributes, name.c_str());
-  if (a < 0 || info.index < 0) return;
-  p.uv = read_attr(m, file, a, 2, p.vertex_count, name);
-  if (!tt) return;
-  float ox = 0, oy = 0, sx = 1, sy = 1;
-  const float rot = float(value_number(*tt, "rotation", 0));
-  if (tt->Has("offset") && tt->Get("offset").ArrayLen() == 2) {
-    ox = float(tt->Get("offset").Get(0).GetNumberAsDouble());
-    oy = float(tt->Get("offset").Get(1).GetNumberAsDouble());
+// KHR_texture_transform: uv' = T * R * S * uv, R = [cos sin; -sin cos].
+void apply_transform(const UvTransform& t, std::vector<float>& uv) {
+  const float c = std::cos(t.rotation), s = std::sin(t.rotation);
+  for (size_t i = 0; i < uv.size(); i += 2) {
+    const float u = uv[i] * t.scale.x, v = uv[i + 1] * t.scale.y;
+    uv[i] = c * u + s * v + t.offset.x;
+    uv[i + 1] = -s * u + c * v + t.offset.y;
   }
-  if (tt->Has("scale") && tt->Get("scale").ArrayLen() == 2) {
-    sx = float(tt->Get("scale").Get(0).GetNumberAsDouble());
-    sy = float(tt->Get("scale").Get(1).GetNumberAsDouble());
+}
+
+bool same_transform(const UvTransform& a, const UvTransform& b) {
+  return a.tex_coord == b.tex_coord && a.baked && b.baked && a.offset == b.offset && a.scale == b.scale &&
+         a.rotation == b.rotation;
+}
+
+// The base colour and emissive textures' UV sets, static transforms applied; the emissive
+// texture shares the base colour's when both read the same set through the same static transform.
+void read_uv(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, const Material& mat,
+             Primitive& p) {
+  auto read_set = [&](const UvTransform& t) {
+    const std::string name = "TEXCOORD_" + std::to_string(t.tex_coord);
+    const int a = find_attr(src.attributes, name.c_str());
+    std::vector<float> uv;
+    if (a < 0) return uv;
+    uv = read_attr(m, file, a, 2, p.vertex_count, name);
+    if (t.baked) apply_transform(t, uv);
+    return uv;
+  };
+  if (mat.texture >= 0) p.uv = read_set(mat.texture_transform);
+  if (mat.emissive_texture < 0) return;
+  if (mat.texture >= 0 && same_transform(mat.texture_transform, mat.emissive_transform)) {
+    p.emissive_uv_source = p.uv.empty() ? Primitive::EmissiveUv::None : Primitive::EmissiveUv::Shared;
+    return;
   }
-  // KHR_texture_transform: uv' = T * R * S * uv, R = [cos sin; -sin cos].
-  const float c = std::cos(rot), s = std::sin(rot);
-  for (size_t i = 0; i < p.uv.size(); i += 2) {
-    const float u = p.uv[i] * sx, v = p.uv[i + 1] * sy;
-    p.uv[i] = c * u + s * v + ox;
-    p.uv[i + 1] = -s * u + c * v + oy;
-  }
+  p.emissive_uv = read_set(mat.emissive_transform);
+  p.emissive_uv_source = p.emissive_uv.empty() ? Primitive::EmissiveUv::None : Primitive::EmissiveUv::Own;
 }
 
 // Skin influences: JOINTS_0/WEIGHTS_0, and JOINTS_1/WEIGHTS_1 for 8 per vertex.
@@ -305,7 +361,8 @@ void read_indices(const tinygltf::Model& m, const std::string& file, const tinyg
 
 // One primitive with POSITION (pos, its accessor), in the steps above; unwelded for flat normals.
 Primitive read_primitive(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, int pos,
-                         int material_count) {
+                         const std::vector<Material>& materials) {
+  const int material_count = int(materials.size());
   Primitive p;
   int comps = 0;
   p.positions = read_floats(m, file, pos, &comps);
@@ -314,7 +371,7 @@ Primitive read_primitive(const tinygltf::Model& m, const std::string& file, cons
   if (int a = find_attr(src.attributes, "NORMAL"); a >= 0) p.normals = read_attr(m, file, a, 3, p.vertex_count, "NORMAL");
   if (int a = find_attr(src.attributes, "COLOR_0"); a >= 0) p.colors = read_attr(m, file, a, 4, p.vertex_count, "COLOR_0");
   p.material = src.material >= 0 && src.material < material_count ? src.material : -1;
-  if (p.material >= 0) read_uv(m, file, src, p);
+  if (p.material >= 0) read_uv(m, file, src, materials[p.material], p);
   read_skin(m, file, src, p);
   read_targets(m, file, src, p);
   read_indices(m, file, src, p);
@@ -379,6 +436,7 @@ Meshes read_meshes(const tinygltf::Model& m, const std::string& file) {
   Meshes out;
   out.materials.resize(m.materials.size());
   for (size_t i = 0; i < m.materials.size(); ++i) read_material(m.materials[i], &out.materials[i]);
+  mark_animated_transforms(m, out.materials);
   out.textures.resize(m.textures.size());
   std::vector<char> image_read(m.images.size(), 0);
   for (size_t i = 0; i < m.textures.size(); ++i) {
@@ -401,7 +459,7 @@ Meshes read_meshes(const tinygltf::Model& m, const std::string& file) {
       }
       budget.spend(primitive_bytes(m, src, pos), "meshes[" + std::to_string(mi) + "].primitives[" + std::to_string(pi) + "]",
                    "its vertices, morph targets and indices");
-      Primitive p = read_primitive(m, file, src, pos, int(out.materials.size()));
+      Primitive p = read_primitive(m, file, src, pos, out.materials);
       p.mesh = int(mi);
       p.index = int(pi);
       out.by_mesh[mi].push_back(int(out.primitives.size()));

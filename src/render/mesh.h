@@ -23,9 +23,25 @@ struct Texture {
 
 enum class AlphaMode { Opaque, Mask, Blend };
 
+// KHR_texture_transform of one textureInfo: uv' = T * R * S * uv.
+struct UvTransform {
+  glm::vec2 offset{0.0f}, scale{1.0f};
+  float rotation = 0;
+  int tex_coord = 0;   // the TEXCOORD_n set (the extension's texCoord when it has one)
+  // Applied to the primitive's UVs at load (a static transform, the pictures as they always were);
+  // false when an animation's pointer moves it: the raw UVs go through it per tile, in the shader.
+  bool baked = true;
+};
+
 struct Material {
   glm::vec4 base_color{1.0f};  // linear
   int texture = -1;            // index into Meshes::textures
+  UvTransform texture_transform;
+  glm::vec3 emissive{0.0f};     // emissiveFactor, linear
+  float emissive_strength = 1;  // KHR_materials_emissive_strength
+  int emissive_texture = -1;    // index into Meshes::textures
+  UvTransform emissive_transform;
+  float metallic = 1, roughness = 1;  // pbrMetallicRoughness factors (their textures are not read)
   AlphaMode alpha = AlphaMode::Opaque;
   float cutoff = 0.5f;
   bool double_sided = false;
@@ -41,7 +57,11 @@ struct Primitive {
   int vertex_count = 0;
   std::vector<float> positions;  // vertex_count * 3
   std::vector<float> normals;    // vertex_count * 3; empty: flat normals, computed after deforming
-  std::vector<float> uv;         // vertex_count * 2, base colour texture's set, texture transform applied
+  std::vector<float> uv;         // vertex_count * 2, base colour texture's set, static texture transform applied
+  // The emissive texture's UVs: Own, its set with its static transform applied (emissive_uv);
+  // Shared, the same as `uv` (same set and static transform); None, no texture coordinates for it.
+  enum class EmissiveUv { None, Shared, Own } emissive_uv_source = EmissiveUv::None;
+  std::vector<float> emissive_uv;  // vertex_count * 2 when Own
   std::vector<float> colors;     // vertex_count * 4 (COLOR_0, alpha 1 for VEC3), empty if absent
   int influences = 0;            // 0, 4 (JOINTS_0) or 8 (JOINTS_0 and JOINTS_1)
   std::vector<uint32_t> joints;  // vertex_count * influences
