@@ -218,6 +218,181 @@ Asset tint_scene() {
   return a;
 }
 
+// LINEAR KHR_animation_pointer channels with two or more keys each, as one animation (no manifest
+// entry: these files test pictures, and the bake tests have kinds.gltf).
+struct PointerKeys {
+  std::string pointer;
+  std::vector<float> times, values;
+  const char* type;  // SCALAR, VEC2, VEC3
+};
+
+void add_pointer_animation(Asset& a, const char* name, const std::vector<PointerKeys>& keys) {
+  Json channels = Json::array(), samplers = Json::array();
+  for (const PointerKeys& k : keys) {
+    const int input = add_floats(a, k.times, "SCALAR", true);
+    const int output = add_floats(a, k.values, k.type, false);
+    channels.push_back({{"sampler", samplers.size()},
+                        {"target", {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", k.pointer}}}}}}}});
+    samplers.push_back({{"input", input}, {"interpolation", "LINEAR"}, {"output", output}});
+  }
+  push(a, "animations", {{"name", name}, {"channels", channels}, {"samplers", samplers}});
+}
+
+// A 1 x 1 slab facing +Z (0.04 thick), its UVs planar: u = x + 0.5, v = 0.5 - y (glTF's v runs
+// down the image), so a front view shows the texture once, upright, u growing to the right.
+// uv_set 1: TEXCOORD_0 all zero (a reader of the wrong set sees texel (0, 0) everywhere) and the
+// planar UVs in TEXCOORD_1.
+int add_slab(Asset& a, const char* name, int material, int uv_set) {
+  const MeshData slab = make_box(0.5f, 0.5f, 0.02f);
+  const int mesh = add_mesh(a, name, slab, material);
+  std::vector<float> planar, zero;
+  for (size_t v = 0; v < slab.positions.size() / 3; ++v) {
+    planar.insert(planar.end(), {slab.positions[3 * v] + 0.5f, 0.5f - slab.positions[3 * v + 1]});
+    zero.insert(zero.end(), {0.0f, 0.0f});
+  }
+  Json& attributes = a.json["meshes"][mesh]["primitives"][0]["attributes"];
+  attributes["TEXCOORD_0"] = add_floats(a, uv_set == 0 ? planar : zero, "VEC2", false, kArrayBuffer);
+  if (uv_set == 1) attributes["TEXCOORD_1"] = add_floats(a, planar, "VEC2", false, kArrayBuffer);
+  return mesh;
+}
+
+// A material lit by nothing but what it emits: black base, metallic 1 (so F0 is black too),
+// roughness 1.
+int add_black_metal(Asset& a, const char* name) {
+  const int m = add_material(a, name, 0, 0, 0);
+  a.json["materials"][m]["pbrMetallicRoughness"]["metallicFactor"] = 1.0;
+  a.json["materials"][m]["pbrMetallicRoughness"]["roughnessFactor"] = 1.0;
+  return m;
+}
+
+// Emissive: a black metal slab that shows only its emission, emissiveFactor (0.1, 0.2, 0.3) at
+// KHR_materials_emissive_strength 1. Animation 0 "glow": emissiveFactor (0,0,0) at 0 s to
+// (1, 0.5, 0.25) at 2 s; animation 1 "strength": emissiveStrength 1 at 0 s to 3 at 2 s.
+Asset glow_scene() {
+  Asset a = new_asset();
+  use_extension(a, "KHR_materials_emissive_strength", false);
+  use_extension(a, "KHR_animation_pointer", false);
+  const int mat = add_black_metal(a, "glow");
+  a.json["materials"][mat]["emissiveFactor"] = {0.1, 0.2, 0.3};
+  a.json["materials"][mat]["extensions"]["KHR_materials_emissive_strength"] = {{"emissiveStrength", 1.0}};
+  set_scene(a, {add_node(a, {{"name", "slab"}, {"mesh", add_slab(a, "slab", mat, 0)}})});
+  add_pointer_animation(a, "glow", {{"/materials/0/emissiveFactor", {0, 2}, {0, 0, 0, 1, 0.5f, 0.25f}, "VEC3"}});
+  add_pointer_animation(a, "strength",
+                        {{"/materials/0/extensions/KHR_materials_emissive_strength/emissiveStrength", {0, 2}, {1, 3}, "SCALAR"}});
+  return a;
+}
+
+// Metallic and roughness: a slab turned so that its normal is the half vector between render's
+// key light for a camera on +Z (normalize(-0.45, 0.75, 0.5), render/job.cpp key_light) and the
+// view direction +Z, so the highlight's peak sits on the whole slab seen from --camera 0,0.
+// Base colour (0.5, 0.2, 0.1), metallic 0, roughness 1. Animation 0 "polish": roughnessFactor
+// 1 at 0 s to 0.4 at 2 s; animation 1 "metal": metallicFactor 0 to 1 over 0..2 s at roughness 0.5.
+Asset shine_scene() {
+  Asset a = new_asset();
+  use_extension(a, "KHR_animation_pointer", false);
+  const int mat = add_material(a, "shine", 0.5f, 0.2f, 0.1f);
+  a.json["materials"][mat]["pbrMetallicRoughness"]["roughnessFactor"] = 1.0;
+  const double l[3] = {-0.45, 0.75, 0.5}, ll = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+  double h[3] = {l[0] / ll, l[1] / ll, l[2] / ll + 1};
+  const double hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+  for (double& c : h) c /= hl;
+  // The rotation taking +Z to h: about z x h, by acos(h.z).
+  const double sx = -h[1], sy = h[0], sl = std::sqrt(sx * sx + sy * sy), angle = std::acos(h[2]);
+  const Quat q = axis_angle(sx / sl, sy / sl, 0, angle);
+  const int slab = add_node(a, {{"name", "slab"}, {"mesh", add_slab(a, "slab", mat, 0)}, {"rotation", {q.x, q.y, q.z, q.w}}});
+  set_scene(a, {slab});
+  add_pointer_animation(a, "polish", {{"/materials/0/pbrMetallicRoughness/roughnessFactor", {0, 2}, {1, 0.4f}, "SCALAR"}});
+  add_pointer_animation(a, "metal", {{"/materials/0/pbrMetallicRoughness/metallicFactor", {0, 2}, {0, 1}, "SCALAR"},
+                                     {"/materials/0/pbrMetallicRoughness/roughnessFactor", {0, 2}, {0.5f, 0.5f}, "SCALAR"}});
+  return a;
+}
+
+// A PNG of 8-bit RGB pixels, stored (uncompressed) deflate: small test images only.
+std::vector<uint8_t> rgb_png(int width, int height, const std::vector<uint8_t>& rgb) {
+  auto be32 = [](std::vector<uint8_t>& b, uint32_t v) {
+    const uint8_t bytes[4] = {uint8_t(v >> 24), uint8_t(v >> 16), uint8_t(v >> 8), uint8_t(v)};
+    b.insert(b.end(), bytes, bytes + 4);
+  };
+  auto chunk = [&](std::vector<uint8_t>& png, const char* type, const std::vector<uint8_t>& data) {
+    be32(png, uint32_t(data.size()));
+    std::vector<uint8_t> body(type, type + 4);
+    body.insert(body.end(), data.begin(), data.end());
+    uint32_t crc = 0xFFFFFFFFu;  // CRC-32 (ISO 3309), as PNG chunks use
+    for (uint8_t c : body) {
+      crc ^= c;
+      for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+    }
+    png.insert(png.end(), body.begin(), body.end());
+    be32(png, ~crc);
+  };
+  std::vector<uint8_t> raw;  // per row: filter byte 0, then RGB
+  for (int y = 0; y < height; ++y) {
+    raw.push_back(0);
+    raw.insert(raw.end(), rgb.begin() + size_t(y) * width * 3, rgb.begin() + size_t(y + 1) * width * 3);
+  }
+  std::vector<uint8_t> z = {0x78, 0x01, 0x01};  // zlib header, one final stored block (< 64 KiB)
+  z.insert(z.end(), {uint8_t(raw.size()), uint8_t(raw.size() >> 8), uint8_t(~raw.size()), uint8_t(~raw.size() >> 8)});
+  z.insert(z.end(), raw.begin(), raw.end());
+  uint32_t s1 = 1, s2 = 0;  // Adler-32 (RFC 1950)
+  for (uint8_t c : raw) s1 = (s1 + c) % 65521, s2 = (s2 + s1) % 65521;
+  be32(z, (s2 << 16) | s1);
+  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  const uint32_t w = uint32_t(width), h = uint32_t(height);
+  const std::vector<uint8_t> ihdr = {uint8_t(w >> 24), uint8_t(w >> 16), uint8_t(w >> 8), uint8_t(w),
+                                     uint8_t(h >> 24), uint8_t(h >> 16), uint8_t(h >> 8), uint8_t(h),
+                                     8, 2, 0, 0, 0};  // 8-bit RGB, deflate, adaptive filter, no interlace
+  chunk(png, "IHDR", ihdr);
+  chunk(png, "IDAT", z);
+  chunk(png, "IEND", {});
+  return png;
+}
+
+// Texture transforms and lenses: a 2 x 1 texture, red texel then blue (NEAREST, REPEAT), on
+// slab A (unlit base colour, at the origin) and as slab B's emissive texture (black metal,
+// emissive 1, TEXCOORD_1, at x = 10). Cameras: 0 orthographic xmag = ymag = 0.5 at (0, 0, 5)
+// (slab A fills the tile), 1 the same at (10, 0, 5) (slab B), 2 perspective yfov 0.5 at (0, 0, 5).
+// Animations, LINEAR over 0..2 s: 0 "slide" base offset (0,0) to (1,0); 1 "stretch" base scale
+// (1,1) to (3,1); 2 "turn" base rotation 0 to pi/2; 3 "glow_slide" emissive offset (0,0) to
+// (1,0); 4 "zoom" camera 2 yfov 0.3 to 0.9; 5 "ortho_zoom" camera 0 xmag and ymag 0.5 to 1.
+Asset uv_scene() {
+  Asset a = new_asset();
+  use_extension(a, "KHR_materials_unlit", false);
+  use_extension(a, "KHR_texture_transform", false);
+  use_extension(a, "KHR_animation_pointer", false);
+  const std::vector<uint8_t> png = rgb_png(2, 1, {255, 0, 0, 0, 0, 255});
+  a.json["images"] = Json::array({{{"bufferView", add_view_of(a, png)}, {"mimeType", "image/png"}}});
+  a.json["samplers"] = Json::array({{{"magFilter", 9728}, {"minFilter", 9728}}});
+  a.json["textures"] = Json::array({{{"sampler", 0}, {"source", 0}}});
+  const Json transform = {{"offset", {0.0, 0.0}}, {"scale", {1.0, 1.0}}, {"rotation", 0.0}};
+  const int checker = add_material(a, "checker", 1, 1, 1);
+  a.json["materials"][checker]["extensions"]["KHR_materials_unlit"] = Json::object();
+  a.json["materials"][checker]["pbrMetallicRoughness"]["baseColorTexture"] = {
+      {"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}};
+  const int glow = add_black_metal(a, "glow_checker");
+  a.json["materials"][glow]["emissiveFactor"] = {1.0, 1.0, 1.0};
+  a.json["materials"][glow]["emissiveTexture"] = {
+      {"index", 0}, {"texCoord", 1}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.0, 0.0}}}}}}};
+  const int slab_a = add_node(a, {{"name", "slab_a"}, {"mesh", add_slab(a, "slab_a", checker, 0)}});
+  const int slab_b = add_node(a, {{"name", "slab_b"}, {"mesh", add_slab(a, "slab_b", glow, 1)}, {"translation", {10.0, 0.0, 0.0}}});
+  const Json ortho = {{"type", "orthographic"}, {"orthographic", {{"xmag", 0.5}, {"ymag", 0.5}, {"znear", 0.1}, {"zfar", 20.0}}}};
+  a.json["cameras"] = Json::array({ortho, ortho,
+                                   {{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.1}, {"zfar", 50.0}}}}});
+  const int front = add_node(a, {{"name", "front"}, {"camera", 0}, {"translation", {0.0, 0.0, 5.0}}});
+  const int front_b = add_node(a, {{"name", "front_b"}, {"camera", 1}, {"translation", {10.0, 0.0, 5.0}}});
+  const int lens = add_node(a, {{"name", "lens"}, {"camera", 2}, {"translation", {0.0, 0.0, 5.0}}});
+  set_scene(a, {slab_a, slab_b, front, front_b, lens});
+  const std::string base = "/materials/0/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform/";
+  add_pointer_animation(a, "slide", {{base + "offset", {0, 2}, {0, 0, 1, 0}, "VEC2"}});
+  add_pointer_animation(a, "stretch", {{base + "scale", {0, 2}, {1, 1, 3, 1}, "VEC2"}});
+  add_pointer_animation(a, "turn", {{base + "rotation", {0, 2}, {0, float(kPi / 2)}, "SCALAR"}});
+  add_pointer_animation(a, "glow_slide", {{"/materials/1/emissiveTexture/extensions/KHR_texture_transform/offset", {0, 2},
+                                           {0, 0, 1, 0}, "VEC2"}});
+  add_pointer_animation(a, "zoom", {{"/cameras/2/perspective/yfov", {0, 2}, {0.3f, 0.9f}, "SCALAR"}});
+  add_pointer_animation(a, "ortho_zoom", {{"/cameras/0/orthographic/xmag", {0, 2}, {0.5f, 1}, "SCALAR"},
+                                          {"/cameras/0/orthographic/ymag", {0, 2}, {0.5f, 1}, "SCALAR"}});
+  return a;
+}
+
 // Pointers a reader cannot resolve, each beside one that it can: a missing material, a property
 // the Object Model does not list, a VEC2 output on a float3 property, a bool on LINEAR floats,
 // and a second channel on one property. Valid JSON, loadable: bake keeps those channels as they were.
@@ -259,6 +434,9 @@ void write_pointer_assets(Out& out) {
   }
   write_gltf(out.dir / "pointers" / "visibility.gltf", visibility_scene(), "visibility.bin");
   write_gltf(out.dir / "pointers" / "tint.gltf", tint_scene(), "tint.bin");
+  write_gltf(out.dir / "pointers" / "glow.gltf", glow_scene(), "glow.bin");
+  write_gltf(out.dir / "pointers" / "shine.gltf", shine_scene(), "shine.bin");
+  write_gltf(out.dir / "pointers" / "uv.gltf", uv_scene(), "uv.bin");
   {
     Json anims = Json::array();
     write_gltf(out.dir / "pointers" / "lenient.gltf", lenient_scene(anims), "lenient.bin");

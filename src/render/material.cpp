@@ -19,11 +19,24 @@ void find_material_uniforms(unsigned program, MaterialUniforms* out) {
   out->eye = at("u_eye");
 }
 
-UvRows uv_rows(const UvTransform& t) {
-  if (t.baked) return {};
-  // KHR_texture_transform: T * R * S with R = [cos sin; -sin cos], as mesh.cpp bakes static ones.
+namespace {
+
+// KHR_texture_transform: T * R * S with R = [cos sin; -sin cos], as mesh.cpp bakes static ones.
+glm::mat3 uv_matrix(const UvTransform& t) {
   const float c = std::cos(t.rotation), s = std::sin(t.rotation);
-  return {glm::vec3(c * t.scale.x, s * t.scale.y, t.offset.x), glm::vec3(-s * t.scale.x, c * t.scale.y, t.offset.y)};
+  // glm is column-major: mat3(column 0, column 1, column 2).
+  return glm::mat3(glm::vec3(c * t.scale.x, -s * t.scale.x, 0), glm::vec3(s * t.scale.y, c * t.scale.y, 0),
+                   glm::vec3(t.offset.x, t.offset.y, 1));
+}
+
+}  // namespace
+
+UvRows uv_rows(const UvTransform& now, const UvTransform& baked) {
+  if (now == baked) return {};
+  const glm::mat3 b = uv_matrix(baked);
+  if (glm::determinant(b) == 0.0f) return {};
+  const glm::mat3 m = uv_matrix(now) * glm::inverse(b);
+  return {glm::vec3(m[0][0], m[1][0], m[2][0]), glm::vec3(m[0][1], m[1][1], m[2][1])};
 }
 
 namespace {
@@ -46,8 +59,8 @@ void set_material(const Renderer& r, const GpuModel& gpu, const Primitive& p, co
   glUniform3fv(u.emissive, 1, &emissive[0]);
   glUniform1f(u.metallic, m.metallic);
   glUniform1f(u.roughness, m.roughness);
-  set_rows(u.uv_base, uv_rows(m.texture_transform));
-  set_rows(u.uv_emissive, uv_rows(m.emissive_transform));
+  set_rows(u.uv_base, uv_rows(m.texture_transform, m.texture_baked));
+  set_rows(u.uv_emissive, uv_rows(m.emissive_transform, m.emissive_baked));
   glUniform1i(u.emissive_uv, p.emissive_uv_source == Primitive::EmissiveUv::Own ? 1 : 0);
   const bool textured = p.emissive_uv_source != Primitive::EmissiveUv::None && usable(gpu, m.emissive_texture);
   glActiveTexture(GL_TEXTURE1);

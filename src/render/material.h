@@ -19,12 +19,14 @@ struct MaterialUniforms {
 
 void find_material_uniforms(unsigned program, MaterialUniforms* out);
 
-// The rows of the 2x3 matrix uv' = T * R * S * uv (KHR_texture_transform); identity when the
-// transform is baked into the UVs already.
+// The rows of the 2x3 matrix that takes UVs baked through `baked` to UVs through `now`:
+// M(now) * M(baked)^-1 with M = T * R * S (KHR_texture_transform). Exactly the identity when the
+// two are equal (every static file) or when `baked` cannot be inverted (a zero scale: the UVs
+// hold nothing to move).
 struct UvRows {
   glm::vec3 u{1, 0, 0}, v{0, 1, 0};
 };
-UvRows uv_rows(const UvTransform& t);
+UvRows uv_rows(const UvTransform& now, const UvTransform& baked);
 
 // Emissive, metallic, roughness and the texture transforms of one primitive's draw; the emissive
 // texture (or white) on texture unit 1. Leaves unit 0 active.

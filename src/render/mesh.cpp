@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
 
 #include <tiny_gltf.h>
@@ -131,7 +130,7 @@ void read_material(const tinygltf::Material& src, Material* out) {
     out->base_color = glm::vec4(float(pbr.baseColorFactor[0]), float(pbr.baseColorFactor[1]),
                                 float(pbr.baseColorFactor[2]), float(pbr.baseColorFactor[3]));
   out->texture = pbr.baseColorTexture.index;
-  out->texture_transform = read_transform(pbr.baseColorTexture);
+  out->texture_transform = out->texture_baked = read_transform(pbr.baseColorTexture);
   out->metallic = float(pbr.metallicFactor);
   out->roughness = float(pbr.roughnessFactor);
   if (src.emissiveFactor.size() == 3)
@@ -139,32 +138,12 @@ void read_material(const tinygltf::Material& src, Material* out) {
   if (auto e = src.extensions.find("KHR_materials_emissive_strength"); e != src.extensions.end())
     out->emissive_strength = float(value_number(e->second, "emissiveStrength", 1));
   out->emissive_texture = src.emissiveTexture.index;
-  out->emissive_transform = read_transform(src.emissiveTexture);
+  out->emissive_transform = out->emissive_baked = read_transform(src.emissiveTexture);
   if (src.alphaMode == "MASK") out->alpha = AlphaMode::Mask;
   if (src.alphaMode == "BLEND") out->alpha = AlphaMode::Blend;
   out->cutoff = float(src.alphaCutoff);
   out->double_sided = src.doubleSided;
   out->unlit = src.extensions.count("KHR_materials_unlit") != 0;
-}
-
-// Texture transforms that a KHR_animation_pointer channel of any animation moves are not baked
-// into the UVs: render applies them per tile (render/animated.h).
-void mark_animated_transforms(const tinygltf::Model& m, std::vector<Material>& materials) {
-  static const std::string kBase = "/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform/";
-  static const std::string kEmissive = "/emissiveTexture/extensions/KHR_texture_transform/";
-  for (const tinygltf::Animation& a : m.animations)
-    for (const tinygltf::AnimationChannel& c : a.channels) {
-      auto ext = c.target_extensions.find("KHR_animation_pointer");
-      if (ext == c.target_extensions.end() || !ext->second.Has("pointer") || !ext->second.Get("pointer").IsString()) continue;
-      const std::string& ptr = ext->second.Get("pointer").Get<std::string>();
-      if (ptr.rfind("/materials/", 0) != 0) continue;
-      const unsigned long i = std::strtoul(ptr.c_str() + 11, nullptr, 10);
-      const size_t end = ptr.find('/', 11);
-      if (end == std::string::npos || i >= materials.size()) continue;
-      const std::string rest = ptr.substr(end);
-      if (rest.rfind(kBase, 0) == 0) materials[i].texture_transform.baked = false;
-      if (rest.rfind(kEmissive, 0) == 0) materials[i].emissive_transform.baked = false;
-    }
 }
 
 Texture read_texture(const tinygltf::Model& m, const tinygltf::Texture& t) {
@@ -268,11 +247,6 @@ void apply_transform(const UvTransform& t, std::vector<float>& uv) {
   }
 }
 
-bool same_transform(const UvTransform& a, const UvTransform& b) {
-  return a.tex_coord == b.tex_coord && a.baked && b.baked && a.offset == b.offset && a.scale == b.scale &&
-         a.rotation == b.rotation;
-}
-
 // The base colour and emissive textures' UV sets, static transforms applied; the emissive
 // texture shares the base colour's when both read the same set through the same static transform.
 void read_uv(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, const Material& mat,
@@ -283,16 +257,16 @@ void read_uv(const tinygltf::Model& m, const std::string& file, const tinygltf::
     std::vector<float> uv;
     if (a < 0) return uv;
     uv = read_attr(m, file, a, 2, p.vertex_count, name);
-    if (t.baked) apply_transform(t, uv);
+    apply_transform(t, uv);
     return uv;
   };
-  if (mat.texture >= 0) p.uv = read_set(mat.texture_transform);
+  if (mat.texture >= 0) p.uv = read_set(mat.texture_baked);
   if (mat.emissive_texture < 0) return;
-  if (mat.texture >= 0 && same_transform(mat.texture_transform, mat.emissive_transform)) {
+  if (mat.texture >= 0 && mat.texture_baked == mat.emissive_baked) {
     p.emissive_uv_source = p.uv.empty() ? Primitive::EmissiveUv::None : Primitive::EmissiveUv::Shared;
     return;
   }
-  p.emissive_uv = read_set(mat.emissive_transform);
+  p.emissive_uv = read_set(mat.emissive_baked);
   p.emissive_uv_source = p.emissive_uv.empty() ? Primitive::EmissiveUv::None : Primitive::EmissiveUv::Own;
 }
 
@@ -436,7 +410,6 @@ Meshes read_meshes(const tinygltf::Model& m, const std::string& file) {
   Meshes out;
   out.materials.resize(m.materials.size());
   for (size_t i = 0; i < m.materials.size(); ++i) read_material(m.materials[i], &out.materials[i]);
-  mark_animated_transforms(m, out.materials);
   out.textures.resize(m.textures.size());
   std::vector<char> image_read(m.images.size(), 0);
   for (size_t i = 0; i < m.textures.size(); ++i) {

@@ -28,19 +28,20 @@ struct UvTransform {
   glm::vec2 offset{0.0f}, scale{1.0f};
   float rotation = 0;
   int tex_coord = 0;   // the TEXCOORD_n set (the extension's texCoord when it has one)
-  // Applied to the primitive's UVs at load (a static transform, the pictures as they always were);
-  // false when an animation's pointer moves it: the raw UVs go through it per tile, in the shader.
-  bool baked = true;
+  bool operator==(const UvTransform&) const = default;
 };
 
 struct Material {
   glm::vec4 base_color{1.0f};  // linear
   int texture = -1;            // index into Meshes::textures
-  UvTransform texture_transform;
   glm::vec3 emissive{0.0f};     // emissiveFactor, linear
   float emissive_strength = 1;  // KHR_materials_emissive_strength
   int emissive_texture = -1;    // index into Meshes::textures
-  UvTransform emissive_transform;
+  // The textures' transforms now, and the static ones read_meshes applied to the primitives' UVs
+  // (a file's own pictures as they always were); an animated transform differs from its baked one
+  // and the shader moves the baked UVs by now * baked^-1 (render/material.h).
+  UvTransform texture_transform, emissive_transform;
+  UvTransform texture_baked, emissive_baked;
   float metallic = 1, roughness = 1;  // pbrMetallicRoughness factors (their textures are not read)
   AlphaMode alpha = AlphaMode::Opaque;
   float cutoff = 0.5f;
