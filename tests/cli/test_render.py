@@ -1,5 +1,6 @@
 """gltf-bake render: sheet geometry, exit codes, determinism, the interpolation flags reaching the
 pixels, --compare, and every shared asset rendering. PNGs are decoded here with zlib alone."""
+import math
 import os
 import struct
 import subprocess
@@ -41,6 +42,12 @@ def decode_png(data):
         rows.append(bytes(line))
         prev = line
     return w, h, rows
+
+
+def srgb_byte(c):
+    """IEC 61966-2-1: linear 0..1 (clamped) to an sRGB byte."""
+    c = min(max(c, 0.0), 1.0)
+    return round(255 * (12.92 * c if c <= 0.0031308 else 1.055 * c ** (1 / 2.4) - 0.055))
 
 
 def tile(png, col, row, tw, th, top=0):
@@ -236,6 +243,45 @@ class Pointers(Base):
         _, mixed, _ = self.centres("--frames", 3)
         self.assertTrue(150 < mixed[0] < 220 and 150 < mixed[2] < 220 and mixed[1] < 15, mixed)
 
+    def sheet(self, name, size, *args):
+        return decode_png(self.render("--tile", "%dx%d" % (size, size), "--labels", "off", "--grid", "off", *args,
+                                      path=os.path.join(TESTDATA, "pointers", name)))
+
+    def test_emissive_strength_pointer_reaches_the_pixels(self):
+        # glow.gltf: a black metal slab, emissive (0.1, 0.2, 0.3) x strength 1 at 0 s to 3 at 2 s.
+        _, _, rows = self.sheet("glow.gltf", 48, "--animation", "strength", "--frames", 3, "--camera", "0,0")
+        for i, t in enumerate((0, 1, 2)):
+            got = rows[24][(i * 48 + 24) * 4:(i * 48 + 24) * 4 + 3]
+            want = [srgb_byte(c * (1 + t)) for c in (0.1, 0.2, 0.3)]
+            for g, e in zip(got, want):
+                self.assertLessEqual(abs(g - e), 3, (t, tuple(got), want))
+
+    def test_texture_offset_pointer_moves_the_texels(self):
+        # uv.gltf through camera "front" (the slab fills the tile, u = (x + 0.5) / 48): the 2 x 1
+        # red | blue texture's offset goes 0 to 1 over 2 s, so frac(u + t / 2) < 0.5 is red.
+        _, _, rows = self.sheet("uv.gltf", 48, "--animation", "slide", "--frames", 5, "--columns", 5,
+                                "--camera", "front")
+        checked = 0
+        for i, t in enumerate((0, 0.5, 1, 1.5, 2)):
+            for x in range(2, 48, 4):
+                f = ((x + 0.5) / 48 + t / 2) % 1
+                if min(f, abs(f - 0.5), 1 - f) < 1.5 / 48:
+                    continue
+                r, _, b = rows[24][(i * 48 + x) * 4:(i * 48 + x) * 4 + 3]
+                self.assertTrue((r > 230 and b < 25) if f < 0.5 else (b > 230 and r < 25), (t, x, r, b))
+                checked += 1
+        self.assertGreater(checked, 40)
+
+    def test_camera_yfov_pointer_zooms_the_sheet(self):
+        # uv.gltf through camera "lens": yfov 0.3 at 0 s to 0.9 at 2 s; the slab's face (half width
+        # 0.5) is 4.98 away, so it covers 96 * (0.5 / 4.98) / tan(yfov / 2) pixels of the centre row.
+        _, _, rows = self.sheet("uv.gltf", 96, "--animation", "zoom", "--frames", 3, "--camera", "lens")
+        for i, t in enumerate((0, 1, 2)):
+            row = rows[48][i * 96 * 4:(i + 1) * 96 * 4]
+            covered = sum(1 for x in range(96) if min(row[x * 4:x * 4 + 3]) < 128)
+            want = 96 * (0.5 / 4.98) / math.tan((0.3 + 0.3 * t) / 2)
+            self.assertLessEqual(abs(covered - want), 2, (t, covered, want))
+
     def test_the_render_examples_of_docs_pointers_md_run(self):
         gen = os.environ.get("GB_GEN", "")
         if not gen or not os.path.exists(gen):
@@ -253,7 +299,7 @@ class Pointers(Base):
         p = subprocess.run(["bash", "-e", "-c", script], cwd=self.tmp.name, env=env, capture_output=True, text=True,
                            timeout=300)
         self.assertEqual(p.returncode, 0, p.stdout[-2000:] + p.stderr[-2000:])
-        for name in ("tint.png", "blink.png"):
+        for name in ("tint.png", "blink.png", "glow.png", "polish.png", "slide.png", "zoom.png"):
             self.assertTrue(os.path.exists(os.path.join(self.tmp.name, name)), name)
 
 
