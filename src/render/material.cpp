@@ -1,5 +1,6 @@
 #include "render/material.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "render/draw.h"
@@ -57,8 +58,9 @@ void set_material(const Renderer& r, const GpuModel& gpu, const Primitive& p, co
   // KHR_materials_emissive_strength multiplies emissiveFactor (glTF: emissive = factor * texture).
   const glm::vec3 emissive = m.emissive * m.emissive_strength;
   glUniform3fv(u.emissive, 1, &emissive[0]);
-  glUniform1f(u.metallic, m.metallic);
-  glUniform1f(u.roughness, m.roughness);
+  // Clamped as the schema bounds them, so a file out of range cannot make the diffuse negative.
+  glUniform1f(u.metallic, std::clamp(m.metallic, 0.0f, 1.0f));
+  glUniform1f(u.roughness, std::clamp(m.roughness, 0.0f, 1.0f));
   set_rows(u.uv_base, uv_rows(m.texture_transform, m.texture_baked));
   set_rows(u.uv_emissive, uv_rows(m.emissive_transform, m.emissive_baked));
   glUniform1i(u.emissive_uv, p.emissive_uv_source == Primitive::EmissiveUv::Own ? 1 : 0);
