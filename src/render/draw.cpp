@@ -23,16 +23,14 @@ uniform vec3 u_uv_base[2], u_uv_emissive[2];  // rows of KHR_texture_transform's
 uniform int u_emissive_uv;                     // 1: the emissive texture's own set, 0: a_uv
 out vec3 v_position;
 out vec3 v_normal;
-out vec2 v_uv;
-out vec2 v_uv_emissive;
+out vec4 v_uvs;  // xy the base colour texture's UV, zw the emissive texture's
 out vec4 v_color;
 void main() {
   v_position = a_position;
   v_normal = a_normal;
   vec3 uv = vec3(a_uv, 1.0);
-  v_uv = vec2(dot(u_uv_base[0], uv), dot(u_uv_base[1], uv));
   vec3 ue = vec3(u_emissive_uv != 0 ? a_uv_emissive : a_uv, 1.0);
-  v_uv_emissive = vec2(dot(u_uv_emissive[0], ue), dot(u_uv_emissive[1], ue));
+  v_uvs = vec4(dot(u_uv_base[0], uv), dot(u_uv_base[1], uv), dot(u_uv_emissive[0], ue), dot(u_uv_emissive[1], ue));
   v_color = a_color;
   gl_Position = u_view_projection * vec4(a_position, 1.0);
   gl_PointSize = u_point_size;
@@ -42,8 +40,7 @@ void main() {
 const char* kFragment = R"(#version 330 core
 in vec3 v_position;
 in vec3 v_normal;
-in vec2 v_uv;
-in vec2 v_uv_emissive;
+in vec4 v_uvs;
 in vec4 v_color;
 uniform vec4 u_base_color;
 uniform sampler2D u_texture;
@@ -68,16 +65,18 @@ vec3 to_srgb(vec3 c) {
 // in the light), F0 = mix(0.04, base, metallic), e = 2 / alpha^2 - 2 with alpha = roughness^2
 // (Walter et al. 2007). At roughness 1, e = 0: the lobe is flat and a metal reflects its base
 // colour as the diffuse term would, so rough materials look as the Lambert shading did.
-vec3 key_reflection(vec3 base, vec3 n, vec3 v) {
+vec3 key_reflection(vec3 base, vec3 n) {
+  vec3 f0 = mix(vec3(0.04), base, u_metallic);
+  if (u_roughness >= 1.0) return (1.0 - u_metallic) * base + f0;  // e = 0, the same value, cheaper
+  vec3 v = normalize(u_eye.w > 0.5 ? u_eye.xyz - v_position : u_eye.xyz);
   float r = max(u_roughness, 0.2);  // sharper highlights are narrower than a pixel of a tile
   float a = r * r;
   float e = 2.0 / (a * a) - 2.0;
   float nh = max(dot(n, normalize(u_light + v)), 1e-4);
-  vec3 f0 = mix(vec3(0.04), base, u_metallic);
   return (1.0 - u_metallic) * base + f0 * ((e + 8.0) / 8.0) * pow(nh, e);
 }
 void main() {
-  vec4 c = u_base_color * v_color * texture(u_texture, v_uv);
+  vec4 c = u_base_color * v_color * texture(u_texture, v_uvs.xy);
   if (u_alpha_mode == 1 && c.a < u_cutoff) discard;
   vec3 rgb = c.rgb;
   if (u_lit != 0) {
@@ -87,9 +86,8 @@ void main() {
     // too) so that unlit sides still read as shape; then what the surface emits.
     float key = max(dot(n, u_light), 0.0);
     float sky = 0.5 + 0.5 * n.y;
-    vec3 v = normalize(u_eye.w > 0.5 ? u_eye.xyz - v_position : u_eye.xyz);
-    rgb = c.rgb * (0.22 + 0.18 * sky) + 0.7 * key * key_reflection(c.rgb, n, v);
-    rgb += u_emissive * texture(u_emissive_texture, v_uv_emissive).rgb;
+    rgb = c.rgb * (0.22 + 0.18 * sky) + 0.7 * key * key_reflection(c.rgb, n);
+    if (u_emissive != vec3(0.0)) rgb += u_emissive * texture(u_emissive_texture, v_uvs.zw).rgb;
   }
   o_color = vec4(to_srgb(rgb * u_shade), u_alpha_mode == 2 ? c.a : 1.0);
 }
