@@ -62,17 +62,19 @@ vec3 to_srgb(vec3 c) {
 }
 // What the key light reflects per unit of n.l: diffuse (1 - metallic) * base plus normalized
 // Blinn-Phong F0 (e + 8) / 8 (n.h)^e (Real-Time Rendering 3rd ed. 7.6, with the 1/pi of both terms
-// in the light), F0 = mix(0.04, base, metallic), e = 2 / alpha^2 - 2 with alpha = roughness^2
-// (Walter et al. 2007). At roughness 1, e = 0: the lobe is flat and a metal reflects its base
-// colour as the diffuse term would, so rough materials look as the Lambert shading did.
+// in the light), e = 2 / alpha^2 - 2 with alpha = roughness^2 (Walter et al. 2007), so e = 0 and
+// the lobe is flat at roughness 1. F0 = mix(0.04 (1 - roughness), base, metallic): a metal's F0
+// is its base colour, so a rough metal reflects the key light as the Lambert shading did; a
+// dielectric's 4 % grows from nothing at roughness 1 (its flat lobe would only grey dark colours,
+// the ambient stands in for it) to 4 % when smooth. So rough materials look as they always did.
 vec3 key_reflection(vec3 base, vec3 n) {
-  vec3 f0 = mix(vec3(0.04), base, u_metallic);
-  if (u_roughness >= 1.0) return (1.0 - u_metallic) * base + f0;  // e = 0, the same value, cheaper
+  if (u_roughness >= 1.0) return base;  // e = 0: (1 - metallic) base + metallic base
   vec3 v = normalize(u_eye.w > 0.5 ? u_eye.xyz - v_position : u_eye.xyz);
   float r = max(u_roughness, 0.2);  // sharper highlights are narrower than a pixel of a tile
   float a = r * r;
   float e = 2.0 / (a * a) - 2.0;
   float nh = max(dot(n, normalize(u_light + v)), 1e-4);
+  vec3 f0 = mix(vec3(0.04 * (1.0 - u_roughness)), base, u_metallic);
   return (1.0 - u_metallic) * base + f0 * ((e + 8.0) / 8.0) * pow(nh, e);
 }
 void main() {

@@ -154,8 +154,8 @@ TEST(RenderPointer, AnimatedEmissiveFactorAndStrength) {
 // shine.gltf's slab faces the half vector h of the key light l = normalize(-0.45, 0.75, 0.5) (a
 // camera on +Z) and the view v = +Z, so n.h = 1 at the centre. The shading written out: ambient
 // base (0.22 + 0.18 sky), sky = (1 + n.y) / 2, plus 0.7 (n.l) [(1 - metallic) base +
-// F0 (e + 8) / 8 (n.h)^e], F0 = mix(0.04, base, metallic), e = 2 / alpha^2 - 2, alpha = r^2,
-// r = max(roughness, 0.2).
+// F0 (e + 8) / 8 (n.h)^e], F0 = mix(0.04 (1 - roughness), base, metallic), e = 2 / alpha^2 - 2,
+// alpha = r^2, r = max(roughness, 0.2).
 struct Shine {
   double key = 0, sky = 0;
   Shine() {
@@ -170,7 +170,7 @@ struct Shine {
   }
   double channel(double base, double metallic, double roughness) const {
     const double r = std::max(roughness, 0.2), alpha = r * r, e = 2 / (alpha * alpha) - 2;
-    const double f0 = 0.04 * (1 - metallic) + base * metallic;
+    const double f0 = 0.04 * (1 - roughness) * (1 - metallic) + base * metallic;
     return base * (0.22 + 0.18 * sky) + 0.7 * key * ((1 - metallic) * base + f0 * (e + 8) / 8);
   }
 };
@@ -191,8 +191,8 @@ TEST(RenderPointer, RoughnessDownRaisesTheHighlight) {
     EXPECT_GT(int(p[1]), last) << "the highlight grows as roughness falls, " << at(times[i]);
     last = p[1];
   }
-  // At roughness 1 the lobe is flat: the pixel is the Lambert shading of old plus F0 = 0.04.
-  EXPECT_NEAR(centre(im, tile, 0)[0], srgb_byte(0.5 * (0.22 + 0.18 * shine.sky + 0.7 * shine.key) + 0.7 * shine.key * 0.04), 3);
+  // At roughness 1 there is no highlight: the Lambert shading of earlier releases.
+  EXPECT_NEAR(centre(im, tile, 0)[0], srgb_byte(0.5 * (0.22 + 0.18 * shine.sky + 0.7 * shine.key)), 3);
 }
 
 TEST(RenderPointer, MetallicTintsTheHighlightAndDropsTheDiffuse) {
