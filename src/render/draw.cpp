@@ -201,14 +201,15 @@ std::string make_framebuffers(Renderer* r) {
   r->samples = std::min(r->samples, int(max_samples));
 
   glGenFramebuffers(1, &r->msaa_fbo);
-  glGenRenderbuffers(1, &r->msaa_color);
+  glGenTextures(1, &r->msaa_color);
   glGenRenderbuffers(1, &r->msaa_depth);
-  glBindRenderbuffer(GL_RENDERBUFFER, r->msaa_color);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_RGBA8, r->tile_width, r->tile_height);
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, r->msaa_color);
+  glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, r->samples, GL_RGBA8, r->tile_width, r->tile_height, GL_TRUE);
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
   glBindRenderbuffer(GL_RENDERBUFFER, r->msaa_depth);
   glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_DEPTH_COMPONENT24, r->tile_width, r->tile_height);
   glBindFramebuffer(GL_FRAMEBUFFER, r->msaa_fbo);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, r->msaa_color);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, r->msaa_color, 0);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->msaa_depth);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return "multisampled framebuffer incomplete";
 
@@ -315,6 +316,7 @@ std::string create_renderer(int tile_width, int tile_height, int columns, int ro
   r->rows = rows;
   if (std::string e = make_program(r); !e.empty()) return e;
   if (std::string e = make_framebuffers(r); !e.empty()) return e;
+  if (std::string e = make_resolve(r->samples, &r->resolve); !e.empty()) return e;
 
   glGenVertexArrays(1, &r->line_vao);
   glGenBuffers(1, &r->line_vbo);
@@ -340,8 +342,10 @@ void destroy_renderer(Renderer& r) {
   glDeleteProgram(r.program);
   glDeleteFramebuffers(1, &r.msaa_fbo);
   glDeleteFramebuffers(1, &r.resolve_fbo);
-  GLuint rbs[3] = {r.msaa_color, r.msaa_depth, r.resolve_color};
-  glDeleteRenderbuffers(3, rbs);
+  GLuint rbs[2] = {r.msaa_depth, r.resolve_color};
+  glDeleteRenderbuffers(2, rbs);
+  glDeleteTextures(1, &r.msaa_color);
+  destroy_resolve(r.resolve);
   glDeleteVertexArrays(1, &r.line_vao);
   glDeleteBuffers(1, &r.line_vbo);
   glDeleteTextures(1, &r.white_texture);
@@ -455,10 +459,7 @@ void begin_tile(const Renderer& r, const View& view, glm::vec4 background) {
 
 void end_tile(const Renderer& r, int slot) {
   const int x = slot % r.columns * r.tile_width, y = (r.rows - 1 - slot / r.columns) * r.tile_height;
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, r.msaa_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r.resolve_fbo);
-  glBlitFramebuffer(0, 0, r.tile_width, r.tile_height, x, y, x + r.tile_width, y + r.tile_height, GL_COLOR_BUFFER_BIT,
-                    GL_NEAREST);
+  resolve_tile(r.resolve, r.msaa_color, r.resolve_fbo, x, y, r.tile_width, r.tile_height);
   // llvmpipe rasterizes what is flushed on its own threads while this one prepares the next tile.
   glFlush();
 }

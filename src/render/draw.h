@@ -12,6 +12,7 @@
 
 #include "anim/pose.h"
 #include "render/mesh.h"
+#include "render/resolve.h"
 #include "render/sheet.h"
 
 namespace render {
@@ -82,8 +83,9 @@ struct Renderer {
   int samples = 4;
   unsigned program = 0;
   Uniforms u;
-  unsigned msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
+  unsigned msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;  // colour: a multisample texture, for the resolve
   unsigned resolve_fbo = 0, resolve_color = 0;
+  Resolve resolve;
   unsigned line_vao = 0, line_vbo = 0;
   unsigned white_texture = 0;
 };

@@ -44,6 +44,7 @@
   X(PFNGLFINISHPROC, glFinish) \
   X(PFNGLFLUSHPROC, glFlush) \
   X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, glFramebufferRenderbuffer) \
+  X(PFNGLFRAMEBUFFERTEXTURE2DPROC, glFramebufferTexture2D) \
   X(PFNGLFRONTFACEPROC, glFrontFace) \
   X(PFNGLGENBUFFERSPROC, glGenBuffers) \
   X(PFNGLGENFRAMEBUFFERSPROC, glGenFramebuffers) \
@@ -66,9 +67,11 @@
   X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, glRenderbufferStorageMultisample) \
   X(PFNGLSHADERSOURCEPROC, glShaderSource) \
   X(PFNGLTEXIMAGE2DPROC, glTexImage2D) \
+  X(PFNGLTEXIMAGE2DMULTISAMPLEPROC, glTexImage2DMultisample) \
   X(PFNGLTEXPARAMETERIPROC, glTexParameteri) \
   X(PFNGLUNIFORM1FPROC, glUniform1f) \
   X(PFNGLUNIFORM1IPROC, glUniform1i) \
+  X(PFNGLUNIFORM2FPROC, glUniform2f) \
   X(PFNGLUNIFORM3FVPROC, glUniform3fv) \
   X(PFNGLUNIFORM4FPROC, glUniform4f) \
   X(PFNGLUNIFORM4FVPROC, glUniform4fv) \
@@ -119,6 +122,7 @@ GB_GL_FUNCTIONS(GB_GL_DECLARE)
 #define glFinish render::gl::glFinish
 #define glFlush render::gl::glFlush
 #define glFramebufferRenderbuffer render::gl::glFramebufferRenderbuffer
+#define glFramebufferTexture2D render::gl::glFramebufferTexture2D
 #define glFrontFace render::gl::glFrontFace
 #define glGenBuffers render::gl::glGenBuffers
 #define glGenFramebuffers render::gl::glGenFramebuffers
@@ -141,9 +145,11 @@ GB_GL_FUNCTIONS(GB_GL_DECLARE)
 #define glRenderbufferStorageMultisample render::gl::glRenderbufferStorageMultisample
 #define glShaderSource render::gl::glShaderSource
 #define glTexImage2D render::gl::glTexImage2D
+#define glTexImage2DMultisample render::gl::glTexImage2DMultisample
 #define glTexParameteri render::gl::glTexParameteri
 #define glUniform1f render::gl::glUniform1f
 #define glUniform1i render::gl::glUniform1i
+#define glUniform2f render::gl::glUniform2f
 #define glUniform3fv render::gl::glUniform3fv
 #define glUniform4f render::gl::glUniform4f
 #define glUniform4fv render::gl::glUniform4fv
