@@ -2,6 +2,7 @@
 #include "render/context.h"
 
 #include <dlfcn.h>
+#include <malloc.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -64,6 +65,11 @@ std::string create_context(Context* out) {
            " is not supported by OSMesa here: unset it or set it to llvmpipe or softpipe";
   }
   if (std::string why = open_osmesa(); !why.empty()) return why;
+  // llvmpipe bins every draw into scene memory that it frees once the scene is rasterized: with
+  // glibc's default trimming the heap shrinks after each tile and grows again at the next, a
+  // page fault per 4 KB of bins (a sixth of the CPU time of the bench's 100k-triangle sheet).
+  // Kept, the freed heap is reused; the peak stays what it was.
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   OSMesa& api = osmesa();
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24,
                          OSMESA_PROFILE, OSMESA_CORE_PROFILE,

@@ -246,6 +246,33 @@ std::string open_gpu(const SheetJob& job, const Layout& l, Gpu* g) {
   return "";
 }
 
+// A throw-away tile per subject before the camera is known, on the GL thread while the bounds pass
+// poses on the other: llvmpipe builds its shader variants (the model's materials, the grid, trails,
+// the resolve) on the first draw in each state, and that is tens of milliseconds that would
+// otherwise stall the first real tile. Every vertex sits at the origin, so nothing is rasterized
+// beyond the grid's few lines; tile 0 clears the target and overwrites slot 0 afterwards.
+std::string prime_gpu(const SheetJob& job, Gpu& g, const std::vector<Frames>& frames) {
+  const Polyline trail{{glm::vec3(0.0f), glm::vec3(0.0f)}, glm::vec4(1.0f), 0};
+  for (size_t s = 0; s < job.subjects.size(); ++s) {
+    const Subject& subject = job.subjects[s];
+    const anim::Pose rest = anim::rest_pose(*subject.rig);
+    Posed zeros(frames[s].instances.size());
+    for (size_t k = 0; k < zeros.size(); ++k) {
+      const size_t n = size_t(subject.meshes->primitives[frames[s].instances[k].primitive].vertex_count) * 3;
+      zeros[k].positions.assign(n, 0.0f);
+      zeros[k].normals.assign(n, 0.0f);
+    }
+    Grid grid;
+    grid.on = job.grid;
+    const glm::vec4 bg = glm::vec4(job.background.r, job.background.g, job.background.b, job.background.a) / 255.0f;
+    DrawJob d{&g.renderer, subject.rig, subject.meshes, &g.models[s], frames[s].instances, &rest, &zeros, View{},
+              bg, grid, job.trails.empty() ? std::span<const Polyline>() : std::span<const Polyline>(&trail, 1), 0, {}, {}};
+    if (std::string e = d.validate(); !e.empty()) return e;
+    if (std::string e = d.run(); !e.empty()) return e;
+  }
+  return "";
+}
+
 // Draws tile (time i, subject s) into the atlas at slot.
 std::string draw_tile(const SheetJob& job, Gpu& g, Frames& f, size_t i, size_t s, const Frames& first_subject,
                       std::span<const int> markers, const Framing& orbit, const Grid& grid, Posed* scratch, int slot) {
@@ -416,7 +443,8 @@ std::string SheetJob::run(Image* out) const {
       std::async(std::launch::async, [&] { return bounds_pass(*this, &frames, &markers, &lo, &hi); });
   const Layout layout = lay_out(*this);
   Gpu g;
-  const std::string gl_problem = open_gpu(*this, layout, &g);
+  std::string gl_problem = open_gpu(*this, layout, &g);
+  if (gl_problem.empty()) gl_problem = prime_gpu(*this, g, frames);
   if (std::string e = bounds.get(); !e.empty()) return e;
   if (!gl_problem.empty()) return gl_problem;
 
