@@ -191,27 +191,37 @@ std::vector<size_t> draw_order(const Meshes& meshes, std::span<const Instance> i
   return order;
 }
 
-// The tile's multisampled target, and the atlas every tile is resolved into. Tiles are drawn at the
-// origin of their own target (not at their place in one big one) so that a pose gives the same
-// pixels wherever its tile sits: an offset viewport moves vertices by float rounding.
+// Multisampled colour targets kept before their resolve, all of them together at most this (and
+// always one): 16 tiles of 256x256 at 4 samples.
+constexpr size_t kTargetBytes = size_t(32) << 20;
+
+// The tiles' multisampled targets, and the atlas every tile is resolved into. Tiles are drawn at
+// the origin of their own target (not at their place in one big one) so that a pose gives the
+// same pixels wherever its tile sits: an offset viewport moves vertices by float rounding.
 std::string make_framebuffers(Renderer* r) {
   const int width = r->columns * r->tile_width, height = r->rows * r->tile_height;
   GLint max_samples = 0;
   glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
   r->samples = std::min(r->samples, int(max_samples));
+  const size_t target = size_t(r->tile_width) * r->tile_height * std::max(r->samples, 1) * 4;
+  const size_t targets = std::clamp<size_t>(kTargetBytes / target, 1, size_t(r->columns) * r->rows);
 
-  glGenFramebuffers(1, &r->msaa_fbo);
-  glGenTextures(1, &r->msaa_color);
   glGenRenderbuffers(1, &r->msaa_depth);
-  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, r->msaa_color);
-  glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, r->samples, GL_RGBA8, r->tile_width, r->tile_height, GL_TRUE);
-  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
   glBindRenderbuffer(GL_RENDERBUFFER, r->msaa_depth);
   glRenderbufferStorageMultisample(GL_RENDERBUFFER, r->samples, GL_DEPTH_COMPONENT24, r->tile_width, r->tile_height);
-  glBindFramebuffer(GL_FRAMEBUFFER, r->msaa_fbo);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, r->msaa_color, 0);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->msaa_depth);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return "multisampled framebuffer incomplete";
+  r->msaa_fbos.assign(targets, 0);
+  r->msaa_colors.assign(targets, 0);
+  glGenFramebuffers(GLsizei(targets), r->msaa_fbos.data());
+  glGenTextures(GLsizei(targets), r->msaa_colors.data());
+  for (size_t t = 0; t < targets; ++t) {
+    glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, r->msaa_colors[t]);
+    glTexImage2DMultisample(GL_TEXTURE_2D_MULTISAMPLE, r->samples, GL_RGBA8, r->tile_width, r->tile_height, GL_TRUE);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->msaa_fbos[t]);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D_MULTISAMPLE, r->msaa_colors[t], 0);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, r->msaa_depth);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) return "multisampled framebuffer incomplete";
+  }
+  glBindTexture(GL_TEXTURE_2D_MULTISAMPLE, 0);
 
   glGenFramebuffers(1, &r->resolve_fbo);
   glGenRenderbuffers(1, &r->resolve_color);
@@ -340,11 +350,11 @@ std::string create_renderer(int tile_width, int tile_height, int columns, int ro
 
 void destroy_renderer(Renderer& r) {
   glDeleteProgram(r.program);
-  glDeleteFramebuffers(1, &r.msaa_fbo);
+  glDeleteFramebuffers(GLsizei(r.msaa_fbos.size()), r.msaa_fbos.data());
   glDeleteFramebuffers(1, &r.resolve_fbo);
   GLuint rbs[2] = {r.msaa_depth, r.resolve_color};
   glDeleteRenderbuffers(2, rbs);
-  glDeleteTextures(1, &r.msaa_color);
+  glDeleteTextures(GLsizei(r.msaa_colors.size()), r.msaa_colors.data());
   destroy_resolve(r.resolve);
   glDeleteVertexArrays(1, &r.line_vao);
   glDeleteBuffers(1, &r.line_vbo);
@@ -434,8 +444,8 @@ std::string read_atlas(const Renderer& r, int rows, Image* out) {
   return gl_error("read_atlas");
 }
 
-void begin_tile(const Renderer& r, const View& view, glm::vec4 background) {
-  glBindFramebuffer(GL_FRAMEBUFFER, r.msaa_fbo);
+void begin_tile(const Renderer& r, const View& view, glm::vec4 background, int slot) {
+  glBindFramebuffer(GL_FRAMEBUFFER, r.msaa_fbos[size_t(slot) % r.msaa_fbos.size()]);
   glViewport(0, 0, r.tile_width, r.tile_height);
   // Background in sRGB bytes as given: the clear bypasses the shader's encoding.
   glClearColor(background.r, background.g, background.b, background.a);
@@ -457,10 +467,17 @@ void begin_tile(const Renderer& r, const View& view, glm::vec4 background) {
   glUniform3fv(r.u.light, 1, &view.light[0]);
 }
 
-void end_tile(const Renderer& r, int slot) {
-  const int x = slot % r.columns * r.tile_width, y = (r.rows - 1 - slot / r.columns) * r.tile_height;
-  resolve_tile(r.resolve, r.msaa_color, r.resolve_fbo, x, y, r.tile_width, r.tile_height);
+void end_tile(const Renderer&, int) {
   // llvmpipe rasterizes what is flushed on its own threads while this one prepares the next tile.
+  glFlush();
+}
+
+void resolve_tiles(const Renderer& r, int first, int count) {
+  for (int slot = first; slot < first + count; ++slot) {
+    const int x = slot % r.columns * r.tile_width, y = (r.rows - 1 - slot / r.columns) * r.tile_height;
+    resolve_tile(r.resolve, r.msaa_colors[size_t(slot) % r.msaa_colors.size()], r.resolve_fbo, x, y, r.tile_width,
+                 r.tile_height);
+  }
   glFlush();
 }
 
@@ -523,7 +540,7 @@ std::string DrawJob::validate() const {
 
 std::string DrawJob::run() const {
   const Renderer& r = *renderer;
-  begin_tile(r, view, background);
+  begin_tile(r, view, background, slot);
   if (grid.on) draw_grid(r, grid);
   // Points and lines have no surface to light: a default white material would vanish on the
   // default white background, so they are drawn darker there.

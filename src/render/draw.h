@@ -75,15 +75,18 @@ struct Uniforms {
   int base_color = -1, alpha_mode = -1, cutoff = -1, lit = -1, shade = -1;
 };
 
-// The program, a multisampled target of one tile, and the atlas of columns x rows resolved tiles
-// that read_atlas reads.
+// The program, multisampled targets of one tile each, and the atlas of columns x rows resolved
+// tiles that read_atlas reads. Slot k of the atlas is drawn in target k % targets and stays there
+// until resolve_tiles: resolving each tile before the next one is drawn would leave llvmpipe's
+// rasterizer threads idle while this thread shades and bins the next tile.
 struct Renderer {
   int tile_width = 0, tile_height = 0;
   int columns = 1, rows = 1;
   int samples = 4;
   unsigned program = 0;
   Uniforms u;
-  unsigned msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;  // colour: a multisample texture, for the resolve
+  std::vector<unsigned> msaa_fbos, msaa_colors;  // per target; colours are multisample textures
+  unsigned msaa_depth = 0;                       // shared: no tile needs its depth after it is drawn
   unsigned resolve_fbo = 0, resolve_color = 0;
   Resolve resolve;
   unsigned line_vao = 0, line_vbo = 0;
@@ -102,11 +105,14 @@ void destroy_model(GpuModel& g);
 std::string read_atlas(const Renderer& r, int rows, Image* out);
 
 // The steps of a tile, public so that bench_render times the bare draw in the same GL state.
-// begin_tile: the tile's target cleared to the background (sRGB bytes as given, alpha 0..1), the
-// shared state and the view's uniforms.
-void begin_tile(const Renderer& r, const View& view, glm::vec4 background);
-// end_tile: resolves the tile into the atlas at `slot` (row by row) and flushes, without waiting.
+// begin_tile: the target of atlas slot `slot` cleared to the background (sRGB bytes as given,
+// alpha 0..1), the shared state and the view's uniforms.
+void begin_tile(const Renderer& r, const View& view, glm::vec4 background, int slot = 0);
+// end_tile: flushes the tile to llvmpipe's rasterizer threads, without waiting.
 void end_tile(const Renderer& r, int slot);
+// Resolves slots first .. first + count - 1 (drawn since their targets were last resolved, at
+// most `targets` of them) into the atlas, row by row, and flushes.
+void resolve_tiles(const Renderer& r, int first, int count);
 // Copies an instance's posed vertices into its primitive's buffers, in new storage each time, so
 // GL never waits for an earlier tile that still draws from the old.
 void upload_posed(const GpuModel::Prim& g, const PosedInstance& posed);
@@ -117,8 +123,8 @@ void draw_primitive(const Renderer& r, const Meshes& meshes, const GpuModel& gpu
                     float line_shade, const Material* material = nullptr);
 
 // One tile: cleared to the background, the grid, opaque and masked primitives, then blended ones
-// back to front, then polylines, resolved into the atlas at `slot`. Nothing is read back here:
-// read_atlas does that once for many tiles.
+// back to front, then polylines, in the target of atlas slot `slot` (resolve_tiles puts it into
+// the atlas). Nothing is read back here: read_atlas does that once for many tiles.
 struct DrawJob {
   const Renderer* renderer = nullptr;
   const anim::Rig* rig = nullptr;

@@ -269,6 +269,7 @@ std::string prime_gpu(const SheetJob& job, Gpu& g, const std::vector<Frames>& fr
               bg, grid, job.trails.empty() ? std::span<const Polyline>() : std::span<const Polyline>(&trail, 1), 0, {}, {}};
     if (std::string e = d.validate(); !e.empty()) return e;
     if (std::string e = d.run(); !e.empty()) return e;
+    resolve_tiles(g.renderer, 0, 1);
   }
   return "";
 }
@@ -303,12 +304,17 @@ std::string draw_tiles(const SheetJob& job, const Layout& l, Gpu& g, std::vector
   Posed scratch;
   Image atlas;
   for (size_t first = 0; first < slots; first += per_pass) {
-    const size_t count = std::min(per_pass, slots - first);
-    for (size_t k = first; k < first + count; ++k)
+    const size_t count = std::min(per_pass, slots - first), targets = r.msaa_fbos.size();
+    for (size_t k = first; k < first + count; ++k) {
+      const int slot = int(k - first);
       if (std::string e = draw_tile(job, g, frames[k % subjects], k / subjects, k % subjects, frames[0], markers, orbit,
-                                    grid, &scratch, int(k - first));
+                                    grid, &scratch, slot);
           !e.empty())
         return e;
+      // Resolved when every target holds a tile, so that the rasterizer has a queue of tiles.
+      if (size_t(slot + 1) % targets == 0 || k + 1 == first + count)
+        resolve_tiles(r, int(slot - slot % targets), int(slot % targets + 1));
+    }
     if (std::string e = read_atlas(r, int((count + r.columns - 1) / r.columns), &atlas); !e.empty()) return e;
     for (size_t k = first; k < first + count; ++k) {
       const int slot = int(k - first);
