@@ -3,9 +3,11 @@
 // back, glFinish to wait for the rasterizer threads), alternated in one benchmark so that both see
 // the same machine load; and the PNG encoding of a sheet on its own. Counters, per tile:
 // tile_ms / bare_ms (wall, medians over the iterations), tile_cpu_ms / bare_cpu_ms (CPU time of
-// every thread of the process, less sensitive to other load), and their ratios. The mesh is made
-// here: a cylinder along x, 250 rings of 200 vertices, skinned to a chain of 4 joints that bends
-// over 1 s.
+// every thread of the process, less sensitive to other load), and their ratios. A bare draw that
+// waits for itself leaves the rasterizer threads idle while this thread shades and bins the next,
+// which the sheet does not: bare_piped_ms is the same 16 draws each only flushed, one glFinish at
+// the end, the stricter yardstick (ratio_piped). The mesh is made here: a cylinder along x, 250
+// rings of 200 vertices, skinned to a chain of 4 joints that bends over 1 s.
 #include <time.h>
 
 #include <algorithm>
@@ -188,10 +190,11 @@ struct BareDraw {
     if (renderer.program) render::destroy_renderer(renderer);
     render::destroy_context(context);
   }
-  void draw() {
+  void draw(bool wait = true) {
     render::begin_tile(renderer, view, glm::vec4(1.0f));
     render::draw_primitive(renderer, scene().meshes, gpu, 0, false, 1.0f);
-    glFinish();
+    if (wait) glFinish();
+    else glFlush();
   }
 };
 
@@ -214,10 +217,10 @@ void BM_SkinnedSheet16(benchmark::State& state) {
 BENCHMARK(BM_SkinnedSheet16)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // One iteration: a whole 16-tile sheet (context, upload, bounds over all frames, 16 tiles, labels),
-// then 16 bare draws; per-tile figures are medians over the iterations.
+// then 16 bare draws, then 16 pipelined ones; per-tile figures are medians over the iterations.
 void BM_SheetVsBareDraw(benchmark::State& state) {
   Sheet sheet;
-  std::vector<double> tile_wall, tile_cpu, bare_wall, bare_cpu;
+  std::vector<double> tile_wall, tile_cpu, bare_wall, bare_cpu, piped_wall;
   render::Image im;
   for (auto _ : state) {
     double w0 = wall_seconds(), c0 = cpu_seconds();
@@ -239,11 +242,16 @@ void BM_SheetVsBareDraw(benchmark::State& state) {
     for (int i = 0; i < kTiles; ++i) bare.draw();
     bare_wall.push_back((wall_seconds() - w0) / kTiles);
     bare_cpu.push_back((cpu_seconds() - c0) / kTiles);
+    w0 = wall_seconds();
+    for (int i = 0; i < kTiles; ++i) bare.draw(false);
+    glFinish();
+    piped_wall.push_back((wall_seconds() - w0) / kTiles);
   }
-  std::vector<double> ratios, cpu_ratios;  // per iteration: both halves saw about the same load
+  std::vector<double> ratios, cpu_ratios, piped_ratios;  // per iteration: all saw about the same load
   for (size_t i = 0; i < tile_wall.size(); ++i) {
     ratios.push_back(tile_wall[i] / bare_wall[i]);
     cpu_ratios.push_back(tile_cpu[i] / bare_cpu[i]);
+    piped_ratios.push_back(tile_wall[i] / piped_wall[i]);
   }
   state.counters["tile_ms"] = 1e3 * median(tile_wall);
   state.counters["bare_ms"] = 1e3 * median(bare_wall);
@@ -251,6 +259,8 @@ void BM_SheetVsBareDraw(benchmark::State& state) {
   state.counters["tile_cpu_ms"] = 1e3 * median(tile_cpu);
   state.counters["bare_cpu_ms"] = 1e3 * median(bare_cpu);
   state.counters["cpu_ratio"] = median(cpu_ratios);
+  state.counters["bare_piped_ms"] = 1e3 * median(piped_wall);
+  state.counters["ratio_piped"] = median(piped_ratios);
 }
 BENCHMARK(BM_SheetVsBareDraw)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(11);
 
