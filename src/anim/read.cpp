@@ -2,6 +2,7 @@
 // rules, collecting every problem (an error drops that track, a warning keeps it).
 #include "anim/read.h"
 
+#include <bit>
 #include <cfloat>
 #include <charconv>
 #include <cmath>
@@ -22,6 +23,14 @@ using io::Json;
 using io::member;
 
 std::string fmt(double v) { return io::number(v); }
+
+// Whether every float is finite (inf and NaN have an all-ones exponent): one pass with no early
+// exit, so it vectorizes; the rare file that fails is searched again for the message.
+bool all_finite(const std::vector<float>& v) {
+  uint32_t bad = 0;
+  for (float f : v) bad |= uint32_t((std::bit_cast<uint32_t>(f) & 0x7F800000u) == 0x7F800000u);
+  return bad == 0;
+}
 
 struct Reader {
   const io::Document& doc;
@@ -202,11 +211,24 @@ struct Reader {
   // The keys: times checked, output counted against them, values decoded, CUBICSPLINE split into
   // in-tangents, values and out-tangents. Decoding throws io::Error for malformed accessors: that
   // makes the whole file unreadable.
-  bool read_keys(Track& tr, const Channel& ch) {
+  // The input accessor's times into tr.times, checked; the timeline the channel before read, when
+  // it is the same accessor, as a copy (counted against the memory bound like a decode).
+  bool read_times(Track& tr, int accessor, Targets& targets) {
+    if (accessor == targets.times_accessor && io::spend(doc, targets.times.size() * sizeof(float))) {
+      tr.times = targets.times;
+      return true;
+    }
+    tr.times = io::read_accessor_floats(doc, accessor);
+    if (!check_times(tr.times)) return false;
+    targets.times_accessor = accessor;
+    targets.times = tr.times;
+    return true;
+  }
+
+  bool read_keys(Track& tr, const Channel& ch, Targets& targets) {
     if (io::accessor_components(doc, ch.in_acc) != 1)
       return problem(true, "sampler input accessor " + std::to_string(ch.in_acc) + " is not SCALAR"), false;
-    tr.times = io::read_accessor_floats(doc, ch.in_acc);
-    if (!check_times(tr.times)) return false;
+    if (!read_times(tr, ch.in_acc, targets)) return false;
     const size_t n = tr.times.size();
     const bool cubic = tr.interpolation == Interpolation::CubicSpline;
     if (cubic && n < 2) return problem(true, "CUBICSPLINE needs at least 2 keys"), false;
@@ -237,10 +259,12 @@ struct Reader {
                                (tr.path == Path::Weights ? " (" + std::to_string(width) + " morph targets per key)" : "")),
              false;
     std::vector<float> raw = io::read_accessor_floats(doc, ch.out_acc);
-    for (size_t i = 0; i < raw.size(); ++i)
-      if (!std::isfinite(raw[i]))
-        return problem(true, "output value " + std::to_string(i) + " of accessor " + std::to_string(ch.out_acc) + " is not finite"),
-               false;
+    if (!all_finite(raw))
+      for (size_t i = 0; i < raw.size(); ++i)
+        if (!std::isfinite(raw[i]))
+          return problem(true, "output value " + std::to_string(i) + " of accessor " + std::to_string(ch.out_acc) +
+                                   " is not finite"),
+                 false;
     tr.width = width;
     if (!cubic) {
       tr.values = std::move(raw);
@@ -266,7 +290,7 @@ struct Reader {
     Track tr;
     tr.animation = animation;
     Channel ch;
-    if (!read_target(channel, targets, tr, ch) || !read_sampler(anim, channel, tr, ch) || !read_keys(tr, ch)) return;
+    if (!read_target(channel, targets, tr, ch) || !read_sampler(anim, channel, tr, ch) || !read_keys(tr, ch, targets)) return;
     // From here on a node pointer is the node channel it stands for (the pointer string stays).
     if (ch.drives_node >= 0) {
       tr.node = ch.drives_node;

@@ -23,10 +23,14 @@ struct Animations {
 Animations read_animations(const io::Document& doc);
 
 // The (node, path) pairs and the other pointers an animation's channels drive, collected across
-// read_track calls so that a second channel on the same target is found.
+// read_track calls so that a second channel on the same target is found; and the last input
+// accessor read with its checked times, since an animation's samplers usually share one timeline
+// (exporters write a clip's times once), which is then decoded and checked once, not per channel.
 struct Targets {
   std::set<std::pair<int, int>> nodes;
   std::set<std::string> pointers;
+  int times_accessor = -1;   // the accessor `times` holds, checked; -1: none yet
+  std::vector<float> times;
 };
 
 // One channel of one animation, for callers that stream a long clip channel by channel (bake)

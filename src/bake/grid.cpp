@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <utility>
 
@@ -99,15 +100,52 @@ Grid key_grid(const std::vector<float>& keys, double start, double end, double s
   return g;
 }
 
+namespace {
+
+// Whether every t * rate lies within 0.01 of an integer: the exact test, one key at a time.
+bool on_grid_exact(const float* t, size_t n, double rate) {
+  for (size_t k = 0; k < n; ++k) {
+    const double f = double(t[k]) * rate;
+    if (std::fabs(f - std::round(f)) > 0.01) return false;
+  }
+  return true;
+}
+
+// The same test without a libm call or a branch, two keys at a time in GCC vector types (plain
+// IEEE arithmetic; GCC does not vectorize this reduction from the scalar loop). Adding and taking
+// away 2^52 rounds a double below 2^52 to an integer (to nearest, ties to even, which no distance
+// near 0 tells from ties away). Past 2^52 every double is an integer and the sum may round, so
+// that a true answer is always right and a false one is checked again by on_grid_exact (which a
+// wrong rate fails within its first keys).
+using Double2 = double __attribute__((vector_size(16)));
+using Mask2 = int64_t __attribute__((vector_size(16)));
+inline Double2 abs2(Double2 x) { return Double2(Mask2(x) & INT64_MAX); }
+bool on_grid(const float* t, size_t n, double rate) {
+  constexpr double kTwo52 = 4503599627370496.0;
+  const Double2 big = {kTwo52, kTwo52}, tolerance = {0.01, 0.01}, r = {rate, rate};
+  Mask2 off = {0, 0};
+  size_t k = 0;
+  for (; k + 2 <= n; k += 2) {
+    const Double2 a = abs2(Double2{t[k], t[k + 1]} * r);
+    off |= abs2(a - ((a + big) - big)) > tolerance;
+  }
+  if (k < n) {
+    const Double2 a = abs2(Double2{t[k], t[k]} * r);
+    off |= abs2(a - ((a + big) - big)) > tolerance;
+  }
+  return (off[0] | off[1]) == 0 || on_grid_exact(t, n, rate);
+}
+
+}  // namespace
+
 int key_rate(std::span<const float> times) {
   if (times.size() < 2) return 0;
   static const int kRates[] = {24, 25, 30, 48, 50, 60, 90, 100, 120, 240};
+  constexpr size_t kBlock = 256;  // a wrong rate shows within the first keys: stop after that block
   for (int fps : kRates) {
     bool fits = true;
-    for (float t : times) {
-      const double f = double(t) * fps;
-      if (std::fabs(f - std::round(f)) > 0.01) { fits = false; break; }
-    }
+    for (size_t i = 0; i < times.size() && fits; i += kBlock)
+      fits = on_grid(times.data() + i, std::min(kBlock, times.size() - i), fps);
     if (fits) return fps;
   }
   return 0;

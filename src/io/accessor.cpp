@@ -3,6 +3,7 @@
 // arithmetic before a single byte is read or a single float allocated.
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "io/document.h"
@@ -189,9 +190,19 @@ std::vector<float> decode_accessor(const Document& doc, int accessor, bool check
 
   if (check_only) return {};
   spend_floats(doc, l.count * l.components * sizeof(float), place);
-  std::vector<float> out(l.count * l.components, 0.0f);
-  if (bv) {
-    const uint8_t* base = view.bytes.data() + offset;
+  const uint64_t floats = l.count * l.components;
+  const uint8_t* base = bv ? view.bytes.data() + offset : nullptr;
+  // Packed, aligned floats (the usual case: the spec aligns accessors to their component size):
+  // one copy of the file's floats, without zeroing the vector first.
+  const bool packed = bv && l.component_type == kFloat && stride == elem && reinterpret_cast<uintptr_t>(base) % alignof(float) == 0;
+  std::vector<float> out;
+  if (packed) {
+    const float* first = reinterpret_cast<const float*>(base);
+    out.assign(first, first + floats);
+  } else {
+    out.assign(floats, 0.0f);
+  }
+  if (bv && !packed) {
     if (l.component_type == kFloat && stride == elem) {
       std::memcpy(out.data(), base, l.count * elem);
     } else {
