@@ -6,6 +6,10 @@
 namespace interp {
 
 const double* prepare_segment(const Curve& c, size_t j) {
+  // Fixed-size forms: room for every segment at the first, so a curve sampled all along (a
+  // --report's probes) does not copy its cache as it grows.
+  if (c.cache.empty() && (c.form == Form::Slerp || c.form == Form::Hermite || c.form == Form::HermiteNormalized))
+    c.cache.reserve(c.cache_at.size() * (1 + (c.form == Form::Slerp ? kSlerpStride : 4 * size_t(c.form == Form::Hermite ? c.width : 4))));
   const size_t at = c.cache.size();
   const double inv = 1.0 / (c.knots[j + 1] - c.knots[j]);
   switch (c.form) {
