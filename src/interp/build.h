@@ -189,5 +189,8 @@ constexpr int kEulerStride = 12 + 6 + 1;  // angle coefs [power][axis], cos and 
 void euler_segment(const Curve& c, size_t j, std::vector<double>* out);  // appends segment j's data
 // The rotation (x, y, z, w) at s of the exact data, and its derivative in s when d is given.
 void euler_eval(const double* seg, const math::EulerOrder& order, double s, double q[4], double d[4]);
+// The curve's value at key k (not the last), what a sample landing on it gives: the key, with the
+// sign of the angle curves there (the same bits as preparing segment k and evaluating s = 0).
+void euler_at_key(const Curve& c, size_t k, float v[4]);
 
 }  // namespace interp

@@ -18,7 +18,7 @@ namespace {
 constexpr double kTwoPi = 2 * M_PI;
 
 // a plus the whole turns that bring each angle nearest prev's (ties away from zero).
-glm::dvec3 nearest_turns(glm::dvec3 a, const glm::dvec3& prev) {
+[[gnu::always_inline]] inline glm::dvec3 nearest_turns(glm::dvec3 a, const glm::dvec3& prev) {
   constexpr double kTurnsPerRadian = 1 / kTwoPi;
   for (int i = 0; i < 3; ++i) {
     const double turns = (prev[i] - a[i]) * kTurnsPerRadian;  // far below 2^62 for any float angle
@@ -116,8 +116,9 @@ void build_euler(Curve* c) {
       // angle curves are periodic up to a constant and the tangents can wrap.
       e = nearest_turns(glm::dvec3(a[3], a[4], a[5]), prev);
     } else {
-      const glm::dvec4 q = unit_key(*c, k);
-      e = math::quat_to_euler(glm::dquat(q.w, q.x, q.y, q.z), order);
+      // The key as authored: quat_to_euler's matrix is that of q / |q| (no normalizing first).
+      const float* q = c->keys.data() + size_t(k) * 4;
+      e = math::quat_to_euler(glm::dquat(q[3], q[0], q[1], q[2]), order);
       if (k > 0) {
         // Locked: of all the triples of this rotation, take the one nearest the previous key.
         if (near_lock(e, order))
@@ -180,6 +181,44 @@ void euler_segment(const Curve& c, size_t j, std::vector<double>* out) {
   glm::dvec4 d0, d1;
   const glm::dvec4 v0 = exact(0, &d0), v1 = exact(1, &d1);
   fit_segment(exact, true, v0, v1, d0, d1, out);
+}
+
+namespace {
+
+// sin and cos of x to about 1e-11, for a sign test: x less whole quarter turns (pi/2 = hi + lo),
+// the remainder within pi/4 by the series of build.h, then turned back by the quadrant.
+void rough_sin_cos(double x, double* s, double* c) {
+  constexpr double kHalfPiHi = 1.5707963267948966, kHalfPiLo = 6.123233995736766e-17, kRound = 6755399441055744.0;
+  const double turns = x * (2 / M_PI);
+  if (!(std::fabs(turns) < 1e15)) {
+    *s = std::sin(x), *c = std::cos(x);
+    return;
+  }
+  const double k = (turns + kRound) - kRound;  // nearest integer: 1.5 * 2^52 pushes the fraction out
+  const double r = (x - k * kHalfPiHi) - k * kHalfPiLo;
+  double s0, c0;
+  sin_cos(r, kQuarterTurn, &s0, &c0);
+  switch (int64_t(k) & 3) {
+    case 0: *s = s0, *c = c0; break;
+    case 1: *s = c0, *c = -s0; break;
+    case 2: *s = -s0, *c = -c0; break;
+    default: *s = -c0, *c = s0; break;
+  }
+}
+
+}  // namespace
+
+void euler_at_key(const Curve& c, size_t k, float v[4]) {
+  // The key with the sign of the angle curves there (what euler_eval composes at s = 0 of
+  // segment k), so a bake whose frames sit on keys prepares no segment. That rotation is the
+  // key's own, so the dot product is +-1 to rounding: rough sines decide it as well as exact ones.
+  const double* e = c.angles.data() + (k + 1) * 3;
+  double cs[3], sn[3], q[4];
+  for (int i = 0; i < 3; ++i) rough_sin_cos(e[i] / 2, &sn[i], &cs[i]);
+  compose(c.options.euler_order, cs, sn, q);
+  const float* key = c.keys.data() + k * 4;
+  const double dot = q[0] * key[0] + q[1] * key[1] + q[2] * key[2] + q[3] * key[3];
+  for (int i = 0; i < 4; ++i) v[i] = dot < 0 ? -key[i] : key[i];
 }
 
 void euler_eval(const double* a, const math::EulerOrder& order, double s, double q[4], double d[4]) {

@@ -233,11 +233,12 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
     const double u = times[i] - shift;
     if (u >= lo && u < hi) {
       while (u >= knots[p + 1]) ++p;
-      if constexpr (!Deriv && F != Form::Euler) {
+      if constexpr (!Deriv) {
         // On a key the value is the key, bit for bit: nothing to prepare (a bake whose frames
         // fall on source keys touches no segment's data). Euler takes the sign of the curve there.
         if (u == knots[p]) {
-          std::memcpy(values + i * W, c.keys.data() + p * size_t(W), sizeof(float) * W);
+          if constexpr (F == Form::Euler) euler_at_key(c, p, values + i * W);
+          else std::memcpy(values + i * W, c.keys.data() + p * size_t(W), sizeof(float) * W);
           ++i;
           continue;
         }

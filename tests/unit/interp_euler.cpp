@@ -1,5 +1,7 @@
 // The euler curve mode: single-axis keys follow that axis's angle curve, unwrapping across
 // +-180 degrees, all 24 conventions, gimbal-honest interpolation.
+#include <cstring>
+
 #include <glm/gtc/quaternion.hpp>
 
 #include "interp_util.h"
@@ -181,4 +183,35 @@ TEST(InterpEuler, LockedKeysTakeTheNearestAngles) {
   std::vector<float> v = itest::at(c, 0.5);
   const double dot = v[0] * want.x + v[1] * want.y + v[2] * want.z + v[3] * want.w;
   EXPECT_NEAR(std::abs(dot), 1.0, 1e-6);
+}
+
+// A sample on a key is the key, with the sign of the angle curves there. Values alone take a short
+// path (no segment prepared); with derivatives the segment is prepared and evaluated at its start:
+// both must give the same bits, for every order, fast and slow tracks, open and looped.
+TEST(InterpEuler, KeysOnTheirOwnGiveTheSameBitsAsPreparedSegments) {
+  for (double spin : {40.0, 150.0}) {
+    const Track t = rotation_track(11, 23, spin / 90.0);
+    std::vector<double> at_keys(t.times.begin(), t.times.end());
+    for (const math::EulerOrder& order : all_orders())
+      for (bool loop : {false, true}) {
+        Options o;
+        o.euler_order = order;
+        o.euler_curve = Mode::CatmullRom;
+        o.loop = loop;
+        o.period = loop ? t.times.back() - t.times.front() + 0.5 : 0;
+        interp::Curve c = build(t, Mode::Euler, o);
+        std::vector<float> d;
+        const std::vector<float> plain = sample(c, at_keys), prepared = sample(c, at_keys, &d);
+        ASSERT_EQ(plain.size(), prepared.size());
+        EXPECT_EQ(std::memcmp(plain.data(), prepared.data(), plain.size() * sizeof(float)), 0)
+            << math::euler_order_name(order) << (loop ? " loop" : "");
+        for (size_t k = 0; k < t.count(); ++k) {
+          const float* v = &plain[k * 4];
+          const float* q = &t.values[k * 4];
+          const bool same = v[0] == q[0] && v[1] == q[1] && v[2] == q[2] && v[3] == q[3];
+          const bool negated = v[0] == -q[0] && v[1] == -q[1] && v[2] == -q[2] && v[3] == -q[3];
+          EXPECT_TRUE(same || negated) << k;
+        }
+      }
+  }
 }
