@@ -45,8 +45,15 @@ inline const double* segment_data(const Curve& c, size_t j) {
 }
 constexpr int kSlerpStride = 9;
 
+// Every segment prepared at once (a batch that reaches most of them: a --report's probes, a
+// dense first pass), the same data as segment by segment; only for an empty cache.
+void prepare_all_segments(const Curve& c);
+
 // ---- Hermite modes (hermite.cpp) ----
 bool is_hermite(Mode m);
+// The coefficients of every segment of a Hermite-mode curve (not cubicspline), segment j's at
+// cache + j * stride + 1, each the same bits as hermite_segment's.
+void hermite_all(const Curve& c, double* cache, size_t stride);
 // Power-basis coefficients in s of segment j of a Hermite mode or cubicspline curve, [power]
 // [component] (4 * width doubles); angles: the euler angle curve of mode `curve`.
 void hermite_segment(const Curve& c, Mode curve, size_t j, double* coefs);

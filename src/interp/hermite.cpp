@@ -1,5 +1,6 @@
 // The keys as evaluated (virtual end keys included), and the Hermite segments of every flavour:
 // tangents from the neighbouring keys, power-basis coefficients of one segment.
+#include <algorithm>
 #include <cassert>
 
 #include "interp/build.h"
@@ -157,7 +158,46 @@ void segment_of_width(const Curve& c, Mode curve, size_t j, int w, double* a) {
   }
 }
 
+// hermite_all for width WT (0: any): every key as evaluated once, then each segment from them,
+// with the very arithmetic of segment_of_width, so the coefficients are the same bits.
+template <int WT>
+void all_of_width(const Curve& c, int w, double* cache, size_t stride) {
+  if constexpr (WT > 0) w = WT;
+  const int n = key_count(c);
+  std::vector<double> rows(size_t(n + 2) * w);
+  for (int i = 0; i <= n + 1; ++i) {
+    double* r = &rows[size_t(i) * w];
+    const double* v = row<WT>(c, i, w, r);
+    if (v != r) std::copy(v, v + w, r);
+  }
+  for (size_t j = 0; j + 1 < size_t(n); ++j) {
+    Neighbours k;
+    for (int r = 0; r < 4; ++r) {
+      k.t[r] = padded_time(c, int(j) + r);
+      k.v[r] = &rows[(j + size_t(r)) * w];
+    }
+    const bool zero0 = c.zero_first && j == 0, zero1 = c.zero_last && int(j) + 2 == n;
+    double* a = cache + j * stride + 1;
+    switch (c.mode) {
+      case Mode::FiniteDifference: hermite_rows<Mode::FiniteDifference, WT>(c.options, k, zero0, zero1, w, a); break;
+      case Mode::Cardinal: hermite_rows<Mode::Cardinal, WT>(c.options, k, zero0, zero1, w, a); break;
+      case Mode::CatmullRom: hermite_rows<Mode::CatmullRom, WT>(c.options, k, zero0, zero1, w, a); break;
+      case Mode::KochanekBartels: hermite_rows<Mode::KochanekBartels, WT>(c.options, k, zero0, zero1, w, a); break;
+      default: assert(false);
+    }
+  }
+}
+
 }  // namespace
+
+void hermite_all(const Curve& c, double* cache, size_t stride) {
+  switch (c.width) {
+    case 1: return all_of_width<1>(c, 1, cache, stride);
+    case 3: return all_of_width<3>(c, 3, cache, stride);
+    case 4: return all_of_width<4>(c, 4, cache, stride);
+    default: return all_of_width<0>(c, c.width, cache, stride);
+  }
+}
 
 void hermite_segment(const Curve& c, Mode curve, size_t j, double* a) {
   if (c.mode == Mode::CubicSpline) return cubicspline_segment(c, j, c.width, a);

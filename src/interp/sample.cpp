@@ -329,6 +329,8 @@ bool SampleJob::run() const {
   float* d = derivatives.empty() ? nullptr : derivatives.data();
   const RunFn fn = pick(c, d != nullptr);
   const size_t n = times.size(), w = size_t(c.width);
+  // A batch with a sample for every segment or more reaches most of them: prepare them in one pass.
+  if (n >= c.cache_at.size() && c.cache.empty()) prepare_all_segments(c);
   if (!c.loop || c.knots.size() < 2) {
     fn(c, times.data(), n, 0.0, values.data(), d);
     return true;

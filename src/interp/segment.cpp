@@ -40,4 +40,16 @@ const double* prepare_segment(const Curve& c, size_t j) {
   return c.cache.data() + at;
 }
 
+void prepare_all_segments(const Curve& c) {
+  const bool hermite = (c.form == Form::Hermite || c.form == Form::HermiteNormalized) && c.mode != Mode::CubicSpline;
+  if (!hermite || !c.cache.empty()) return;
+  const size_t segments = c.cache_at.size(), stride = 1 + 4 * size_t(c.form == Form::Hermite ? c.width : 4);
+  c.cache.resize(segments * stride);
+  hermite_all(c, c.cache.data(), stride);
+  for (size_t j = 0; j < segments; ++j) {
+    c.cache[j * stride] = 1.0 / (c.knots[j + 1] - c.knots[j]);
+    c.cache_at[j] = int64_t(j * stride);
+  }
+}
+
 }  // namespace interp
