@@ -185,8 +185,9 @@ void euler_segment(const Curve& c, size_t j, std::vector<double>* out) {
 
 namespace {
 
-// sin and cos of x to about 1e-11, for a sign test: x less whole quarter turns (pi/2 = hi + lo),
-// the remainder within pi/4 by the series of build.h, then turned back by the quadrant.
+// sin and cos of x to about 2e-9, for a sign test: x less whole quarter turns (pi/2 = hi + lo),
+// the remainder within pi/4 by the series of build.h to x^9 and x^10 (the first omitted terms are
+// below 2e-9 there), then turned back by the quadrant.
 void rough_sin_cos(double x, double* s, double* c) {
   constexpr double kHalfPiHi = 1.5707963267948966, kHalfPiLo = 6.123233995736766e-17, kRound = 6755399441055744.0;
   const double turns = x * (2 / M_PI);
@@ -197,7 +198,7 @@ void rough_sin_cos(double x, double* s, double* c) {
   const double k = (turns + kRound) - kRound;  // nearest integer: 1.5 * 2^52 pushes the fraction out
   const double r = (x - k * kHalfPiHi) - k * kHalfPiLo;
   double s0, c0;
-  sin_cos(r, kQuarterTurn, &s0, &c0);
+  sin_cos(r, kShortArc, &s0, &c0);
   switch (int64_t(k) & 3) {
     case 0: *s = s0, *c = c0; break;
     case 1: *s = c0, *c = -s0; break;
