@@ -45,8 +45,15 @@ inline const double* segment_data(const Curve& c, size_t j) {
 }
 constexpr int kSlerpStride = 9;
 
+// Every segment prepared at once (a batch that reaches most of them: a --report's probes, a
+// dense first pass), the same data as segment by segment; only for an empty cache.
+void prepare_all_segments(const Curve& c);
+
 // ---- Hermite modes (hermite.cpp) ----
 bool is_hermite(Mode m);
+// The coefficients of every segment of a Hermite-mode curve (not cubicspline), segment j's at
+// cache + j * stride + 1, each the same bits as hermite_segment's.
+void hermite_all(const Curve& c, double* cache, size_t stride);
 // Power-basis coefficients in s of segment j of a Hermite mode or cubicspline curve, [power]
 // [component] (4 * width doubles); angles: the euler angle curve of mode `curve`.
 void hermite_segment(const Curve& c, Mode curve, size_t j, double* coefs);
@@ -189,5 +196,8 @@ constexpr int kEulerStride = 12 + 6 + 1;  // angle coefs [power][axis], cos and 
 void euler_segment(const Curve& c, size_t j, std::vector<double>* out);  // appends segment j's data
 // The rotation (x, y, z, w) at s of the exact data, and its derivative in s when d is given.
 void euler_eval(const double* seg, const math::EulerOrder& order, double s, double q[4], double d[4]);
+// The curve's value at key k (not the last), what a sample landing on it gives: the key, with the
+// sign of the angle curves there (the same bits as preparing segment k and evaluating s = 0).
+void euler_at_key(const Curve& c, size_t k, float v[4]);
 
 }  // namespace interp
