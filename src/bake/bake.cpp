@@ -211,7 +211,7 @@ io::Storage pointer_storage(const anim::Track& track, const Settings& s, std::st
     if (s.curves.pointer && *s.curves.pointer != interp::Mode::Step) add("bool: STEP only, its own keys (--interp does not apply)");
     return io::Storage::Bool;
   }
-  if (s.quantize_bits) add("kept as float (--quantize covers rotations and weights)");
+  if (s.quantize_bits % 32) add("kept as float (--quantize covers rotations and weights)");
   return io::Storage::Float;
 }
 
@@ -254,8 +254,21 @@ struct Prepared {
   double c_start = 0, c_end = 0;
   std::vector<float> values;
   io::Storage storage = io::Storage::Float;
+  io::Storage choosable = io::Storage::Float;  // --max-error without --quantize: its 16-bit form, if any
   ChannelReport report;
 };
+
+// --max-error without --quantize: the reduction picks each rotation's and weights' encoding
+// (bake/reduce.h). --quantize float (32) keeps them float.
+bool chooses_encoding(const Settings& s) { return s.max_error && *s.max_error > 0 && s.quantize_bits == 0; }
+
+// What the reduction chose: the 16-bit form's signedness at 8 or 16 bits, or float.
+io::Storage chosen_storage(io::Storage sixteen, int bits, bool filter) {
+  const bool is_signed = sixteen == io::Storage::Short;
+  if (bits == 0) return io::Storage::Float;
+  if (bits == 8) return is_signed ? io::Storage::Byte : io::Storage::UnsignedByte;
+  return filter ? io::Storage::QuatFilter : sixteen;
+}
 
 // Choose, curve, place, resample: everything up to the values at the placement's times.
 void prepare(anim::Track&& track, const Plan& plan, const Settings& settings, const io::Document& d, const std::string& cplace,
@@ -277,7 +290,9 @@ void prepare(anim::Track&& track, const Plan& plan, const Settings& settings, co
   spend(d, n * (sizeof(double) + sizeof(float) * b.track.width * (b.place.output == Interpolation::CubicSpline ? 7 : 1)),
         cplace);
   b.values = resample(b.curve, b.place, b.looped, b.c_start, b.c_end, file, cplace);
-  b.storage = with_filter(b.track, storage_for(b.track, b.place.output, s.quantize_bits, b.values, &b.place.note), s);
+  b.storage = with_filter(b.track, storage_for(b.track, b.place.output, s.quantize_bits % 32, b.values, &b.place.note), s);
+  std::string unused;
+  if (chooses_encoding(s) && !b.track.is_property()) b.choosable = storage_for(b.track, b.place.output, 16, b.values, &unused);
   if (b.track.is_property()) b.storage = pointer_storage(b.track, s, &b.place.note);
   b.report.clamped = anim::clamp_to_property(b.track.property, b.track.values, b.track.width, b.place.output,
                                              b.place.grid().times, b.values);
@@ -452,6 +467,9 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     rc.quantize_bits = storage_bits(b.storage);
     rc.quantize_signed = storage_signed(b.storage);
     rc.quaternion_filter = b.storage == io::Storage::QuatFilter;
+    rc.choose_encoding = b.choosable != io::Storage::Float;
+    rc.filter_allowed = s.compress_meshopt;
+    if (rc.choose_encoding) rc.quantize_signed = storage_signed(b.choosable);
   }
   ReduceResult result;
   ReduceJob job{&rig, rs, channels, &result};
@@ -476,6 +494,11 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     std::vector<float> times;
     for (uint32_t k : rc.kept) times.push_back(b.place.grid().times[k]);
     b.report.world_error = rc.error;
+    if (rc.choose_encoding) {
+      b.storage = chosen_storage(b.choosable, rc.quantize_bits, rc.quaternion_filter);
+      const std::string what = rc.quantize_bits ? std::to_string(rc.quantize_bits) + "-bit normalized" : "float";
+      b.place.note += std::string(b.place.note.empty() ? "" : "; ") + "values " + what + ": the narrowest encoding within --max-error";
+    }
     if (b.storage == io::Storage::QuatFilter && !rc.filtered) b.storage = io::Storage::Short;
     emit(b, std::move(times), std::move(rc.written), true, plan, s, ab, r);
   }
@@ -553,7 +576,8 @@ std::string BakeJob::validate() const {
     if (!(s.range_end > s.range_start)) return "--range END must be after START";
   }
   if (s.curves.loop_period < 0 || !std::isfinite(s.curves.loop_period)) return "--loop-period must be positive";
-  if (s.quantize_bits != 0 && s.quantize_bits != 8 && s.quantize_bits != 16) return "--quantize takes 8 or 16 bits";
+  if (s.quantize_bits != 0 && s.quantize_bits != 8 && s.quantize_bits != 16 && s.quantize_bits != 32)
+    return "--quantize takes 8, 16 or float";
   if (std::string why = validate_clip(s); !why.empty()) return why;
   if (s.max_error) {
     if (!(*s.max_error >= 0) || !std::isfinite(*s.max_error)) return "--max-error must be a distance >= 0 (or a percentage, e.g. 0.01%)";

@@ -342,6 +342,14 @@ void reduce_and_write(ReduceChannel& c, double tol, double shift) {
     view.values = decoded;
     c.kept = reduce_channel(view, 0, shift);
     write_kept(c, decoded, filtered);
+  } else if (c.quantize_bits || c.quaternion_filter) {
+    // Keys fitted against what a player decodes: the quantization is part of each segment's error.
+    bool filtered = false;
+    const std::vector<float> decoded = decoded_candidates(c, &filtered);
+    ReduceChannel view = c;
+    view.values = decoded;
+    c.kept = reduce_channel(view, tol, shift);
+    write_kept(c, decoded, filtered);
   } else {
     c.kept = reduce_channel(c, tol, shift);
     write_kept(c);
@@ -819,6 +827,95 @@ bool share_source_timelines(std::span<ReduceChannel> channels) {
   return any;
 }
 
+
+// Encodings (ReduceChannel::choose_encoding): rotations and weights as 8- or 16-bit normalized
+// integers where the bound leaves room, else float. Each node may lose `fraction` of what the
+// float bake leaves of the bound to quantization, measured like any key set: all such channels
+// start at 8 bits, and while a node is over its share, the channel on its path from the root whose
+// rounding moves the most (its largest rounding angle times its reach) widens, 8 -> 16 -> float.
+void set_encoding(ReduceChannel& c, int bits) {
+  c.quantize_bits = bits;
+  c.quaternion_filter = c.filter_allowed && bits == 16 && c.curve->kind == interp::Kind::Rotation;
+}
+
+int wider(int bits) { return bits == 8 ? 16 : 0; }
+
+// The largest change rounding makes to a candidate: radians for rotations, else per component.
+double rounding_error(const ReduceChannel& c) {
+  std::vector<float> q(c.values.begin(), c.values.end());
+  quantize_in_place(q, c.quantize_bits, c.quantize_signed);
+  const Metric m = metric_of(*c.track);
+  const int w = c.curve->width;
+  double e = 0;
+  for (size_t k = 0; k + size_t(w) <= q.size(); k += size_t(w)) e = std::max(e, difference(m, &c.values[k], &q[k], w));
+  return e;
+}
+
+template <class Reduce, class Check>
+void choose_encodings(const anim::Rig& rig, const Sensitivity& sens, std::span<ReduceChannel> channels,
+                      const ReduceSettings& s, double fraction, Reduce& reduce, Check& check,
+                      const std::vector<double>& node_error, const std::vector<double>& weights_error) {
+  const size_t nodes = rig.nodes.size(), count = channels.size();
+  std::vector<double> allowed(nodes), allowed_weights(count);
+  for (size_t n = 0; n < nodes; ++n) allowed[n] = node_error[n] + fraction * std::max(0.0, s.max_error - node_error[n]);
+  for (size_t i = 0; i < count; ++i)
+    allowed_weights[i] = weights_error[i] + fraction * std::max(0.0, s.max_error_weights - weights_error[i]);
+  std::vector<std::vector<size_t>> of_node(nodes);
+  bool any = false;
+  for (size_t i = 0; i < count; ++i) {
+    ReduceChannel& c = channels[i];
+    if (!c.choose_encoding || c.dropped) continue;
+    set_encoding(c, 8);
+    reduce(i, true);
+    if (c.track->path != anim::Path::Weights) of_node[size_t(c.track->node)].push_back(i);
+    any = true;
+  }
+  const std::vector<double> float_nodes = node_error, float_weights = weights_error;
+  std::vector<double> now_nodes, now_weights;
+  while (any) {
+    check(now_nodes, now_weights);
+    std::vector<char> widen(count, 0);
+    for (size_t i = 0; i < count; ++i)
+      widen[i] = channels[i].choose_encoding && channels[i].quantize_bits && channels[i].track->path == anim::Path::Weights &&
+                 now_weights[i] > allowed_weights[i];
+    for (size_t n = 0; n < nodes; ++n) {
+      if (!(now_nodes[n] > allowed[n])) continue;
+      double most = -1;
+      size_t pick = count;
+      for (int a = int(n); a >= 0; a = rig.nodes[size_t(a)].parent)
+        for (size_t i : of_node[size_t(a)]) {
+          if (!channels[i].quantize_bits) continue;
+          const double lever = channels[i].track->path == anim::Path::Rotation ? sens.reach[size_t(a)] : 1;
+          if (const double e = rounding_error(channels[i]) * lever; e > most) most = e, pick = i;
+        }
+      if (pick < count) widen[pick] = 1;
+    }
+    any = false;
+    for (size_t i = 0; i < count; ++i)
+      if (widen[i]) {
+        set_encoding(channels[i], wider(channels[i].quantize_bits));
+        reduce(i, true);
+        any = true;
+      }
+  }
+}
+
+// What the written keys take in the file, uncompressed: values at their encoding's width and
+// each distinct timeline once (the writer shares equal inputs).
+size_t written_bytes(std::span<const ReduceChannel> channels) {
+  std::map<std::vector<float>, size_t> timelines;
+  size_t bytes = 0;
+  for (const ReduceChannel& c : channels) {
+    if (c.dropped) continue;
+    std::vector<float> t;
+    for (uint32_t k : c.kept) t.push_back(c.times[k]);
+    timelines[t] = t.size() * 4;
+    bytes += c.written.size() * (c.quaternion_filter ? 2 : c.quantize_bits ? size_t(c.quantize_bits / 8) : 4);
+  }
+  for (const auto& [t, b] : timelines) bytes += b;
+  return bytes;
+}
+
 }  // namespace
 
 std::string ReduceJob::validate() const {
@@ -836,11 +933,17 @@ std::string ReduceJob::validate() const {
   return "";
 }
 
-bool ReduceJob::run() const {
-  if (!validate().empty()) return false;
-  ReduceResult& r = *result;
+namespace {
+
+// One reduction (encoding fraction 0: the chosen channels float).
+void run_pass(const ReduceJob& job, double fraction) {
+  const anim::Rig* rig = job.rig;
+  const std::span<ReduceChannel> channels = job.channels;
+  ReduceResult& r = *job.result;
   r = ReduceResult{};
-  const ReduceSettings& s = settings;
+  const ReduceSettings& s = job.settings;
+  for (ReduceChannel& c : channels)
+    if (c.choose_encoding) set_encoding(c, 0);
   Sensitivity sens = sensitivity(*rig, s.point_distance);
   const size_t nodes = rig->nodes.size(), count = channels.size();
   // A node's budget is shared by its TRS channels that move (a constant one costs nothing).
@@ -886,12 +989,23 @@ bool ReduceJob::run() const {
     Sensitivity learnt = sens;
     check(&learnt);
     sens = std::move(learnt);
+    if (fraction > 0) {
+      auto measure = [&](std::vector<double>& nodes_out, std::vector<double>& weights_out) {
+        WorldCheck{*rig, sens, channels, s.shift, 0.25 * s.max_error, smooth, nullptr}.run(probes, &nodes_out, &weights_out);
+      };
+      choose_encodings(*rig, sens, channels, s, fraction, reduce, measure, node_error, weights_error);
+      check();
+    }
     const Targets aim = aims(s, node_error, weights_error, &r.held);
     if (s.max_error > 0)
       budget = first_budgets(*rig, channels, s.max_error, [&](size_t i, const std::vector<double>& levels) {
         const ChannelTruth t = channel_truth(channels[i], true);
+        ReduceChannel view = channels[i];  // judged on what a player decodes, as reduce_and_write does
+        bool filtered = false;
+        const std::vector<float> decoded = decoded_candidates(view, &filtered);
+        if (view.quantize_bits || view.quaternion_filter) view.values = decoded;
         std::vector<size_t> keys;
-        for (double l : levels) keys.push_back(reduce_channel(channels[i], t, tolerance_at(i, l), s.shift).size());
+        for (double l : levels) keys.push_back(reduce_channel(view, t, tolerance_at(i, l), s.shift).size());
         return keys;
       });
     Snapshot best{node_error, weights_error, 0, 0, {}, {}};  // the unreduced bake: within aim by definition
@@ -924,6 +1038,50 @@ bool ReduceJob::run() const {
   }
   for (size_t n = 0; n < node_error.size(); ++n)
     if (node_error[n] > r.max_error) r.max_error = node_error[n], r.worst_node = int(n);
+}
+
+// The shares of the bound tried for rounding (0: float); the smallest file that holds is kept.
+constexpr double kFractions[] = {0, 0.25, 0.5, 0.9};
+
+}  // namespace
+
+bool ReduceJob::run() const {
+  if (!validate().empty()) return false;
+  const bool choosing = settings.max_error > 0 &&
+                        std::any_of(channels.begin(), channels.end(), [](const ReduceChannel& c) { return c.choose_encoding; });
+  if (!choosing) {
+    run_pass(*this, 0);
+    return true;
+  }
+  struct Written {
+    std::vector<uint32_t> kept;
+    std::vector<float> written;
+    bool dropped, filtered, quaternion_filter;
+    double error;
+    int bits;
+  };
+  std::vector<Written> best;
+  ReduceResult best_result;
+  size_t best_bytes = 0;
+  for (double f : kFractions) {
+    run_pass(*this, f);
+    const size_t bytes = written_bytes(channels);
+    if (!best.empty() && (best_result.held > result->held || (best_result.held == result->held && bytes >= best_bytes))) continue;
+    best.clear();
+    for (ReduceChannel& c : channels)
+      best.push_back({std::move(c.kept), std::move(c.written), c.dropped, c.filtered, c.quaternion_filter, c.error, c.quantize_bits});
+    best_result = *result;
+    best_bytes = bytes;
+  }
+  for (size_t i = 0; i < channels.size(); ++i) {
+    ReduceChannel& c = channels[i];
+    Written& w = best[i];
+    c.kept = std::move(w.kept);
+    c.written = std::move(w.written);
+    c.dropped = w.dropped, c.filtered = w.filtered, c.quaternion_filter = w.quaternion_filter;
+    c.error = w.error, c.quantize_bits = w.bits;
+  }
+  *result = best_result;
   return true;
 }
 

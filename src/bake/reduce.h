@@ -34,6 +34,10 @@ struct ReduceChannel {
   int quantize_bits = 0;            // 0, or 8 / 16: written as normalized integers (decoded values kept)
   bool quantize_signed = true;
   bool quaternion_filter = false;   // 16-bit rotations through meshopt's filter where it keeps continuity
+  // The reduction picks quantize_bits (8, 16 or 0 = float): the narrowest whose
+  // written values still hold the bound. filter_allowed: a 16-bit rotation may use the filter.
+  bool choose_encoding = false;
+  bool filter_allowed = false;
 
   // Out.
   std::vector<uint32_t> kept;   // candidate indices that are written, ascending

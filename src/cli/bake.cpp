@@ -38,7 +38,7 @@ struct Flags {
   std::string interpolation = "linear";  // --output-interpolation
   std::string old_output;                // --output, its deprecated spelling
   bool keep_keys = false, keep_times = false, embed = false, allow_external = false;
-  int quantize = 0;
+  std::string quantize;  // 8, 16, float (or unset)
   std::string max_error;
   double max_error_weights = -1;  // unset: 1e-4, or 0 with --max-error 0
   bool drop_constant = false;
@@ -130,7 +130,10 @@ bake::Settings settings_from(const Flags& f) {
   }
   s.keep_times = f.keep_times;
   s.animations = f.animations;
-  s.quantize_bits = f.quantize;
+  if (!f.quantize.empty()) {
+    check_choice("--quantize", f.quantize, {"8", "16", "float"});
+    s.quantize_bits = f.quantize == "float" ? 32 : std::stoi(f.quantize);  // 32: floats, also under --max-error
+  }
   if (!f.max_error.empty()) {
     std::string text = f.max_error;
     s.max_error_percent = !text.empty() && text.back() == '%';
@@ -329,6 +332,7 @@ void bake_file(const Flags& f, bake::Settings s, const Target& t, WriteOrder* or
   io::WriteOptions wo;
   wo.container = t.container;
   wo.compress_meshopt = f.compress == "meshopt";
+  wo.core_quantization = f.quantize.empty();  // chosen by --max-error: glTF 2.0 core allows them
   wo.generator = std::string("gltf-bake ") + GLTF_BAKE_VERSION;
   io::WriteResult written;
   {
@@ -440,8 +444,9 @@ void add_bake(CLI::App& app, int* exit_code) {
                 "Write the chosen curve at the source key times only (CUBICSPLINE for Hermite modes): no densification")
       ->group("Output");
   cmd->add_option("--quantize", f->quantize,
-                  "Store LINEAR/STEP rotations and weights as normalized 16- or 8-bit integers (KHR_mesh_quantization)")
-      ->type_name("BITS")->group("Output");
+                  "Store LINEAR/STEP rotations and weights as normalized 16- or 8-bit integers (KHR_mesh_quantization); "
+                  "float keeps them float (by default --max-error picks the narrowest encoding within its bound)")
+      ->type_name("8|16|float")->group("Output");
   cmd->add_option("--max-error", f->max_error,
                   "Write the fewest keys whose playback keeps every node's world-space virtual points within D of the "
                   "chosen curve: D in scene units, or P% of the rest-pose scene size; 0 = lossless")

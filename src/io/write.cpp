@@ -774,7 +774,7 @@ void place_images(const Document& doc, Json& out, Renumbered* r, Layout* layout,
 // Returns the .bin file name for a .gltf with its buffer beside it.
 std::string finish_document(Json& out, Renumbered&& r, Json&& animations, bool quantized,
                             const Layout& layout, const std::string& path, const WriteOptions& options) {
-  if (quantized)
+  if (quantized && !options.core_quantization)
     for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
       Json& list = out[key];
       if (!list.is_array()) list = Json::array();

@@ -27,6 +27,7 @@ import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import gbtest  # noqa: E402
+import test_reduce  # noqa: E402  (its independent player checks: Measure, Checks.check_output)
 
 VALIDATOR = os.environ.get("GB_VALIDATOR", os.path.join(gbtest.SOURCE, "tools", "validator", "validate.mjs"))
 GLTFPACK = shutil.which("gltfpack")
@@ -196,6 +197,39 @@ def animation_data(path):
     return doc, found
 
 
+def decompressed_copy(path, out):
+    """Writes path's GLB with every compressed view decoded by this module (filters applied: the
+    QUATERNION filter's output as normalized shorts, EXPONENTIAL's as floats) into buffer 0, as a
+    plain file gltf_eval reads. Returns the filters met."""
+    doc, binary = read_glb(path)
+    filters = set()
+    for i, v in enumerate(doc["bufferViews"]):
+        raw, ext = view_bytes(doc, binary, i)
+        if not ext:
+            continue
+        f = ext.get("filter", "NONE")
+        filters.add(f)
+        if f == "QUATERNION":
+            raw = struct.pack("<%dh" % (len(raw) // 2), *quaternion_filter(raw)[0])
+        elif f == "EXPONENTIAL":
+            raw = struct.pack("<%df" % (len(raw) // 4), *exponential_filter(raw))
+        binary += b"\0" * (-len(binary) % 4)
+        doc["bufferViews"][i] = {"buffer": 0, "byteOffset": len(binary), "byteLength": len(raw)}
+        binary += raw
+    doc["buffers"][0]["byteLength"] = len(binary)
+    keep = [b for b in range(len(doc["buffers"])) if any(v["buffer"] == b for v in doc["bufferViews"]) or b == 0]
+    doc["buffers"] = [doc["buffers"][b] for b in keep]  # the fallback buffer, now unused, goes
+    for v in doc["bufferViews"]:
+        v["buffer"] = keep.index(v["buffer"])
+    for key in ("extensionsUsed", "extensionsRequired"):
+        if key in doc:
+            doc[key] = [e for e in doc[key] if e != EXT]
+            if not doc[key]:
+                del doc[key]
+    write_glb(out, doc, binary)
+    return filters
+
+
 def animation_bytes_on_disk(path):
     """Bytes the animation accessors' views take in the file (compressed size when compressed)."""
     doc, _ = read_glb(path)
@@ -283,7 +317,7 @@ def shared_assets():
     return found
 
 
-class RoundTrip(unittest.TestCase):
+class RoundTrip(unittest.TestCase, test_reduce.Checks):
     def setUp(self):
         self.dir = tempfile.mkdtemp(prefix="gb_meshopt_")
 
@@ -402,7 +436,30 @@ class RoundTrip(unittest.TestCase):
                 with self.subTest(src=src):
                     # Sizes are not checked: reduced channels have few keys each, and a stream
                     # of a few keys is larger than the keys (see docs/reduction.md).
-                    self.check_lossless(src, "--max-error", "0.01%", sizes=False)
+                    # Float values (--quantize float): with encodings chosen, 16-bit rotations would
+                    # go through the quaternion filter (test_reduced_bakes_hold_the_bound_decoded).
+                    self.check_lossless(src, "--max-error", "0.01%", "--quantize", "float", sizes=False)
+
+    def test_reduced_bakes_hold_the_bound_decoded(self):
+        """--max-error with --compress: the file as this module's spec decoder reads it (filters
+        applied) holds the bound under gltf_eval, as an uncompressed one would."""
+        srcs = [os.path.join(gbtest.TESTDATA, "reduce", "chain.gltf")] + [p for p in gbtest.shared_assets() if p.endswith("Fox.gltf")]
+        filters = set()
+        for src in srcs:
+            if not os.path.exists(src):
+                continue
+            with self.subTest(src=src):
+                m = test_reduce.Measure(src, intervals=40)
+                for extra in ([], ["--quantize", "16"]):
+                    out, report = os.path.join(self.dir, "bound.glb"), os.path.join(self.dir, "bound.json")
+                    bake(self, src, out, "--fps", "30", "--max-error", "0.01%", "--compress", "meshopt", "--report", report, *extra)
+                    plain = os.path.join(self.dir, "bound.plain.glb")
+                    filters |= decompressed_copy(out, plain)
+                    with open(report) as f:
+                        rep = json.load(f)
+                    self.check_output(m, plain, rep, "0.01%", label="%s %s" % (src, extra), exact_candidates=False)
+        if filters:
+            self.assertIn("QUATERNION", filters)
 
     def test_compressed_input_is_read_and_stays_compressed(self):
         """Our compressed output as input: a second bake reads it, plain or compressed again, and

@@ -412,7 +412,7 @@ class Bound(Env, Checks):
     CASES = [("reduce/chain.gltf", []), ("reduce/features.gltf", []), ("reduce/loop.gltf", ["--loop", "on"])]
     BOUNDS = ["0.01%", "0.1%", "0.004"]
     OUTPUTS = [["--output", "linear"], ["--output", "cubicspline"]]
-    QUANTIZE = [[], ["--quantize", "16"]]
+    QUANTIZE = [[], ["--quantize", "16"], ["--quantize", "float"]]  # []: the encodings --max-error picks
     # Known failures, each with its own test below (KnownBugs).
     KNOWN = {("reduce/loop.gltf", "0.01%", "cubicspline"), ("reduce/features.gltf", "0.004", "cubicspline")}
 
@@ -514,7 +514,9 @@ class Cases(Env, Checks):
         src = m.doc.animation(1)
         for output in ("linear", "cubicspline"):
             for bound in ("0.01%", "0"):
-                out, rep = self.bake(m.path, "step_%s_%s" % (output, bound[0]), "--max-error", bound, "--output", output)
+                # Float values: the keys are compared with the source's bit for bit.
+                out, rep = self.bake(m.path, "step_%s_%s" % (output, bound[0]), "--max-error", bound, "--output", output,
+                                     "--quantize", "float")
                 oa = ge.Document(out).animation(1)
                 for sc, oc in zip(src.channels, oa.channels):
                     self.assertEqual(oc.interpolation, "STEP")
@@ -585,7 +587,7 @@ class Cases(Env, Checks):
         rest_targets = {(0, "translation"), (0, "rotation"), (0, "scale")}
         self.assertEqual(set(src.by_target()), rest_targets | {(1, "translation")})
         for drop in (False, True):
-            flags = ["--max-error", "0.01%", "--animation", "constant"] + (["--drop-constant"] if drop else [])
+            flags = ["--max-error", "0.01%", "--animation", "constant", "--quantize", "float"] + (["--drop-constant"] if drop else [])
             out, rep = self.bake(m.path, "const_%d" % drop, *flags)
             targets = ge.Document(out).animation(0).by_target()
             if drop:
@@ -741,6 +743,66 @@ class SharedAssets(Env, Checks):
         self.validate_outputs()
 
 
+def animation_value_bytes(doc):
+    """Bytes of the animation samplers' distinct input and output accessors (uncompressed)."""
+    size = {5120: 1, 5121: 1, 5122: 2, 5123: 2, 5126: 4}
+    width = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}
+    used = {i for a in doc.get("animations", []) for smp in a["samplers"] for i in (smp["input"], smp["output"])}
+    return sum(doc["accessors"][i]["count"] * width[doc["accessors"][i]["type"]] * size[doc["accessors"][i]["componentType"]]
+               for i in used)
+
+
+class Encodings(Env, Checks):
+    """--max-error without --quantize: rotations and weights as 8- or 16-bit normalized integers where
+    the bound holds (measured by gltf_eval on the file), core glTF (no KHR_mesh_quantization), and
+    never a larger file than --quantize float."""
+
+    TYPES = {"8-bit normalized": (5120, 5121), "16-bit normalized": (5122, 5123), "float": (5126,)}
+
+    def check_encodings(self, src, label, intervals=None, exact_candidates=True):
+        m = Measure(src, intervals=intervals)
+        out, rep = self.bake(src, "e%d" % len(self.outputs), "--max-error", "0.01%")
+        plain, _ = self.bake(src, "f%d" % len(self.outputs), "--max-error", "0.01%", "--quantize", "float")
+        self.check_output(m, out, rep, "0.01%", label=label, exact_candidates=exact_candidates)
+        doc = ge.Document(out).json
+        if "KHR_mesh_quantization" not in m.doc.json.get("extensionsRequired", []):  # (the source's meshes may need it)
+            self.assertNotIn("KHR_mesh_quantization", doc.get("extensionsRequired", []), label)
+        chosen = {}
+        for ra in rep["animations"]:
+            if not ra.get("baked"):
+                continue
+            anim = doc["animations"][ra["index"]]
+            by_target = {(c["target"].get("node"), c["target"]["path"]): anim["samplers"][c["sampler"]] for c in anim["channels"]}
+            for rc in ra["channels"]:
+                note = rc.get("note", "")
+                if rc["path"] not in ("rotation", "weights") or rc["output_keys"] == 0 or "narrowest encoding" not in note:
+                    continue
+                what = note.split("values ", 1)[1].split(":", 1)[0]
+                acc = doc["accessors"][by_target[(rc["node"], rc["path"])]["output"]]
+                self.assertIn(acc["componentType"], self.TYPES[what], "%s node %d %s: %s" % (label, rc["node"], rc["path"], note))
+                self.assertEqual(acc.get("normalized", False), what != "float", label)
+                chosen[what] = chosen.get(what, 0) + 1
+        self.assertLessEqual(animation_value_bytes(doc), animation_value_bytes(ge.Document(plain).json), label)
+        return chosen, animation_value_bytes(doc), animation_value_bytes(ge.Document(plain).json)
+
+    def test_generated_rotations_and_weights_get_integers(self):
+        chosen, mine, plain = self.check_encodings(self.asset("reduce/features.gltf"), "features")
+        self.assertTrue(chosen.get("16-bit normalized") or chosen.get("8-bit normalized"), chosen)
+        self.assertLess(mine, plain)
+        self.validate_outputs()
+
+    def test_shared_assets_hold_the_bound_with_chosen_encodings(self):
+        found = gbtest.shared_assets()
+        if not found:
+            self.skipTest("shared assets absent (GB_SHARED_ASSETS)")
+        for src in found:
+            name = os.path.relpath(src, gbtest.SHARED)
+            if "BrainStem" in name or "Fox" in name or "MorphStress" in name:
+                with self.subTest(asset=name):
+                    self.check_encodings(src, name, intervals=40, exact_candidates=False)
+        self.validate_outputs()
+
+
 class KnownBugs(Env, Checks):
     """Cases that fail today, one each, with the figures in the message."""
 
@@ -756,7 +818,8 @@ class KnownBugs(Env, Checks):
 
     def test_linear_output_reduces_the_smooth_root_sway(self):
         for bound in ("0.01%", "0.1%"):
-            _, rep = self.bake(self.asset("reduce/chain.gltf"), "root_" + bound[:-1], "--max-error", bound)
+            # Float values: with rounding chosen, the smallest file spends the root's budget on its chain's rounding.
+            _, rep = self.bake(self.asset("reduce/chain.gltf"), "root_" + bound[:-1], "--max-error", bound, "--quantize", "float")
             ra = rep["animations"][0]
             root = ra["channels"][0]
             self.assertLess(root["output_keys"], ra["frames"] // 2, "%s: root %d keys of %d candidates, error %.3g of %.3g" % (
