@@ -255,6 +255,7 @@ struct Prepared {
   std::vector<float> values;
   io::Storage storage = io::Storage::Float;
   io::Storage choosable = io::Storage::Float;  // --max-error without --quantize: its 16-bit form, if any
+  int filter_bits = 16;                         // QuatFilter: the bits the reduction chose
   ChannelReport report;
 };
 
@@ -354,6 +355,7 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   so.values = r->storage.back();
   so.width = track.element_width();
   so.storage = b.storage;
+  so.filter_bits = b.filter_bits;
   ab->out.channels.push_back({track.channel, int(ab->out.samplers.size())});
   ab->out.samplers.push_back(so);
   ab->report.channels.push_back(std::move(cr));
@@ -496,7 +498,10 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     b.report.world_error = rc.error;
     if (rc.choose_encoding) {
       b.storage = chosen_storage(b.choosable, rc.quantize_bits, rc.quaternion_filter);
-      const std::string what = rc.quantize_bits ? std::to_string(rc.quantize_bits) + "-bit normalized" : "float";
+      b.filter_bits = rc.filter_bits;
+      const std::string what = rc.quantize_bits == 0 ? "float"
+                             : rc.quaternion_filter && rc.filtered ? "through the " + std::to_string(rc.filter_bits) + "-bit quaternion filter"
+                                                                   : std::to_string(rc.quantize_bits) + "-bit normalized";
       b.place.note += std::string(b.place.note.empty() ? "" : "; ") + "values " + what + ": the narrowest encoding within --max-error";
     }
     if (b.storage == io::Storage::QuatFilter && !rc.filtered) b.storage = io::Storage::Short;

@@ -11,6 +11,7 @@
 #include <map>
 
 #include "anim/curves.h"
+#include "io/meshopt.h"
 #include "math/quat.h"
 
 namespace bake {
@@ -275,12 +276,26 @@ std::vector<uint32_t> reduce_channel(const ReduceChannel& c, double tol, double 
   return reduce_channel(c, channel_truth(c, tol > 0), tol, shift);
 }
 
+// Rotations through the quaternion filter at `bits` and back (the values a player decodes), if the
+// filter's canonical signs keep consecutive keys on one hemisphere; else false, values untouched.
+bool filter_keys(std::span<float> values, Interpolation output, int bits) {
+  if (output == Interpolation::CubicSpline) return false;
+  std::vector<float> q(values.begin(), values.end());
+  std::vector<int16_t> shorts;
+  io::quaternion_filter_round_trip(q, bits, &shorts);
+  for (size_t k = 4; k + 3 < q.size(); k += 4)
+    if (double(q[k]) * q[k - 4] + double(q[k + 1]) * q[k - 3] + double(q[k + 2]) * q[k - 2] + double(q[k + 3]) * q[k - 1] < 0)
+      return false;
+  std::copy(q.begin(), q.end(), values.begin());
+  return true;
+}
+
 // The candidates as the unreduced bake writes them: quantized (or through the quaternion filter)
 // and hemisphere-aligned. A lossless reduction judges these, what a player decodes, so a key it
 // drops is one the player reproduces from its neighbours as the unreduced bake wrote it.
 std::vector<float> decoded_candidates(const ReduceChannel& c, bool* filtered) {
   std::vector<float> v(c.values.begin(), c.values.end());
-  *filtered = c.quaternion_filter && quaternion_filter_keys(v, c.output);
+  *filtered = c.quaternion_filter && filter_keys(v, c.output, c.filter_bits);
   if (*filtered) return v;
   if (c.quantize_bits) quantize_in_place(v, c.quantize_bits, c.quantize_signed);
   if (c.curve->kind == interp::Kind::Rotation) align_rotations(v, c.output);
@@ -321,7 +336,7 @@ void write_kept(ReduceChannel& c, std::span<const float> decoded = {}, bool deco
     if (!c.filtered && c.curve->kind == interp::Kind::Rotation) align_rotations(c.written, c.output);
     return;
   }
-  c.filtered = c.quaternion_filter && quaternion_filter_keys(c.written, c.output);
+  c.filtered = c.quaternion_filter && filter_keys(c.written, c.output, c.filter_bits);
   if (c.filtered) return;
   if (c.quantize_bits) quantize_in_place(c.written, c.quantize_bits, c.quantize_signed);
   if (c.curve->kind == interp::Kind::Rotation) align_rotations(c.written, c.output);
@@ -833,17 +848,31 @@ bool share_source_timelines(std::span<ReduceChannel> channels) {
 // float bake leaves of the bound to quantization, measured like any key set: all such channels
 // start at 8 bits, and while a node is over its share, the channel on its path from the root whose
 // rounding moves the most (its largest rounding angle times its reach) widens, 8 -> 16 -> float.
-void set_encoding(ReduceChannel& c, int bits) {
-  c.quantize_bits = bits;
-  c.quaternion_filter = c.filter_allowed && bits == 16 && c.curve->kind == interp::Kind::Rotation;
+// An encoding: normalized integers of `bits` (0: float), through the quaternion filter at
+// filter_bits when that is > 0.
+struct Encoding {
+  int bits = 0, filter_bits = 0;
+};
+
+void set_encoding(ReduceChannel& c, Encoding e) {
+  c.quantize_bits = e.bits;
+  c.quaternion_filter = e.filter_bits > 0;
+  c.filter_bits = e.filter_bits > 0 ? e.filter_bits : 16;
 }
 
-int wider(int bits) { return bits == 8 ? 16 : 0; }
+// The ladder from narrowest to float: 8 bits, (compressed rotations: the quaternion filter at 12,
+// 14 and 16 bits,) 16 bits, float.
+Encoding wider(const ReduceChannel& c) {
+  const bool filter = c.filter_allowed && c.curve->kind == interp::Kind::Rotation && c.output != Interpolation::CubicSpline;
+  if (c.quantize_bits == 8) return filter ? Encoding{16, 12} : Encoding{16, 0};
+  if (c.quaternion_filter && c.filter_bits < 16) return {16, c.filter_bits + 2};
+  return {0, 0};
+}
 
-// The largest change rounding makes to a candidate: radians for rotations, else per component.
+// The largest change the encoding makes to a candidate: radians for rotations, else per component.
 double rounding_error(const ReduceChannel& c) {
-  std::vector<float> q(c.values.begin(), c.values.end());
-  quantize_in_place(q, c.quantize_bits, c.quantize_signed);
+  bool filtered = false;
+  const std::vector<float> q = decoded_candidates(c, &filtered);
   const Metric m = metric_of(*c.track);
   const int w = c.curve->width;
   double e = 0;
@@ -865,7 +894,7 @@ void choose_encodings(const anim::Rig& rig, const Sensitivity& sens, std::span<R
   for (size_t i = 0; i < count; ++i) {
     ReduceChannel& c = channels[i];
     if (!c.choose_encoding || c.dropped) continue;
-    set_encoding(c, 8);
+    set_encoding(c, {8, 0});
     reduce(i, true);
     if (c.track->path != anim::Path::Weights) of_node[size_t(c.track->node)].push_back(i);
     any = true;
@@ -893,24 +922,54 @@ void choose_encodings(const anim::Rig& rig, const Sensitivity& sens, std::span<R
     any = false;
     for (size_t i = 0; i < count; ++i)
       if (widen[i]) {
-        set_encoding(channels[i], wider(channels[i].quantize_bits));
+        set_encoding(channels[i], wider(channels[i]));
         reduce(i, true);
         any = true;
       }
   }
 }
 
-// What the written keys take in the file, uncompressed: values at their encoding's width and
-// each distinct timeline once (the writer shares equal inputs).
+// The bytes of one stream as the writer stores it: with compression, the smaller of the raw
+// bytes and the meshopt stream plus its view's JSON (io/write.cpp's choice).
+size_t stream_bytes(std::span<const uint8_t> data, size_t element, bool compress) {
+  const size_t stride = element % 4 == 0 ? element : data.size() % 4 == 0 ? 4 : 0;
+  if (!compress || stride == 0 || stride > 256 || data.empty()) return data.size();
+  return std::min(data.size(), io::encode_meshopt_attributes(data, data.size() / stride, stride).size() + 128);
+}
+
+template <class T>
+std::span<const uint8_t> bytes_of(const std::vector<T>& v) {
+  return {reinterpret_cast<const uint8_t*>(v.data()), v.size() * sizeof(T)};
+}
+
+// What the written keys take in the file: values at their encoding, each distinct timeline once
+// (the writer shares equal inputs), compressed streams at their compressed size.
 size_t written_bytes(std::span<const ReduceChannel> channels) {
+  const bool compress = std::any_of(channels.begin(), channels.end(), [](const ReduceChannel& c) { return c.filter_allowed; });
   std::map<std::vector<float>, size_t> timelines;
   size_t bytes = 0;
   for (const ReduceChannel& c : channels) {
     if (c.dropped) continue;
     std::vector<float> t;
     for (uint32_t k : c.kept) t.push_back(c.times[k]);
-    timelines[t] = t.size() * 4;
-    bytes += c.written.size() * (c.quaternion_filter ? 2 : c.quantize_bits ? size_t(c.quantize_bits / 8) : 4);
+    const size_t n = t.size();
+    if (!timelines.count(t)) timelines[t] = stream_bytes(bytes_of(t), 4, compress);
+    const size_t element = c.written.size() / std::max<size_t>(1, n) * (c.quantize_bits ? size_t(c.quantize_bits / 8) : 4);
+    if (c.filtered) {
+      std::vector<float> q(c.written);
+      std::vector<int16_t> shorts;
+      io::quaternion_filter_round_trip(q, c.filter_bits, &shorts);
+      bytes += stream_bytes(bytes_of(shorts), 8, compress);
+    } else if (c.quantize_bits) {
+      const double scale = double((1 << (c.quantize_bits - (c.quantize_signed ? 1 : 0))) - 1);
+      std::vector<int16_t> wide;
+      std::vector<int8_t> narrow;
+      for (float v : c.written) (c.quantize_bits == 16 ? wide.push_back(int16_t(std::lround(v * scale)))
+                                                       : narrow.push_back(int8_t(std::lround(v * scale))));
+      bytes += stream_bytes(c.quantize_bits == 16 ? bytes_of(wide) : bytes_of(narrow), element, compress);
+    } else {
+      bytes += stream_bytes(bytes_of(c.written), element, compress);
+    }
   }
   for (const auto& [t, b] : timelines) bytes += b;
   return bytes;
@@ -943,7 +1002,7 @@ void run_pass(const ReduceJob& job, double fraction) {
   r = ReduceResult{};
   const ReduceSettings& s = job.settings;
   for (ReduceChannel& c : channels)
-    if (c.choose_encoding) set_encoding(c, 0);
+    if (c.choose_encoding) set_encoding(c, {0, 0});
   Sensitivity sens = sensitivity(*rig, s.point_distance);
   const size_t nodes = rig->nodes.size(), count = channels.size();
   // A node's budget is shared by its TRS channels that move (a constant one costs nothing).

@@ -34,8 +34,10 @@ struct ReduceChannel {
   int quantize_bits = 0;            // 0, or 8 / 16: written as normalized integers (decoded values kept)
   bool quantize_signed = true;
   bool quaternion_filter = false;   // 16-bit rotations through meshopt's filter where it keeps continuity
-  // The reduction picks quantize_bits (8, 16 or 0 = float): the narrowest whose
-  // written values still hold the bound. filter_allowed: a 16-bit rotation may use the filter.
+  int filter_bits = 16;             // the filter's bits per component
+  // The reduction picks quantize_bits (8, 16 or 0 = float) and, with filter_allowed (compressed
+  // output), the quaternion filter's bits for rotations: the narrowest whose written values still
+  // hold the bound.
   bool choose_encoding = false;
   bool filter_allowed = false;
 

@@ -324,6 +324,8 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
         if (cubic) return sp + ": normalized integer storage needs LINEAR or STEP keys";
         if (smp.storage == Storage::QuatFilter && (!options.compress_meshopt || smp.width != 4))
           return sp + ": the quaternion filter needs compressed output and quaternions";
+        if (smp.storage == Storage::QuatFilter && (smp.filter_bits < 4 || smp.filter_bits > 16))
+          return sp + ": the quaternion filter takes 4 to 16 bits";
         bool is_signed = smp.storage == Storage::Short || smp.storage == Storage::Byte || smp.storage == Storage::QuatFilter;
         for (float v : smp.values)
           if (v > 1.f || v < (is_signed ? -1.f : 0.f)) return sp + ": value outside the normalized range";
@@ -642,8 +644,12 @@ Json add_animations(const Document& doc, std::span<const AnimationOut> animation
         // The values are what the filter decodes to; encoding them again must give them back.
         std::vector<float> again(s.values.begin(), s.values.end());
         std::vector<int16_t> shorts;
-        quaternion_filter_round_trip(again, 16, &shorts);
-        if (std::memcmp(again.data(), s.values.data(), s.values.size_bytes()) == 0) {
+        quaternion_filter_round_trip(again, s.filter_bits, &shorts);
+        // A stream costs at least 33 bytes and its view's JSON more: a few keys go as plain shorts.
+        const bool pays = encode_meshopt_attributes(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(shorts.data()),
+                                                                             shorts.size() * 2),
+                                                    shorts.size() / 4, 8).size() + kViewJsonCost < shorts.size() * 2;
+        if (pays && std::memcmp(again.data(), s.values.data(), s.values.size_bytes()) == 0) {
           layout->owned.emplace_back(reinterpret_cast<const uint8_t*>(shorts.data()),
                                      reinterpret_cast<const uint8_t*>(shorts.data() + shorts.size()));
           data = layout->owned.back().data();

@@ -31,6 +31,7 @@ struct SamplerOut {
   std::span<const float> values;  // keys * width floats; CUBICSPLINE: per key in-tangent, value, out-tangent
   int width = 0;                  // floats per element: 3, 4, or the morph target count
   Storage storage = Storage::Float;
+  int filter_bits = 16;           // QuatFilter: the filter's bits per component (4..16)
 };
 
 struct ChannelOut {

@@ -768,7 +768,15 @@ class DocsExamples(unittest.TestCase):
                     self.assertIn("reduced from", summary)
                 if "--compress meshopt" in line:
                     out = os.path.join(tmp, args[args.index("-o") + 1])
-                    self.assertIn(EXT, read_glb(out)[0]["extensionsRequired"])
+                    # Views whose stream would be larger than their bytes stay plain (a reduced swing.glb
+                    # has 7 keys a channel): compressed animation data is never larger than plain.
+                    plain_args = [a for a in args if a not in ("--compress", "meshopt")]
+                    plain_args[plain_args.index("-o") + 1] = "plain.glb"
+                    subprocess.run([os.path.abspath(gbtest.BIN) if os.sep in gbtest.BIN else gbtest.BIN, *plain_args], cwd=tmp,
+                                   capture_output=True, timeout=300, check=True)
+                    self.assertLessEqual(animation_bytes_on_disk(out), animation_bytes_on_disk(os.path.join(tmp, "plain.glb")), line)
+                    if "--max-error" not in line:
+                        self.assertIn(EXT, read_glb(out)[0]["extensionsRequired"])
                     rc, _, err = gbtest.run("sample", out)
                     self.assertEqual(rc, 0, err)
         finally:
