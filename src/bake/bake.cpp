@@ -471,6 +471,9 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     rc.quaternion_filter = b.storage == io::Storage::QuatFilter;
     rc.choose_encoding = b.choosable != io::Storage::Float;
     rc.filter_allowed = s.compress_meshopt;
+    // --quantize 16 --compress with a bound: the quaternion filter's bits are the bound's to choose.
+    rc.filter_only = rc.quaternion_filter && *s.max_error > 0;
+    rc.choose_encoding = rc.choose_encoding || rc.filter_only;
     if (rc.choose_encoding) rc.quantize_signed = storage_signed(b.choosable);
   }
   ReduceResult result;
@@ -496,7 +499,11 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     std::vector<float> times;
     for (uint32_t k : rc.kept) times.push_back(b.place.grid().times[k]);
     b.report.world_error = rc.error;
-    if (rc.choose_encoding) {
+    if (rc.filter_only) {
+      b.filter_bits = rc.filter_bits;
+      if (rc.filtered) b.place.note += std::string(b.place.note.empty() ? "" : "; ") + "values through the " +
+                                       std::to_string(rc.filter_bits) + "-bit quaternion filter: the narrowest within --max-error";
+    } else if (rc.choose_encoding) {
       b.storage = chosen_storage(b.choosable, rc.quantize_bits, rc.quaternion_filter);
       b.filter_bits = rc.filter_bits;
       const std::string what = rc.quantize_bits == 0 ? "float"

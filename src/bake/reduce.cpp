@@ -863,8 +863,9 @@ void set_encoding(ReduceChannel& c, Encoding e) {
 // The ladder from narrowest to float: 8 bits, (compressed rotations: the quaternion filter at 12,
 // 14 and 16 bits,) 16 bits, float.
 Encoding wider(const ReduceChannel& c) {
+  if (c.filter_only) return c.filter_bits < 16 ? Encoding{16, c.filter_bits + 2} : Encoding{16, 16};
   const bool filter = c.filter_allowed && c.curve->kind == interp::Kind::Rotation && c.output != Interpolation::CubicSpline;
-  if (c.quantize_bits == 8) return filter ? Encoding{16, 12} : Encoding{16, 0};
+  if (c.quantize_bits == 8) return filter ? Encoding{16, 10} : Encoding{16, 0};
   if (c.quaternion_filter && c.filter_bits < 16) return {16, c.filter_bits + 2};
   return {0, 0};
 }
@@ -894,7 +895,7 @@ void choose_encodings(const anim::Rig& rig, const Sensitivity& sens, std::span<R
   for (size_t i = 0; i < count; ++i) {
     ReduceChannel& c = channels[i];
     if (!c.choose_encoding || c.dropped) continue;
-    set_encoding(c, {8, 0});
+    set_encoding(c, c.filter_only ? Encoding{16, 8} : Encoding{8, 0});
     reduce(i, true);
     if (c.track->path != anim::Path::Weights) of_node[size_t(c.track->node)].push_back(i);
     any = true;
@@ -913,7 +914,7 @@ void choose_encodings(const anim::Rig& rig, const Sensitivity& sens, std::span<R
       size_t pick = count;
       for (int a = int(n); a >= 0; a = rig.nodes[size_t(a)].parent)
         for (size_t i : of_node[size_t(a)]) {
-          if (!channels[i].quantize_bits) continue;
+          if (!channels[i].quantize_bits || (channels[i].filter_only && channels[i].filter_bits == 16)) continue;
           const double lever = channels[i].track->path == anim::Path::Rotation ? sens.reach[size_t(a)] : 1;
           if (const double e = rounding_error(channels[i]) * lever; e > most) most = e, pick = i;
         }
@@ -1002,7 +1003,7 @@ void run_pass(const ReduceJob& job, double fraction) {
   r = ReduceResult{};
   const ReduceSettings& s = job.settings;
   for (ReduceChannel& c : channels)
-    if (c.choose_encoding) set_encoding(c, {0, 0});
+    if (c.choose_encoding) set_encoding(c, c.filter_only ? Encoding{16, 16} : Encoding{0, 0});
   Sensitivity sens = sensitivity(*rig, s.point_distance);
   const size_t nodes = rig->nodes.size(), count = channels.size();
   // A node's budget is shared by its TRS channels that move (a constant one costs nothing).

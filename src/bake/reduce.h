@@ -40,6 +40,7 @@ struct ReduceChannel {
   // hold the bound.
   bool choose_encoding = false;
   bool filter_allowed = false;
+  bool filter_only = false;         // --quantize 16: only the filter's bits are chosen (12, 14, 16)
 
   // Out.
   std::vector<uint32_t> kept;   // candidate indices that are written, ascending
