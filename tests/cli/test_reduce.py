@@ -791,6 +791,29 @@ class Encodings(Env, Checks):
         self.assertLess(mine, plain)
         self.validate_outputs()
 
+    def notes(self, rep):
+        return [(rc["path"], rc.get("note", "")) for ra in rep["animations"] if ra.get("baked") for rc in ra["channels"]
+                if rc["path"] in ("rotation", "weights") and rc["output_keys"]]
+
+    def test_the_bound_decides_the_width(self):
+        """8-bit rounding moves a unit quaternion by at most 2 asin(|dq| / 2), |dq| <= 2 * 0.5 / 127:
+        0.016 rad, so under 1.6 % of the scene at any lever; a weight by 0.5 / 255. A bound of 10 %
+        (weights 0.01) leaves room for 8 bits everywhere. At 1e-9 units nothing rounds: 16-bit
+        rounding alone moves a generic rotation by ~1e-5 rad."""
+        src = self.asset("reduce/features.gltf")
+        _, rep = self.bake(src, "wide", "--max-error", "10%", "--max-error-weights", "0.01")
+        notes = self.notes(rep)
+        self.assertTrue(any(p == "weights" for p, _ in notes) and any(p == "rotation" for p, _ in notes), notes)
+        for path, note in notes:
+            if "narrowest" in note:
+                self.assertIn("values 8-bit normalized", note, (path, notes))
+        _, rep = self.bake(src, "tight", "--max-error", "1e-9")
+        notes = [n for p, n in self.notes(rep) if p == "rotation" and "narrowest" in n]
+        self.assertTrue(notes)
+        self.assertFalse([n for n in notes if "8-bit" in n], notes)
+        self.assertTrue([n for n in notes if "values float" in n], notes)
+        self.validate_outputs()
+
     def test_shared_assets_hold_the_bound_with_chosen_encodings(self):
         found = gbtest.shared_assets()
         if not found:
