@@ -12,7 +12,10 @@ asset gets "-"; one that writes no animation where the source has some (gltfpack
 KHR_animation_pointer channels) gets "0*". Totals are over the assets every tool handled. Prints
 figures only; asserts nothing.
 
-  bench/size/bench_size.py --build build [--assets ../shared/assets] [--bench] [--keep]
+  bench/size/bench_size.py --build build [--assets ../shared/assets] [--bench] [--keep] [--split]
+
+--split adds, per asset, where the bytes of the `--max-error 0.01%` output go: key times, and
+values per target path (T, R, S, W, pointer P), uncompressed.
 """
 import argparse
 import json
@@ -58,6 +61,22 @@ def animation_bytes(path):
     return total
 
 
+def animation_split(path):
+    """Uncompressed bytes of the distinct animation accessors: key times, and values by target path."""
+    doc = read_json(path)
+    out, seen = {}, set()
+    for a in doc.get("animations", []):
+        for ch in a["channels"]:
+            s = a["samplers"][ch["sampler"]]
+            for key, i in (("times", s["input"]), (ch["target"].get("path", "?")[:1].upper(), s["output"])):
+                if i in seen:
+                    continue
+                seen.add(i)
+                acc = doc["accessors"][i]
+                out[key] = out.get(key, 0) + acc["count"] * WIDTH[acc["type"]] * SIZES[acc["componentType"]]
+    return out
+
+
 def run(cmd):
     p = subprocess.run(cmd, capture_output=True, timeout=1800)
     return p.returncode == 0, p.stderr.decode("utf-8", "replace").strip().splitlines()[-1:] if p.returncode else []
@@ -70,6 +89,7 @@ def main():
     ap.add_argument("--bench", action="store_true", help="also the generator's ~45 MiB benchmark GLB (slow)")
     ap.add_argument("--gltfpack", default=shutil.which("gltfpack"))
     ap.add_argument("--keep", action="store_true", help="keep the outputs")
+    ap.add_argument("--split", action="store_true", help="per asset, times and values per path of the --max-error output")
     args = ap.parse_args()
 
     bake = os.path.join(args.build, "gltf-bake")
@@ -97,7 +117,7 @@ def main():
     if args.gltfpack:
         columns += [("gltfpack -af 30", [args.gltfpack, "-i", "{src}", "-o", "{out}", "-af", "30"]),
                     ("gltfpack -af 30 -cc", [args.gltfpack, "-i", "{src}", "-o", "{out}", "-af", "30", "-cc"])]
-    rows, failures = [], []
+    rows, failures, splits = [], [], []
     for i, src in enumerate(sources):
         row = []
         for c, (label, cmd) in enumerate(columns):
@@ -107,6 +127,8 @@ def main():
             out = os.path.join(work, "%d_%d.glb" % (i, c))
             ok, why = run([a.format(src=src, out=out) for a in cmd])
             row.append(animation_bytes(out) if ok else None)
+            if ok and args.split and label == "--max-error 0.01%":
+                splits.append((src, animation_split(out)))
             if ok and row[-1] == 0 and row[0] > 0:
                 row[-1] = "0*"
             if not ok:
@@ -130,6 +152,9 @@ def main():
         print("gltfpack: not installed (no gltfpack columns)")
     for f in failures:
         print("failed:", f)
+    for src, split in splits:
+        name = os.path.relpath(src, args.assets) if src.startswith(args.assets) else src
+        print("split %s: %s" % (name, ", ".join("%s %d" % kv for kv in sorted(split.items()))))
     if args.keep:
         print("outputs kept in", work)
     else:

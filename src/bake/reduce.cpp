@@ -891,16 +891,28 @@ void choose_encodings(const anim::Rig& rig, const Sensitivity& sens, std::span<R
   for (size_t i = 0; i < count; ++i)
     allowed_weights[i] = weights_error[i] + fraction * std::max(0.0, s.max_error_weights - weights_error[i]);
   std::vector<std::vector<size_t>> of_node(nodes);
+  for (size_t i = 0; i < count; ++i)
+    if (channels[i].choose_encoding && !channels[i].dropped && channels[i].track->path != anim::Path::Weights)
+      of_node[size_t(channels[i].track->node)].push_back(i);
+  // The first guess, so that fewer measured rounds follow: no channel starts narrower than one
+  // whose rounding alone (its largest rounding angle times its reach) fills the smallest share in
+  // its node's subtree.
+  std::vector<double> least(allowed);
+  for (auto it = rig.order.rbegin(); it != rig.order.rend(); ++it)
+    if (const int p = rig.nodes[size_t(*it)].parent; p >= 0) least[size_t(p)] = std::min(least[size_t(p)], least[size_t(*it)]);
   bool any = false;
   for (size_t i = 0; i < count; ++i) {
     ReduceChannel& c = channels[i];
     if (!c.choose_encoding || c.dropped) continue;
     set_encoding(c, c.filter_only ? Encoding{16, 8} : Encoding{8, 0});
+    const bool weights = c.track->path == anim::Path::Weights;
+    const size_t n = size_t(c.track->node);
+    const double lever = c.track->path == anim::Path::Rotation ? sens.reach[n] : 1;
+    const double part = weights ? allowed_weights[i] : least[n];
+    while (c.quantize_bits && rounding_error(c) * lever > part && !(c.filter_only && c.filter_bits == 16)) set_encoding(c, wider(c));
     reduce(i, true);
-    if (c.track->path != anim::Path::Weights) of_node[size_t(c.track->node)].push_back(i);
     any = true;
   }
-  const std::vector<double> float_nodes = node_error, float_weights = weights_error;
   std::vector<double> now_nodes, now_weights;
   while (any) {
     check(now_nodes, now_weights);
@@ -1101,7 +1113,7 @@ void run_pass(const ReduceJob& job, double fraction) {
 }
 
 // The shares of the bound tried for rounding (0: float); the smallest file that holds is kept.
-constexpr double kFractions[] = {0, 0.25, 0.5, 0.9};
+constexpr double kFractions[] = {0, 0.5, 0.9};
 
 }  // namespace
 
