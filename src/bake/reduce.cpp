@@ -11,6 +11,7 @@
 #include <map>
 
 #include "anim/curves.h"
+#include "io/meshopt.h"
 #include "math/quat.h"
 
 namespace bake {
@@ -275,12 +276,26 @@ std::vector<uint32_t> reduce_channel(const ReduceChannel& c, double tol, double 
   return reduce_channel(c, channel_truth(c, tol > 0), tol, shift);
 }
 
+// Rotations through the quaternion filter at `bits` and back (the values a player decodes), if the
+// filter's canonical signs keep consecutive keys on one hemisphere; else false, values untouched.
+bool filter_keys(std::span<float> values, Interpolation output, int bits) {
+  if (output == Interpolation::CubicSpline) return false;
+  std::vector<float> q(values.begin(), values.end());
+  std::vector<int16_t> shorts;
+  io::quaternion_filter_round_trip(q, bits, &shorts);
+  for (size_t k = 4; k + 3 < q.size(); k += 4)
+    if (double(q[k]) * q[k - 4] + double(q[k + 1]) * q[k - 3] + double(q[k + 2]) * q[k - 2] + double(q[k + 3]) * q[k - 1] < 0)
+      return false;
+  std::copy(q.begin(), q.end(), values.begin());
+  return true;
+}
+
 // The candidates as the unreduced bake writes them: quantized (or through the quaternion filter)
 // and hemisphere-aligned. A lossless reduction judges these, what a player decodes, so a key it
 // drops is one the player reproduces from its neighbours as the unreduced bake wrote it.
 std::vector<float> decoded_candidates(const ReduceChannel& c, bool* filtered) {
   std::vector<float> v(c.values.begin(), c.values.end());
-  *filtered = c.quaternion_filter && quaternion_filter_keys(v, c.output);
+  *filtered = c.quaternion_filter && filter_keys(v, c.output, c.filter_bits);
   if (*filtered) return v;
   if (c.quantize_bits) quantize_in_place(v, c.quantize_bits, c.quantize_signed);
   if (c.curve->kind == interp::Kind::Rotation) align_rotations(v, c.output);
@@ -321,7 +336,7 @@ void write_kept(ReduceChannel& c, std::span<const float> decoded = {}, bool deco
     if (!c.filtered && c.curve->kind == interp::Kind::Rotation) align_rotations(c.written, c.output);
     return;
   }
-  c.filtered = c.quaternion_filter && quaternion_filter_keys(c.written, c.output);
+  c.filtered = c.quaternion_filter && filter_keys(c.written, c.output, c.filter_bits);
   if (c.filtered) return;
   if (c.quantize_bits) quantize_in_place(c.written, c.quantize_bits, c.quantize_signed);
   if (c.curve->kind == interp::Kind::Rotation) align_rotations(c.written, c.output);
@@ -341,6 +356,14 @@ void reduce_and_write(ReduceChannel& c, double tol, double shift) {
     ReduceChannel view = c;
     view.values = decoded;
     c.kept = reduce_channel(view, 0, shift);
+    write_kept(c, decoded, filtered);
+  } else if (c.quantize_bits || c.quaternion_filter) {
+    // Keys fitted against what a player decodes: the quantization is part of each segment's error.
+    bool filtered = false;
+    const std::vector<float> decoded = decoded_candidates(c, &filtered);
+    ReduceChannel view = c;
+    view.values = decoded;
+    c.kept = reduce_channel(view, tol, shift);
     write_kept(c, decoded, filtered);
   } else {
     c.kept = reduce_channel(c, tol, shift);
@@ -819,6 +842,152 @@ bool share_source_timelines(std::span<ReduceChannel> channels) {
   return any;
 }
 
+
+// Encodings (ReduceChannel::choose_encoding): rotations and weights as 8- or 16-bit normalized
+// integers where the bound leaves room, else float. Each node may lose `fraction` of what the
+// float bake leaves of the bound to quantization, measured like any key set: all such channels
+// start at 8 bits, and while a node is over its share, the channel on its path from the root whose
+// rounding moves the most (its largest rounding angle times its reach) widens, 8 -> 16 -> float.
+// An encoding: normalized integers of `bits` (0: float), through the quaternion filter at
+// filter_bits when that is > 0.
+struct Encoding {
+  int bits = 0, filter_bits = 0;
+};
+
+void set_encoding(ReduceChannel& c, Encoding e) {
+  c.quantize_bits = e.bits;
+  c.quaternion_filter = e.filter_bits > 0;
+  c.filter_bits = e.filter_bits > 0 ? e.filter_bits : 16;
+}
+
+// The ladder from narrowest to float: 8 bits, (compressed rotations: the quaternion filter at 12,
+// 14 and 16 bits,) 16 bits, float.
+Encoding wider(const ReduceChannel& c) {
+  if (c.filter_only) return c.filter_bits < 16 ? Encoding{16, c.filter_bits + 2} : Encoding{16, 16};
+  const bool filter = c.filter_allowed && c.curve->kind == interp::Kind::Rotation && c.output != Interpolation::CubicSpline;
+  if (c.quantize_bits == 8) return filter ? Encoding{16, 10} : Encoding{16, 0};
+  if (c.quaternion_filter && c.filter_bits < 16) return {16, c.filter_bits + 2};
+  return {0, 0};
+}
+
+// The largest change the encoding makes to a candidate: radians for rotations, else per component.
+double rounding_error(const ReduceChannel& c) {
+  bool filtered = false;
+  const std::vector<float> q = decoded_candidates(c, &filtered);
+  const Metric m = metric_of(*c.track);
+  const int w = c.curve->width;
+  double e = 0;
+  for (size_t k = 0; k + size_t(w) <= q.size(); k += size_t(w)) e = std::max(e, difference(m, &c.values[k], &q[k], w));
+  return e;
+}
+
+template <class Reduce, class Check>
+void choose_encodings(const anim::Rig& rig, const Sensitivity& sens, std::span<ReduceChannel> channels,
+                      const ReduceSettings& s, double fraction, Reduce& reduce, Check& check,
+                      const std::vector<double>& node_error, const std::vector<double>& weights_error) {
+  const size_t nodes = rig.nodes.size(), count = channels.size();
+  std::vector<double> allowed(nodes), allowed_weights(count);
+  for (size_t n = 0; n < nodes; ++n) allowed[n] = node_error[n] + fraction * std::max(0.0, s.max_error - node_error[n]);
+  for (size_t i = 0; i < count; ++i)
+    allowed_weights[i] = weights_error[i] + fraction * std::max(0.0, s.max_error_weights - weights_error[i]);
+  std::vector<std::vector<size_t>> of_node(nodes);
+  for (size_t i = 0; i < count; ++i)
+    if (channels[i].choose_encoding && !channels[i].dropped && channels[i].track->path != anim::Path::Weights)
+      of_node[size_t(channels[i].track->node)].push_back(i);
+  // The first guess, so that fewer measured rounds follow: no channel starts narrower than one
+  // whose rounding alone (its largest rounding angle times its reach) fills the smallest share in
+  // its node's subtree.
+  std::vector<double> least(allowed);
+  for (auto it = rig.order.rbegin(); it != rig.order.rend(); ++it)
+    if (const int p = rig.nodes[size_t(*it)].parent; p >= 0) least[size_t(p)] = std::min(least[size_t(p)], least[size_t(*it)]);
+  bool any = false;
+  for (size_t i = 0; i < count; ++i) {
+    ReduceChannel& c = channels[i];
+    if (!c.choose_encoding || c.dropped) continue;
+    set_encoding(c, c.filter_only ? Encoding{16, 8} : Encoding{8, 0});
+    const bool weights = c.track->path == anim::Path::Weights;
+    const size_t n = size_t(c.track->node);
+    const double lever = c.track->path == anim::Path::Rotation ? sens.reach[n] : 1;
+    const double part = weights ? allowed_weights[i] : least[n];
+    while (c.quantize_bits && rounding_error(c) * lever > part && !(c.filter_only && c.filter_bits == 16)) set_encoding(c, wider(c));
+    reduce(i, true);
+    any = true;
+  }
+  std::vector<double> now_nodes, now_weights;
+  while (any) {
+    check(now_nodes, now_weights);
+    std::vector<char> widen(count, 0);
+    for (size_t i = 0; i < count; ++i)
+      widen[i] = channels[i].choose_encoding && channels[i].quantize_bits && channels[i].track->path == anim::Path::Weights &&
+                 now_weights[i] > allowed_weights[i];
+    for (size_t n = 0; n < nodes; ++n) {
+      if (!(now_nodes[n] > allowed[n])) continue;
+      double most = -1;
+      size_t pick = count;
+      for (int a = int(n); a >= 0; a = rig.nodes[size_t(a)].parent)
+        for (size_t i : of_node[size_t(a)]) {
+          if (!channels[i].quantize_bits || (channels[i].filter_only && channels[i].filter_bits == 16)) continue;
+          const double lever = channels[i].track->path == anim::Path::Rotation ? sens.reach[size_t(a)] : 1;
+          if (const double e = rounding_error(channels[i]) * lever; e > most) most = e, pick = i;
+        }
+      if (pick < count) widen[pick] = 1;
+    }
+    any = false;
+    for (size_t i = 0; i < count; ++i)
+      if (widen[i]) {
+        set_encoding(channels[i], wider(channels[i]));
+        reduce(i, true);
+        any = true;
+      }
+  }
+}
+
+// The bytes of one stream as the writer stores it: with compression, the smaller of the raw
+// bytes and the meshopt stream plus its view's JSON (io/write.cpp's choice).
+size_t stream_bytes(std::span<const uint8_t> data, size_t element, bool compress) {
+  const size_t stride = element % 4 == 0 ? element : data.size() % 4 == 0 ? 4 : 0;
+  if (!compress || stride == 0 || stride > 256 || data.empty()) return data.size();
+  return std::min(data.size(), io::encode_meshopt_attributes(data, data.size() / stride, stride).size() + 128);
+}
+
+template <class T>
+std::span<const uint8_t> bytes_of(const std::vector<T>& v) {
+  return {reinterpret_cast<const uint8_t*>(v.data()), v.size() * sizeof(T)};
+}
+
+// What the written keys take in the file: values at their encoding, each distinct timeline once
+// (the writer shares equal inputs), compressed streams at their compressed size.
+size_t written_bytes(std::span<const ReduceChannel> channels) {
+  const bool compress = std::any_of(channels.begin(), channels.end(), [](const ReduceChannel& c) { return c.filter_allowed; });
+  std::map<std::vector<float>, size_t> timelines;
+  size_t bytes = 0;
+  for (const ReduceChannel& c : channels) {
+    if (c.dropped) continue;
+    std::vector<float> t;
+    for (uint32_t k : c.kept) t.push_back(c.times[k]);
+    const size_t n = t.size();
+    if (!timelines.count(t)) timelines[t] = stream_bytes(bytes_of(t), 4, compress);
+    const size_t element = c.written.size() / std::max<size_t>(1, n) * (c.quantize_bits ? size_t(c.quantize_bits / 8) : 4);
+    if (c.filtered) {
+      std::vector<float> q(c.written);
+      std::vector<int16_t> shorts;
+      io::quaternion_filter_round_trip(q, c.filter_bits, &shorts);
+      bytes += stream_bytes(bytes_of(shorts), 8, compress);
+    } else if (c.quantize_bits) {
+      const double scale = double((1 << (c.quantize_bits - (c.quantize_signed ? 1 : 0))) - 1);
+      std::vector<int16_t> wide;
+      std::vector<int8_t> narrow;
+      for (float v : c.written) (c.quantize_bits == 16 ? wide.push_back(int16_t(std::lround(v * scale)))
+                                                       : narrow.push_back(int8_t(std::lround(v * scale))));
+      bytes += stream_bytes(c.quantize_bits == 16 ? bytes_of(wide) : bytes_of(narrow), element, compress);
+    } else {
+      bytes += stream_bytes(bytes_of(c.written), element, compress);
+    }
+  }
+  for (const auto& [t, b] : timelines) bytes += b;
+  return bytes;
+}
+
 }  // namespace
 
 std::string ReduceJob::validate() const {
@@ -836,11 +1005,17 @@ std::string ReduceJob::validate() const {
   return "";
 }
 
-bool ReduceJob::run() const {
-  if (!validate().empty()) return false;
-  ReduceResult& r = *result;
+namespace {
+
+// One reduction (encoding fraction 0: the chosen channels float).
+void run_pass(const ReduceJob& job, double fraction) {
+  const anim::Rig* rig = job.rig;
+  const std::span<ReduceChannel> channels = job.channels;
+  ReduceResult& r = *job.result;
   r = ReduceResult{};
-  const ReduceSettings& s = settings;
+  const ReduceSettings& s = job.settings;
+  for (ReduceChannel& c : channels)
+    if (c.choose_encoding) set_encoding(c, c.filter_only ? Encoding{16, 16} : Encoding{0, 0});
   Sensitivity sens = sensitivity(*rig, s.point_distance);
   const size_t nodes = rig->nodes.size(), count = channels.size();
   // A node's budget is shared by its TRS channels that move (a constant one costs nothing).
@@ -886,12 +1061,23 @@ bool ReduceJob::run() const {
     Sensitivity learnt = sens;
     check(&learnt);
     sens = std::move(learnt);
+    if (fraction > 0) {
+      auto measure = [&](std::vector<double>& nodes_out, std::vector<double>& weights_out) {
+        WorldCheck{*rig, sens, channels, s.shift, 0.25 * s.max_error, smooth, nullptr}.run(probes, &nodes_out, &weights_out);
+      };
+      choose_encodings(*rig, sens, channels, s, fraction, reduce, measure, node_error, weights_error);
+      check();
+    }
     const Targets aim = aims(s, node_error, weights_error, &r.held);
     if (s.max_error > 0)
       budget = first_budgets(*rig, channels, s.max_error, [&](size_t i, const std::vector<double>& levels) {
         const ChannelTruth t = channel_truth(channels[i], true);
+        ReduceChannel view = channels[i];  // judged on what a player decodes, as reduce_and_write does
+        bool filtered = false;
+        const std::vector<float> decoded = decoded_candidates(view, &filtered);
+        if (view.quantize_bits || view.quaternion_filter) view.values = decoded;
         std::vector<size_t> keys;
-        for (double l : levels) keys.push_back(reduce_channel(channels[i], t, tolerance_at(i, l), s.shift).size());
+        for (double l : levels) keys.push_back(reduce_channel(view, t, tolerance_at(i, l), s.shift).size());
         return keys;
       });
     Snapshot best{node_error, weights_error, 0, 0, {}, {}};  // the unreduced bake: within aim by definition
@@ -924,6 +1110,50 @@ bool ReduceJob::run() const {
   }
   for (size_t n = 0; n < node_error.size(); ++n)
     if (node_error[n] > r.max_error) r.max_error = node_error[n], r.worst_node = int(n);
+}
+
+// The shares of the bound tried for rounding (0: float); the smallest file that holds is kept.
+constexpr double kFractions[] = {0, 0.5, 0.9};
+
+}  // namespace
+
+bool ReduceJob::run() const {
+  if (!validate().empty()) return false;
+  const bool choosing = settings.max_error > 0 &&
+                        std::any_of(channels.begin(), channels.end(), [](const ReduceChannel& c) { return c.choose_encoding; });
+  if (!choosing) {
+    run_pass(*this, 0);
+    return true;
+  }
+  struct Written {
+    std::vector<uint32_t> kept;
+    std::vector<float> written;
+    bool dropped, filtered, quaternion_filter;
+    double error;
+    int bits;
+  };
+  std::vector<Written> best;
+  ReduceResult best_result;
+  size_t best_bytes = 0;
+  for (double f : kFractions) {
+    run_pass(*this, f);
+    const size_t bytes = written_bytes(channels);
+    if (!best.empty() && (best_result.held > result->held || (best_result.held == result->held && bytes >= best_bytes))) continue;
+    best.clear();
+    for (ReduceChannel& c : channels)
+      best.push_back({std::move(c.kept), std::move(c.written), c.dropped, c.filtered, c.quaternion_filter, c.error, c.quantize_bits});
+    best_result = *result;
+    best_bytes = bytes;
+  }
+  for (size_t i = 0; i < channels.size(); ++i) {
+    ReduceChannel& c = channels[i];
+    Written& w = best[i];
+    c.kept = std::move(w.kept);
+    c.written = std::move(w.written);
+    c.dropped = w.dropped, c.filtered = w.filtered, c.quaternion_filter = w.quaternion_filter;
+    c.error = w.error, c.quantize_bits = w.bits;
+  }
+  *result = best_result;
   return true;
 }
 

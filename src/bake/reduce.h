@@ -34,6 +34,13 @@ struct ReduceChannel {
   int quantize_bits = 0;            // 0, or 8 / 16: written as normalized integers (decoded values kept)
   bool quantize_signed = true;
   bool quaternion_filter = false;   // 16-bit rotations through meshopt's filter where it keeps continuity
+  int filter_bits = 16;             // the filter's bits per component
+  // The reduction picks quantize_bits (8, 16 or 0 = float) and, with filter_allowed (compressed
+  // output), the quaternion filter's bits for rotations: the narrowest whose written values still
+  // hold the bound.
+  bool choose_encoding = false;
+  bool filter_allowed = false;
+  bool filter_only = false;         // --quantize 16: only the filter's bits are chosen (12, 14, 16)
 
   // Out.
   std::vector<uint32_t> kept;   // candidate indices that are written, ascending
