@@ -158,20 +158,33 @@ TEST(RenderPointer, AnimatedEmissiveFactorAndStrength) {
 // alpha = r^2, r = max(roughness, 0.2).
 struct Shine {
   double key = 0, sky = 0;
+  double n[3] = {0, 0, 0}, l[3] = {0, 0, 0};
   Shine() {
-    double l[3] = {-0.45, 0.75, 0.5};
-    const double ll = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
-    for (double& c : l) c /= ll;
+    double d[3] = {-0.45, 0.75, 0.5};
+    const double ll = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    for (int k = 0; k < 3; ++k) l[k] = d[k] / ll;
     double h[3] = {l[0], l[1], l[2] + 1};
     const double hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-    for (double& c : h) c /= hl;
-    key = h[0] * l[0] + h[1] * l[1] + h[2] * l[2];
-    sky = 0.5 + 0.5 * h[1];
+    for (int k = 0; k < 3; ++k) n[k] = h[k] / hl;
+    key = n[0] * l[0] + n[1] * l[1] + n[2] * l[2];
+    sky = 0.5 + 0.5 * n[1];
   }
-  double channel(double base, double metallic, double roughness) const {
+  // n.h = nh: at the centre 1; off it the view v runs along the pixel's ray.
+  double channel(double base, double metallic, double roughness, double nh = 1) const {
     const double r = std::max(roughness, 0.2), alpha = r * r, e = 2 / (alpha * alpha) - 2;
     const double f0 = 0.04 * (1 - roughness) * (1 - metallic) + base * metallic;
-    return base * (0.22 + 0.18 * sky) + 0.7 * key * ((1 - metallic) * base + f0 * (e + 8) / 8);
+    return base * (0.22 + 0.18 * sky) + 0.7 * key * ((1 - metallic) * base + f0 * (e + 8) / 8 * std::pow(nh, e));
+  }
+  // n.h at tile pixel (x, y) of a square tile `size` wide: the orbit camera's vertical field of
+  // view is 35 degrees (render/job.cpp), its axes the world's, so towards the viewer is
+  // normalize(-ndc.x t, -ndc.y t, 1) with t = tan(17.5 degrees).
+  double nh_at(int x, int y, int size) const {
+    const double t = std::tan(17.5 * kPi / 180), nx = (x + 0.5) / (size / 2.0) - 1, ny = 1 - (y + 0.5) / (size / 2.0);
+    double v[3] = {-nx * t, -ny * t, 1};
+    const double vl = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    double h[3] = {l[0] + v[0] / vl, l[1] + v[1] / vl, l[2] + v[2] / vl};
+    const double hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+    return (n[0] * h[0] + n[1] * h[1] + n[2] * h[2]) / hl;
   }
 };
 
@@ -190,6 +203,13 @@ TEST(RenderPointer, RoughnessDownRaisesTheHighlight) {
                   "polish " + at(times[i]));
     EXPECT_GT(int(p[1]), last) << "the highlight grows as roughness falls, " << at(times[i]);
     last = p[1];
+  }
+  // Off the centre the highlight falls off with n.h along each pixel's ray (roughness 0.4).
+  for (const auto& [x, y] : {std::pair{14, 32}, std::pair{50, 32}, std::pair{32, 14}, std::pair{32, 50}}) {
+    const double nh = shine.nh_at(x, y, tile);
+    EXPECT_LT(nh, 0.997);
+    expect_colour(pixel(im, tile, 4, x, y), shine.channel(0.5, 0, 0.4, nh), shine.channel(0.2, 0, 0.4, nh),
+                  shine.channel(0.1, 0, 0.4, nh), "polish t = 2 at " + std::to_string(x) + "," + std::to_string(y));
   }
   // At roughness 1 there is no highlight: the Lambert shading of earlier releases.
   EXPECT_NEAR(centre(im, tile, 0)[0], srgb_byte(0.5 * (0.22 + 0.18 * shine.sky + 0.7 * shine.key)), 3);
