@@ -21,10 +21,12 @@ uniform mat4 u_view_projection;
 uniform float u_point_size;
 uniform vec3 u_uv_base[2], u_uv_emissive[2];  // rows of KHR_texture_transform's T * R * S
 uniform int u_emissive_uv;                     // 1: the emissive texture's own set, 0: a_uv
+out vec3 v_position;
 out vec3 v_normal;
 out vec4 v_uvs;  // xy the base colour texture's UV, zw the emissive texture's
 out vec4 v_color;
 void main() {
+  v_position = a_position;
   v_normal = a_normal;
   vec3 uv = vec3(a_uv, 1.0);
   vec3 ue = vec3(u_emissive_uv != 0 ? a_uv_emissive : a_uv, 1.0);
@@ -36,6 +38,7 @@ void main() {
 )";
 
 const char* kFragment = R"(#version 330 core
+in vec3 v_position;
 in vec3 v_normal;
 in vec4 v_uvs;
 in vec4 v_color;
@@ -50,9 +53,7 @@ uniform float u_cutoff;
 uniform int u_lit;
 uniform float u_shade;  // unlit points and lines: darkened on a light background so they show
 uniform vec3 u_light;
-uniform vec4 u_eye;     // w 1: perspective; w 0: xyz the direction towards an orthographic viewer
-uniform mat4 u_view_to_world;
-uniform vec4 u_ray;     // xy: 1 / projection[0][0], 1 / projection[1][1]; zw: 2 / tile size
+uniform vec4 u_eye;     // the eye (w 1), or the direction towards an orthographic viewer (w 0)
 out vec4 o_color;
 // sRGB transfer function (IEC 61966-2-1).
 vec3 to_srgb(vec3 c) {
@@ -68,9 +69,7 @@ vec3 to_srgb(vec3 c) {
 // the ambient stands in for it) to 4 % when smooth. So rough materials look as they always did.
 vec3 key_reflection(vec3 base, vec3 n) {
   if (u_roughness >= 1.0) return base;  // e = 0: (1 - metallic) base + metallic base
-  // Towards the viewer along the pixel's ray (a symmetric frustum), so no varying carries it.
-  vec2 ndc = gl_FragCoord.xy * u_ray.zw - 1.0;
-  vec3 v = u_eye.w > 0.5 ? -normalize(mat3(u_view_to_world) * vec3(ndc * u_ray.xy, -1.0)) : u_eye.xyz;
+  vec3 v = normalize(u_eye.w > 0.5 ? u_eye.xyz - v_position : u_eye.xyz);
   float r = max(u_roughness, 0.2);  // sharper highlights are narrower than a pixel of a tile
   float a = r * r;
   float e = 2.0 / (a * a) - 2.0;

@@ -18,8 +18,6 @@ void find_material_uniforms(unsigned program, MaterialUniforms* out) {
   out->uv_base = at("u_uv_base");
   out->uv_emissive = at("u_uv_emissive");
   out->eye = at("u_eye");
-  out->view_to_world = at("u_view_to_world");
-  out->ray = at("u_ray");
 }
 
 namespace {
@@ -78,12 +76,6 @@ void set_view_uniforms(const Renderer& r, const View& view) {
   const bool orthographic = view.projection[2][3] == 0.0f;
   const glm::vec4 eye = orthographic ? glm::vec4(glm::normalize(glm::vec3(inv[2])), 0.0f) : glm::vec4(glm::vec3(inv[3]), 1.0f);
   glUniform4fv(r.mu.eye, 1, &eye[0]);
-  // A pixel's ray in view space is (ndc.x / P[0][0], ndc.y / P[1][1], -1) for the symmetric
-  // frusta render builds (glm::perspective, glm::infinitePerspective).
-  const glm::vec4 ray(1.0f / view.projection[0][0], 1.0f / view.projection[1][1], 2.0f / float(r.tile_width),
-                      2.0f / float(r.tile_height));
-  glUniform4fv(r.mu.ray, 1, &ray[0]);
-  glUniformMatrix4fv(r.mu.view_to_world, 1, GL_FALSE, &inv[0][0]);
   glUniform1i(r.mu.emissive_texture, 1);
 }
 

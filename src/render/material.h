@@ -14,7 +14,7 @@ struct View;
 
 struct MaterialUniforms {
   int emissive = -1, emissive_texture = -1, emissive_uv = -1, metallic = -1, roughness = -1;
-  int uv_base = -1, uv_emissive = -1, eye = -1, view_to_world = -1, ray = -1;
+  int uv_base = -1, uv_emissive = -1, eye = -1;
 };
 
 void find_material_uniforms(unsigned program, MaterialUniforms* out);
@@ -32,8 +32,8 @@ UvRows uv_rows(const UvTransform& now, const UvTransform& baked);
 // texture (or white) on texture unit 1. Leaves unit 0 active.
 void set_material(const Renderer& r, const GpuModel& gpu, const Primitive& p, const Material& m);
 
-// Per tile: what the highlight is seen from (each pixel's ray through a perspective view, or the
-// direction towards an orthographic viewer) and the emissive sampler's unit.
+// Per tile: where the highlight is seen from (the eye, or the direction towards an orthographic
+// viewer) and the emissive sampler's unit.
 void set_view_uniforms(const Renderer& r, const View& view);
 
 // The emissive texture's own UV set (Primitive::EmissiveUv::Own) as attribute 4 of the bound
