@@ -698,7 +698,8 @@ class Usage(Env):
         src = self.asset("hierarchy.glb")
         out = os.path.join(self.tmp, "u.glb")
         for flags in (["--keep-keys", "--max-error", "0.01%"], ["--drop-constant"], ["--max-error", "-1"],
-                      ["--max-error", "x%"], ["--max-error", "abc"], ["--max-error", "-0.5%"], ["--max-error-weights", "0.1"]):
+                      ["--max-error", "x%"], ["--max-error", "abc"], ["--max-error", "-0.5%"], ["--max-error-weights", "0.1"],
+                      ["--max-error", "0.01%", "--quantize", "12"], ["--quantize", "floats"]):
             with self.subTest(flags=flags):
                 rc, _, err = gbtest.run("bake", src, "-o", out, *flags)
                 self.assertEqual(rc, 2, "%s: exit %d\n%s" % (flags, rc, err))
