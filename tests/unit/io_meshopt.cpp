@@ -207,6 +207,33 @@ TEST(MeshoptFilters, QuaternionAndOctahedralMatchTheSpec) {
   }
 }
 
+// The round trip the bake measures with (--max-error picks K): what it returns is what the spec's
+// decoder makes of its shorts, and within the K-bit filter's bound of the input: the three smaller
+// components stored times sqrt 2 as K-bit integers, off by half a step each (|dxyz| <= sqrt 3 of
+// that), the largest moving by at most sqrt 3 times |dxyz|, all rounded to 1/32767 after.
+TEST(MeshoptFilters, QuaternionRoundTripStaysWithinItsBits) {
+  for (int bits : {8, 10, 12, 14, 16}) {
+    const auto q = unit_vectors(400, 4, uint32_t(100 + bits));
+    std::vector<float> got(q);
+    std::vector<int16_t> shorts;
+    io::quaternion_filter_round_trip(got, bits, &shorts);
+    ASSERT_EQ(shorts.size(), q.size());
+    const double dxyz = std::sqrt(3.0) * 0.5 / double((1 << (bits - 1)) - 1) / std::sqrt(2.0);
+    const double bound = ((1 + std::sqrt(3.0)) * dxyz + 1 / 32767.0) * 1.001;  // on the unit sphere
+    for (size_t i = 0; i < 400; ++i) {
+      int16_t want[4];
+      spec_quaternion(&shorts[i * 4], want);
+      double same = 0, opposite = 0;
+      for (int c = 0; c < 4; ++c) {
+        EXPECT_NEAR(got[i * 4 + c], std::max(want[c] / 32767.0, -1.0), 1.5 / 32767) << "bits " << bits << " key " << i;
+        same += (double(got[i * 4 + c]) - q[i * 4 + c]) * (double(got[i * 4 + c]) - q[i * 4 + c]);
+        opposite += (double(got[i * 4 + c]) + q[i * 4 + c]) * (double(got[i * 4 + c]) + q[i * 4 + c]);
+      }
+      EXPECT_LE(std::sqrt(std::min(same, opposite)), bound) << "bits " << bits << " key " << i;  // q and -q: one rotation
+    }
+  }
+}
+
 // Filter 3: 2^e * m, exact in float for every e the spec allows.
 TEST(MeshoptFilters, ExponentialIsTwoToTheEtimesM) {
   std::vector<int32_t> in;
