@@ -28,7 +28,7 @@ struct Settings {
   double range_start = 0, range_end = 0;
   bool keep_times = false;          // with a range: keep source times instead of starting at 0
   std::vector<std::string> animations;  // names or indices to bake; empty: all
-  int quantize_bits = 0;            // 0, 8 or 16: rotations and weights as normalized integers
+  int quantize_bits = 0;            // 0, 8 or 16: rotations and weights as normalized integers; 32: --quantize float
   bool measure = false;             // compute max_deviation per channel (report, -v)
   // Key reduction (bake/reduce.h): the fewest keys within a world-space bound. Unset: a plain grid.
   std::optional<double> max_error;   // scene units, or a percentage of the rest-pose scene size

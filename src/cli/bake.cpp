@@ -332,7 +332,6 @@ void bake_file(const Flags& f, bake::Settings s, const Target& t, WriteOrder* or
   io::WriteOptions wo;
   wo.container = t.container;
   wo.compress_meshopt = f.compress == "meshopt";
-  wo.core_quantization = f.quantize.empty();  // chosen by --max-error: glTF 2.0 core allows them
   wo.generator = std::string("gltf-bake ") + GLTF_BAKE_VERSION;
   io::WriteResult written;
   {
@@ -444,7 +443,7 @@ void add_bake(CLI::App& app, int* exit_code) {
                 "Write the chosen curve at the source key times only (CUBICSPLINE for Hermite modes): no densification")
       ->group("Output");
   cmd->add_option("--quantize", f->quantize,
-                  "Store LINEAR/STEP rotations and weights as normalized 16- or 8-bit integers (KHR_mesh_quantization); "
+                  "Store LINEAR/STEP rotations and weights as normalized 16- or 8-bit integers (glTF 2.0 core, no extension); "
                   "float keeps them float (by default --max-error picks the narrowest encoding within its bound)")
       ->type_name("8|16|float")->group("Output");
   cmd->add_option("--max-error", f->max_error,

@@ -596,9 +596,8 @@ Renumbered renumber(const Document& doc, Json& out, const Json& accessors, const
 
 // Step 3, the new animations: kept samplers renumbered, new key data laid out, identical input
 // arrays shared (found by address, equal copies by content), so one timeline per animation is
-// written once. Sets *quantized when any output is stored as normalized integers.
-Json add_animations(const Document& doc, std::span<const AnimationOut> animations, Renumbered* r, Layout* layout,
-                    bool* quantized) {
+// written once. Normalized rotation and weights outputs need no extension: glTF 2.0 3.11 allows them.
+Json add_animations(const Document& doc, std::span<const AnimationOut> animations, Renumbered* r, Layout* layout) {
   const Json* source_anims = animations_of(doc);
   const size_t n_acc = r->accessor_map.size();
   auto remap_acc = [&](Json& v) {
@@ -654,7 +653,6 @@ Json add_animations(const Document& doc, std::span<const AnimationOut> animation
                                      reinterpret_cast<const uint8_t*>(shorts.data() + shorts.size()));
           data = layout->owned.back().data();
           bytes = layout->owned.back().size();
-          *quantized = true;
         } else {
           storage = Storage::Short;  // plain normalized shorts of the same values
         }
@@ -663,7 +661,6 @@ Json add_animations(const Document& doc, std::span<const AnimationOut> animation
         layout->owned.push_back(quantize(s.values, storage));
         data = layout->owned.back().data();
         bytes = layout->owned.back().size();
-        *quantized = *quantized || storage != Storage::Bool;  // bools are KHR_animation_pointer's, not quantization
       }
       const int64_t output =
           r->add_accessor(*layout, data, bytes, s.values.size() / size_t(s.width), s.width, storage, nullptr, nullptr);
@@ -778,14 +775,8 @@ void place_images(const Document& doc, Json& out, Renumbered* r, Layout* layout,
 // Step 5, the document: new arrays in (empty ones left out: glTF forbids them), extensions,
 // image URIs that keep resolving from the output's folder, the one buffer, the generator.
 // Returns the .bin file name for a .gltf with its buffer beside it.
-std::string finish_document(Json& out, Renumbered&& r, Json&& animations, bool quantized,
-                            const Layout& layout, const std::string& path, const WriteOptions& options) {
-  if (quantized && !options.core_quantization)
-    for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
-      Json& list = out[key];
-      if (!list.is_array()) list = Json::array();
-      if (std::find(list.begin(), list.end(), Json("KHR_mesh_quantization")) == list.end()) list.push_back("KHR_mesh_quantization");
-    }
+std::string finish_document(Json& out, Renumbered&& r, Json&& animations, const Layout& layout, const std::string& path,
+                            const WriteOptions& options) {
   auto set_or_erase = [&](const char* key, Json&& value) {
     if (value.empty()) {
       out.erase(key);
@@ -907,12 +898,11 @@ WriteResult write(const Document& doc, std::span<const AnimationOut> animations,
   const Liveness live = find_live(doc, out, animations, accessors, view_list, &result.notes);
   Layout layout;
   Renumbered r = renumber(doc, out, accessors, view_list, live, &layout, options.compress_meshopt, &result);
-  bool quantized = false;
-  Json new_animations = add_animations(doc, animations, &r, &layout, &quantized);
+  Json new_animations = add_animations(doc, animations, &r, &layout);
   const fs::path out_dir = absolute_dir(path == "-" ? "." : fs::absolute(path).parent_path().string());
   std::vector<ImageCopy> copies;
   place_images(doc, out, &r, &layout, options, out_dir, &copies, &result.notes);
-  const std::string bin_name = finish_document(out, std::move(r), std::move(new_animations), quantized, layout, path, options);
+  const std::string bin_name = finish_document(out, std::move(r), std::move(new_animations), layout, path, options);
 
   std::string text;
   try {

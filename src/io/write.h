@@ -52,9 +52,6 @@ struct WriteOptions {
   // New animation data (key times and values) as EXT_meshopt_compression bufferViews (ATTRIBUTES
   // mode) with a fallback buffer that holds no data, so the extension becomes required.
   bool compress_meshopt = false;
-  // Normalized rotation and weights outputs without KHR_mesh_quantization in extensionsRequired:
-  // glTF 2.0 core allows them for animation samplers (bake --max-error's chosen encodings).
-  bool core_quantization = false;
   std::string generator;  // asset.generator, e.g. "gltf-bake 0.1.0"
 };
 

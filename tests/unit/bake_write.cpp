@@ -228,9 +228,9 @@ TEST(Write, QuantizedRotationsAreNormalizedShorts) {
   const io::Json& acc = back.json["accessors"][back.json["animations"][0]["samplers"][0]["output"].get<int>()];
   EXPECT_EQ(acc["componentType"], 5122);
   EXPECT_EQ(acc["normalized"], true);
-  EXPECT_NE(std::find(back.json["extensionsRequired"].begin(), back.json["extensionsRequired"].end(),
-                      io::Json("KHR_mesh_quantization")),
-            back.json["extensionsRequired"].end());
+  // glTF 2.0 3.11 allows normalized rotation outputs: no extension is declared for them.
+  EXPECT_FALSE(back.json.contains("extensionsRequired"));
+  EXPECT_FALSE(back.json.contains("extensionsUsed"));
   std::vector<float> decoded = io::read_accessor_floats(back, back.json["animations"][0]["samplers"][0]["output"].get<int>());
   for (size_t i = 0; i < q.size(); ++i) EXPECT_NEAR(decoded[i], q[i], 0.5 / 32767 + 1e-7);
 }
