@@ -150,13 +150,14 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-// The mesh drawn once as the sheet draws its middle tile: the sheet's camera (bounds over every
-// frame) and key light, posed at that tile's time and uploaded beforehand; a draw is begin_tile
-// (clear and state) and draw_primitive, then glFinish waits for the rasterizer threads.
+// The mesh drawn once as the sheet draws a tile: the sheet's camera (bounds over every frame) and
+// key light, posed at each tile's time and uploaded beforehand, one model per time (so the bare
+// draws cover the same triangles as the sheet's 16 tiles, not the middle pose 16 times); a draw
+// is begin_tile (clear and state) and draw_primitive, then glFinish waits for the rasterizer.
 struct BareDraw {
   render::Context context;
   render::Renderer renderer;
-  render::GpuModel gpu;
+  std::vector<render::GpuModel> gpus;  // per tile time
   render::View view;
   std::string error;
 
@@ -175,24 +176,27 @@ struct BareDraw {
     const glm::mat4 inv = glm::inverse(f.view);  // as render/job.cpp's key_light
     view = {f.view, f.projection,
             glm::normalize(-0.45f * glm::vec3(inv[0]) + 0.75f * glm::vec3(inv[1]) + 0.5f * glm::vec3(inv[2]))};
-    render::Posed posed;
-    render::pose_instances(s.rig, s.meshes, instances, poses[times.size() / 2], &posed);
     if (!(error = render::create_context(&context)).empty()) return;
     if (!(error = render::create_renderer(kTile, kTile, 1, 1, &renderer)).empty()) return;
-    if (!(error = render::upload_model(s.meshes, &gpu)).empty()) return;
-    render::upload_posed(gpu.prims[0], posed[0]);
-    draw();  // llvmpipe compiles its shader variants on the first draw
+    gpus.resize(times.size());
+    for (size_t i = 0; i < times.size(); ++i) {
+      render::Posed posed;
+      render::pose_instances(s.rig, s.meshes, instances, poses[i], &posed);
+      if (!(error = render::upload_model(s.meshes, &gpus[i])).empty()) return;
+      render::upload_posed(gpus[i].prims[0], posed[0]);
+    }
+    draw(0);  // llvmpipe compiles its shader variants on the first draw
   }
   ~BareDraw() {
     if (!context.handle) return;
     render::make_current(context);
-    render::destroy_model(gpu);
+    for (render::GpuModel& g : gpus) render::destroy_model(g);
     if (renderer.program) render::destroy_renderer(renderer);
     render::destroy_context(context);
   }
-  void draw(bool wait = true) {
+  void draw(size_t tile, bool wait = true) {
     render::begin_tile(renderer, view, glm::vec4(1.0f));
-    render::draw_primitive(renderer, scene().meshes, gpu, 0, false, 1.0f);
+    render::draw_primitive(renderer, scene().meshes, gpus[tile % gpus.size()], 0, false, 1.0f);
     if (wait) glFinish();
     else glFlush();
   }
@@ -239,11 +243,11 @@ void BM_SheetVsBareDraw(benchmark::State& state) {
     }
     render::make_current(bare.context);
     w0 = wall_seconds(), c0 = cpu_seconds();
-    for (int i = 0; i < kTiles; ++i) bare.draw();
+    for (int i = 0; i < kTiles; ++i) bare.draw(size_t(i));
     bare_wall.push_back((wall_seconds() - w0) / kTiles);
     bare_cpu.push_back((cpu_seconds() - c0) / kTiles);
     w0 = wall_seconds();
-    for (int i = 0; i < kTiles; ++i) bare.draw(false);
+    for (int i = 0; i < kTiles; ++i) bare.draw(size_t(i), false);
     glFinish();
     piped_wall.push_back((wall_seconds() - w0) / kTiles);
   }
@@ -272,7 +276,8 @@ void BM_BareDraw(benchmark::State& state) {
     state.SkipWithError(bare.error.c_str());
     return;
   }
-  for (auto _ : state) bare.draw();
+  size_t tile = 0;
+  for (auto _ : state) bare.draw(tile++);
 }
 BENCHMARK(BM_BareDraw)->Unit(benchmark::kMillisecond)->UseRealTime();
 
