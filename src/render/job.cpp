@@ -86,7 +86,8 @@ Rgba text_color(Rgba bg) {
 }
 
 
-// Tiles drawn per atlas pass: 2 Mpx, 64 MB of 4x multisampled colour and depth on llvmpipe.
+// Tiles drawn per atlas pass: 2 Mpx, 8 MB resolved (the multisampled targets they are drawn in
+// before their resolve have their own bound, kTargetBytes in render/draw.cpp).
 constexpr size_t kAtlasPixels = size_t(1) << 21;
 
 // What one subject shows at the tile times.
