@@ -245,6 +245,15 @@ void OutputFile::write(const void* data, size_t size) {
     size -= size_t(n);
     bytes += uint64_t(n);
   }
+#ifdef __linux__
+  // Start the disk writing each few MiB as they are written (it does not wait), so that sync()
+  // finds most of the file on its way and waits for the rest only.
+  constexpr uint64_t kKick = 2u << 20;
+  if (!in_place && bytes - flushing >= kKick) {
+    ::sync_file_range(fd, off64_t(flushing), off64_t(bytes - flushing), SYNC_FILE_RANGE_WRITE);
+    flushing = bytes;
+  }
+#endif
 }
 
 void OutputFile::fill(size_t n, char c) {
@@ -259,7 +268,8 @@ void OutputFile::fill(size_t n, char c) {
 
 void OutputFile::sync() {
   if (in_place) return;
-  if (::fsync(fd) != 0) fail(path, "", "fsync failed: " + errno_text());
+  // fdatasync: the data and what reading it back needs (its size, its blocks), not timestamps.
+  if (::fdatasync(fd) != 0) fail(path, "", "fsync failed: " + errno_text());
 }
 
 void OutputFile::commit() {

@@ -49,6 +49,7 @@ struct OutputFile {
   int fd = -1;
   bool in_place = false;  // Device, Socket or Descriptor: no temporary, no rename
   uint64_t bytes = 0;     // written so far
+  uint64_t flushing = 0;  // Replace: bytes whose writeback has been started (see write())
 
   // group: where commit() puts the finished temporary; null = the group of the innermost
   // DeferCommits on this thread, else commit() renames at once. Throws io::Error naming path.
