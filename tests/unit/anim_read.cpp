@@ -171,3 +171,42 @@ TEST(Animation, OutlineReadsTimesOnlyOncePerAccessor) {
   EXPECT_TRUE(o[1].channels.empty());
   EXPECT_FALSE(o[1].has_times);
 }
+
+// Channels whose samplers share one input accessor (a clip's timeline, as exporters write it)
+// each get those times, decoded and checked once; a bad shared timeline is reported for every
+// channel that uses it, as when each decoded its own.
+TEST(Animation, SharedTimesReachEveryChannelAndTheirProblemsToo) {
+  std::vector<uint8_t> bin;
+  for (float t : {0.0f, 0.25f, 1.0f}) put(bin, t);                            // accessor 0: good times
+  for (float t : {0.0f, std::nanf(""), 1.0f}) put(bin, t);                    // accessor 1: a NaN time
+  for (int i = 0; i < 9; ++i) put(bin, float(i));                             // accessor 2: 3 vec3
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.6f, 0.f, 0.8f, 1.f, 0.f, 0.f, 0.f}) put(bin, v);  // accessor 3: 3 quats
+  Json j;
+  j["nodes"] = Json::array({Json::object(), Json::object(), Json::object()});
+  j["bufferViews"] = Json::array({{{"buffer", 0}, {"byteLength", 12}}, {{"buffer", 0}, {"byteOffset", 12}, {"byteLength", 12}},
+                                  {{"buffer", 0}, {"byteOffset", 24}, {"byteLength", 36}},
+                                  {{"buffer", 0}, {"byteOffset", 60}, {"byteLength", 48}}});
+  j["accessors"] = Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "SCALAR"}},
+                                {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "SCALAR"}},
+                                {{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+                                {{"bufferView", 3}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}}});
+  j["animations"] = Json::array(
+      {{{"samplers", Json::array({{{"input", 0}, {"output", 2}}, {{"input", 0}, {"output", 3}}, {{"input", 1}, {"output", 2}}})},
+        {"channels", Json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}},
+                                  {{"sampler", 2}, {"target", {{"node", 1}, {"path", "translation"}}}},
+                                  {{"sampler", 1}, {"target", {{"node", 0}, {"path", "rotation"}}}},
+                                  {{"sampler", 2}, {"target", {{"node", 2}, {"path", "scale"}}}},
+                                  {{"sampler", 0}, {"target", {{"node", 1}, {"path", "scale"}}}}})}}});
+  anim::Animations a = anim::read_animations(io::load(write_gltf("shared_times", j, bin)));
+  ASSERT_EQ(a.problems.size(), 2u);
+  EXPECT_NE(a.problems[0].message.find("channels[1]: key time 1 is not finite"), std::string::npos) << a.problems[0].message;
+  EXPECT_NE(a.problems[1].message.find("channels[3]: key time 1 is not finite"), std::string::npos) << a.problems[1].message;
+  const std::vector<anim::Track>& t = a.clips[0].tracks;
+  ASSERT_EQ(t.size(), 3u);
+  for (const anim::Track& track : t) EXPECT_EQ(track.times, (std::vector<float>{0.0f, 0.25f, 1.0f}));
+  EXPECT_EQ(t[0].channel, 0);
+  EXPECT_EQ(t[1].channel, 2);
+  EXPECT_EQ(t[2].channel, 4);
+  EXPECT_EQ(t[1].values, (std::vector<float>{0.f, 0.f, 0.f, 1.f, 0.f, 0.6f, 0.f, 0.8f, 1.f, 0.f, 0.f, 0.f}));
+  EXPECT_EQ(t[2].values, (std::vector<float>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
+}
