@@ -1112,8 +1112,11 @@ void run_pass(const ReduceJob& job, double fraction) {
     if (node_error[n] > r.max_error) r.max_error = node_error[n], r.worst_node = int(n);
 }
 
-// The shares of the bound tried for rounding (0: float); the smallest file that holds is kept.
-constexpr double kFractions[] = {0, 0.5, 0.9};
+// The shares of the bound tried for rounding; the smallest file that holds is kept. All-float
+// (share 0) is tried only when neither holds: a channel that rounding cannot afford stays float
+// inside a quantized pass anyway, and halving the budget costs smooth keys about sqrt(2) more of
+// them (linear error ~ h^2) at half the bytes or less, so float wins only where nothing else holds.
+constexpr double kFractions[] = {0.5, 0.9, 0};
 
 }  // namespace
 
@@ -1136,6 +1139,7 @@ bool ReduceJob::run() const {
   ReduceResult best_result;
   size_t best_bytes = 0;
   for (double f : kFractions) {
+    if (f == 0 && !best.empty() && best_result.held) break;
     run_pass(*this, f);
     const size_t bytes = written_bytes(channels);
     if (!best.empty() && (best_result.held > result->held || (best_result.held == result->held && bytes >= best_bytes))) continue;
