@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <iterator>
+#include <vector>
 
 #include "bake/grid.h"
 
@@ -85,6 +88,67 @@ TEST(Grid, KeyGridAddsTheCutPoints) {
   bake::Grid shifted = bake::key_grid(keys, 0.5, 2, 0.5);
   std::vector<float> expected_shifted{0, 0.5f, 1.5f};
   EXPECT_EQ(shifted.times, expected_shifted);
+}
+
+// key_rate against its contract read literally: the first listed rate for which every key's
+// t * rate lies within 0.01 of an integer (std::round, one key at a time), 0 below two keys.
+int key_rate_by_definition(const std::vector<float>& times) {
+  if (times.size() < 2) return 0;
+  for (int fps : {24, 25, 30, 48, 50, 60, 90, 100, 120, 240}) {
+    bool fits = true;
+    for (float t : times) fits = fits && std::fabs(double(t) * fps - std::round(double(t) * fps)) <= 0.01;
+    if (fits) return fps;
+  }
+  return 0;
+}
+
+std::vector<float> frames(int count, double fps, double offset_frames = 0) {
+  std::vector<float> t;
+  for (int k = 0; k < count; ++k) t.push_back(float((k + offset_frames) / fps));
+  return t;
+}
+
+TEST(KeyRate, CommonRatesAndTheirMultiples) {
+  EXPECT_EQ(bake::key_rate(frames(600, 24)), 24);
+  EXPECT_EQ(bake::key_rate(frames(600, 30)), 30);
+  EXPECT_EQ(bake::key_rate(frames(600, 60)), 60);      // odd sixtieths are on no 30 fps frame
+  EXPECT_EQ(bake::key_rate(frames(600, 24, 0.5)), 48);  // half-frame keys of 24 fps
+  EXPECT_EQ(bake::key_rate(frames(600, 37.5)), 0);      // BrainStem's rate is on no listed grid
+  EXPECT_EQ(bake::key_rate(frames(1, 24)), 0);
+  EXPECT_EQ(bake::key_rate({}), 0);
+}
+
+TEST(KeyRate, ExportersRoundingToFourDecimalsStillFit) {
+  std::vector<float> t;
+  for (int k = 0; k < 500; ++k) t.push_back(float(std::round(k / 24.0 * 1e4) / 1e4));
+  EXPECT_EQ(bake::key_rate(t), 24);
+}
+
+TEST(KeyRate, AKeyOffTheGridLateInALongClipIsSeen) {
+  // The fast path checks blocks of keys; one key off the 24 fps grid after thousands on it must
+  // still rule 24 (and every rate up to 240, whose grid it also misses) out.
+  std::vector<float> t = frames(5000, 24);
+  t[4321] += float(0.37 / 24);  // 3.7 frames of 240 fps: on no listed grid
+  EXPECT_EQ(bake::key_rate(t), 0);
+  EXPECT_EQ(bake::key_rate(t), key_rate_by_definition(t));
+}
+
+TEST(KeyRate, AgreesWithTheDefinitionOnRandomTimelines) {
+  // Grids of every listed rate and some others, offsets, jitter near the 0.01-frame tolerance,
+  // times past 2^52 / rate (where every double is an integer), odd lengths.
+  uint64_t state = 0x9e3779b97f4a7c15u;
+  auto next = [&] { state ^= state << 13, state ^= state >> 7, state ^= state << 17; return state; };
+  auto uniform = [&] { return double(next() >> 11) / double(uint64_t(1) << 53); };
+  const double rates[] = {24, 25, 30, 48, 50, 60, 90, 100, 120, 240, 37.5, 29.97, 1000};
+  for (int run = 0; run < 4000; ++run) {
+    const double fps = rates[next() % std::size(rates)];
+    const int n = 2 + int(next() % 700);
+    const double start = (next() % 4 == 0) ? std::ldexp(1.0, 40 + int(next() % 20)) : double(next() % 100);
+    const double jitter = (next() % 3 == 0) ? 0.02 * uniform() : 0;
+    std::vector<float> t;
+    for (int k = 0; k < n; ++k) t.push_back(float((start + k + jitter * (uniform() - 0.5)) / fps));
+    EXPECT_EQ(bake::key_rate(t), key_rate_by_definition(t)) << "run " << run << " fps " << fps << " n " << n;
+  }
 }
 
 }  // namespace
