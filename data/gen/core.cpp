@@ -493,6 +493,56 @@ void write_bytes(const fs::path& path, const void* data, size_t size) {
 
 void write_text(const fs::path& path, const std::string& text) { write_bytes(path, text.data(), text.size()); }
 
+namespace {
+
+uint32_t crc32(const uint8_t* p, size_t n) {  // ISO 3309, as PNG chunks use
+  uint32_t crc = 0xFFFFFFFFu;
+  for (size_t i = 0; i < n; ++i) {
+    crc ^= p[i];
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+void put_be32(std::vector<uint8_t>& b, uint32_t v) {
+  for (int s = 24; s >= 0; s -= 8) b.push_back(uint8_t(v >> s));
+}
+
+void png_chunk(std::vector<uint8_t>& png, const char* type, const std::vector<uint8_t>& data) {
+  put_be32(png, uint32_t(data.size()));
+  std::vector<uint8_t> body(type, type + 4);
+  body.insert(body.end(), data.begin(), data.end());
+  png.insert(png.end(), body.begin(), body.end());
+  put_be32(png, crc32(body.data(), body.size()));
+}
+
+}  // namespace
+
+// A PNG of 8-bit RGB pixels (ISO/IEC 15948: signature, IHDR, IDAT holding a zlib stream of one
+// stored block, IEND), made here so an image's bytes are known exactly: small test images only.
+std::vector<uint8_t> rgb_png(int width, int height, const std::vector<uint8_t>& rgb) {
+  std::vector<uint8_t> raw;  // per row: filter byte 0, then RGB
+  for (int y = 0; y < height; ++y) {
+    raw.push_back(0);
+    raw.insert(raw.end(), rgb.begin() + size_t(y) * width * 3, rgb.begin() + size_t(y + 1) * width * 3);
+  }
+  std::vector<uint8_t> z = {0x78, 0x01, 0x01};  // zlib header, one final stored block (< 64 KiB)
+  z.insert(z.end(), {uint8_t(raw.size()), uint8_t(raw.size() >> 8), uint8_t(~raw.size()), uint8_t(~raw.size() >> 8)});
+  z.insert(z.end(), raw.begin(), raw.end());
+  uint32_t s1 = 1, s2 = 0;  // Adler-32 (RFC 1950)
+  for (uint8_t c : raw) s1 = (s1 + c) % 65521, s2 = (s2 + s1) % 65521;
+  put_be32(z, (s2 << 16) | s1);
+  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  std::vector<uint8_t> ihdr;
+  put_be32(ihdr, uint32_t(width));
+  put_be32(ihdr, uint32_t(height));
+  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // 8-bit RGB, deflate, adaptive filter, no interlace
+  png_chunk(png, "IHDR", ihdr);
+  png_chunk(png, "IDAT", z);
+  png_chunk(png, "IEND", {});
+  return png;
+}
+
 // Objects one key per line, arrays of plain values on one line: readable in a diff and far
 // shorter than one number per line.
 static void pretty_to(const Json& j, int depth, std::string& out) {

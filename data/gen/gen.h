@@ -153,6 +153,7 @@ std::string percent_encode(const std::string& utf8);
 
 void write_bytes(const fs::path& path, const void* data, size_t size);
 void write_text(const fs::path& path, const std::string& text);
+std::vector<uint8_t> rgb_png(int width, int height, const std::vector<uint8_t>& rgb);  // rows top first
 std::string pretty(const Json& j);  // the .gltf text layout: 1-space indent, newline at end
 
 // folder/stem.gltf + folder/bin_name, uri = percent_encode(bin_name)

@@ -227,59 +227,17 @@ Asset cubic_scene(Json& anims) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// A 4x4 RGB checker as a PNG (ISO/IEC 15948: signature, IHDR, IDAT holding a zlib stream of one
-// stored block, IEND), made here so the image's bytes are known exactly.
-
-uint32_t crc32(const uint8_t* p, size_t n, uint32_t crc = 0) {
-  crc = ~crc;
-  for (size_t i = 0; i < n; ++i) {
-    crc ^= p[i];
-    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
-}
-
-void put_be32(std::vector<uint8_t>& b, uint32_t v) {
-  for (int s = 24; s >= 0; s -= 8) b.push_back(uint8_t(v >> s));
-}
-
-void png_chunk(std::vector<uint8_t>& png, const char* type, const std::vector<uint8_t>& data) {
-  put_be32(png, uint32_t(data.size()));
-  std::vector<uint8_t> body(type, type + 4);
-  body.insert(body.end(), data.begin(), data.end());
-  png.insert(png.end(), body.begin(), body.end());
-  put_be32(png, crc32(body.data(), body.size()));
-}
+// A 4x4 RGB checker as a PNG.
 
 std::vector<uint8_t> checker_png() {
   const int size = 4;
-  std::vector<uint8_t> raw;  // per row: filter byte 0, then RGB
-  for (int y = 0; y < size; ++y) {
-    raw.push_back(0);
+  std::vector<uint8_t> rgb;
+  for (int y = 0; y < size; ++y)
     for (int x = 0; x < size; ++x) {
       bool dark = (x + y) % 2;
-      raw.insert(raw.end(), {uint8_t(dark ? 40 : 230), uint8_t(dark ? 60 : 200), uint8_t(dark ? 160 : 40)});
+      rgb.insert(rgb.end(), {uint8_t(dark ? 40 : 230), uint8_t(dark ? 60 : 200), uint8_t(dark ? 160 : 40)});
     }
-  }
-  std::vector<uint8_t> z = {0x78, 0x01, 0x01};  // zlib header, final stored block
-  z.push_back(uint8_t(raw.size()));
-  z.push_back(uint8_t(raw.size() >> 8));
-  z.push_back(uint8_t(~raw.size()));
-  z.push_back(uint8_t(~raw.size() >> 8));
-  z.insert(z.end(), raw.begin(), raw.end());
-  uint32_t s1 = 1, s2 = 0;  // Adler-32 (RFC 1950)
-  for (uint8_t c : raw) s1 = (s1 + c) % 65521, s2 = (s2 + s1) % 65521;
-  put_be32(z, (s2 << 16) | s1);
-
-  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  std::vector<uint8_t> ihdr;
-  put_be32(ihdr, size);
-  put_be32(ihdr, size);
-  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});  // 8-bit RGB, deflate, adaptive filter, no interlace
-  png_chunk(png, "IHDR", ihdr);
-  png_chunk(png, "IDAT", z);
-  png_chunk(png, "IEND", {});
-  return png;
+  return rgb_png(size, size, rgb);
 }
 
 // A textured box moving along x; the image is a file beside the .gltf.

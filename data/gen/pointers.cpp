@@ -307,46 +307,6 @@ Asset shine_scene() {
   return a;
 }
 
-// A PNG of 8-bit RGB pixels, stored (uncompressed) deflate: small test images only.
-std::vector<uint8_t> rgb_png(int width, int height, const std::vector<uint8_t>& rgb) {
-  auto be32 = [](std::vector<uint8_t>& b, uint32_t v) {
-    const uint8_t bytes[4] = {uint8_t(v >> 24), uint8_t(v >> 16), uint8_t(v >> 8), uint8_t(v)};
-    b.insert(b.end(), bytes, bytes + 4);
-  };
-  auto chunk = [&](std::vector<uint8_t>& png, const char* type, const std::vector<uint8_t>& data) {
-    be32(png, uint32_t(data.size()));
-    std::vector<uint8_t> body(type, type + 4);
-    body.insert(body.end(), data.begin(), data.end());
-    uint32_t crc = 0xFFFFFFFFu;  // CRC-32 (ISO 3309), as PNG chunks use
-    for (uint8_t c : body) {
-      crc ^= c;
-      for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    png.insert(png.end(), body.begin(), body.end());
-    be32(png, ~crc);
-  };
-  std::vector<uint8_t> raw;  // per row: filter byte 0, then RGB
-  for (int y = 0; y < height; ++y) {
-    raw.push_back(0);
-    raw.insert(raw.end(), rgb.begin() + size_t(y) * width * 3, rgb.begin() + size_t(y + 1) * width * 3);
-  }
-  std::vector<uint8_t> z = {0x78, 0x01, 0x01};  // zlib header, one final stored block (< 64 KiB)
-  z.insert(z.end(), {uint8_t(raw.size()), uint8_t(raw.size() >> 8), uint8_t(~raw.size()), uint8_t(~raw.size() >> 8)});
-  z.insert(z.end(), raw.begin(), raw.end());
-  uint32_t s1 = 1, s2 = 0;  // Adler-32 (RFC 1950)
-  for (uint8_t c : raw) s1 = (s1 + c) % 65521, s2 = (s2 + s1) % 65521;
-  be32(z, (s2 << 16) | s1);
-  std::vector<uint8_t> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  const uint32_t w = uint32_t(width), h = uint32_t(height);
-  const std::vector<uint8_t> ihdr = {uint8_t(w >> 24), uint8_t(w >> 16), uint8_t(w >> 8), uint8_t(w),
-                                     uint8_t(h >> 24), uint8_t(h >> 16), uint8_t(h >> 8), uint8_t(h),
-                                     8, 2, 0, 0, 0};  // 8-bit RGB, deflate, adaptive filter, no interlace
-  chunk(png, "IHDR", ihdr);
-  chunk(png, "IDAT", z);
-  chunk(png, "IEND", {});
-  return png;
-}
-
 // Texture transforms and lenses: a 2 x 1 texture, red texel then blue (NEAREST, REPEAT), on
 // slab A (unlit base colour, at the origin) and as slab B's emissive texture (black metal,
 // emissive 1, TEXCOORD_1, at x = 10). Cameras: 0 orthographic xmag = ymag = 0.5 at (0, 0, 5)

@@ -95,22 +95,6 @@ void main() {
 }
 )";
 
-std::string compile(GLenum kind, const char* source, GLuint* out) {
-  GLuint s = glCreateShader(kind);
-  glShaderSource(s, 1, &source, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {};
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    glDeleteShader(s);
-    return std::string("shader compile failed: ") + log;
-  }
-  *out = s;
-  return "";
-}
-
 std::string gl_error(const char* where) {
   GLenum e = glGetError();
   if (e == GL_NO_ERROR) return "";
@@ -267,22 +251,7 @@ std::string make_framebuffers(Renderer* r) {
 }
 
 std::string make_program(Renderer* r) {
-  GLuint vs = 0, fs = 0;
-  if (std::string e = compile(GL_VERTEX_SHADER, kVertex, &vs); !e.empty()) return e;
-  if (std::string e = compile(GL_FRAGMENT_SHADER, kFragment, &fs); !e.empty()) return glDeleteShader(vs), e;
-  r->program = glCreateProgram();
-  glAttachShader(r->program, vs);
-  glAttachShader(r->program, fs);
-  glLinkProgram(r->program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint ok = 0;
-  glGetProgramiv(r->program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048] = {};
-    glGetProgramInfoLog(r->program, sizeof log, nullptr, log);
-    return std::string("shader link failed: ") + log;
-  }
+  if (std::string e = link_program(kVertex, kFragment, &r->program); !e.empty()) return e;
   auto at = [&](const char* name) { return glGetUniformLocation(r->program, name); };
   r->u = {at("u_view_projection"), at("u_light"), at("u_texture"), at("u_point_size"), at("u_base_color"),
           at("u_alpha_mode"),      at("u_cutoff"), at("u_lit"),    at("u_shade")};

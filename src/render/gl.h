@@ -86,6 +86,13 @@ GB_GL_FUNCTIONS(GB_GL_DECLARE)
 #undef GB_GL_DECLARE
 }  // namespace render::gl
 
+#include <string>
+
+namespace render {
+// Compiles and links a vertex and a fragment shader into *program. Returns "" or the GL log.
+std::string link_program(const char* vertex, const char* fragment, GLuint* program);
+}  // namespace render
+
 #define glActiveTexture render::gl::glActiveTexture
 #define glAttachShader render::gl::glAttachShader
 #define glBindBuffer render::gl::glBindBuffer

@@ -35,38 +35,11 @@ void main() {
 }
 )";
 
-GLuint shader(GLenum kind, const std::string& source, std::string* error) {
-  const GLuint s = glCreateShader(kind);
-  const char* text = source.c_str();
-  glShaderSource(s, 1, &text, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[1024] = {};
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    *error = std::string("resolve shader compile failed: ") + log;
-  }
-  return s;
-}
-
 }  // namespace
 
 std::string make_resolve(int samples, Resolve* out) {
-  std::string error;
-  const GLuint vs = shader(GL_VERTEX_SHADER, kResolveVertex, &error);
-  const GLuint fs = shader(GL_FRAGMENT_SHADER,
-                           "#version 330 core\n#define SAMPLES " + std::to_string(samples) + "\n" + kResolveFragment, &error);
-  out->program = glCreateProgram();
-  glAttachShader(out->program, vs);
-  glAttachShader(out->program, fs);
-  if (error.empty()) glLinkProgram(out->program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  if (!error.empty()) return error;
-  GLint ok = 0;
-  glGetProgramiv(out->program, GL_LINK_STATUS, &ok);
-  if (!ok) return "resolve program link failed";
+  const std::string fragment = "#version 330 core\n#define SAMPLES " + std::to_string(samples) + "\n" + kResolveFragment;
+  if (std::string e = link_program(kResolveVertex, fragment.c_str(), &out->program); !e.empty()) return "resolve " + e;
   out->origin = glGetUniformLocation(out->program, "u_origin");
   glUseProgram(out->program);
   glUniform1i(glGetUniformLocation(out->program, "u_tile"), 0);
