@@ -487,43 +487,15 @@ void play_own_keys(anim::Path path, Settings* out) {
   out->curves.loop_period = 0;
 }
 
-}  // namespace
-
-const Settings& clip_track(anim::Track* track, const Plan& plan, const Settings& s, const io::Document& d,
-                           const std::string& cplace, ClipEdit* edit, std::optional<Settings>* own) {
+// yaw and/or loop-blend: the track replaced by dense keys of its curve (the clip's frames and its
+// own keys inside it) with the yaw taken out and the loop's ends blended; false when there are
+// fewer than two such times (the track stays as it is).
+bool densify(anim::Track* track, const interp::Curve& curve, const Plan& plan, const Settings& s, const io::Document& d,
+             const std::string& cplace, bool yaw, bool blend, ClipEdit* edit) {
   const std::string file = io::display_name(d);
-  const Settings& out = s;
   const ClipSettings& c = s.clip;
-  const bool root = c.root_motion != RootMotion::Keep && track->node == plan.clip.root;  // node pointers resolve to their node and path
-  const bool travel = root && track->path == anim::Path::Translation;
-  const bool yaw = root && c.root_motion == RootMotion::InPlaceYaw && track->path == anim::Path::Rotation && track->width == 4;
-  bool blend = c.loop_blend > 0 && track->key_count() > 0;
-  if (!travel && !yaw && !blend) return out;
-  edit->mode = interp::mode_name(anim::resolve_mode(*track, s.curves));
-  if (track->path == anim::Path::Rotation && edit->mode == "linear") edit->mode = "slerp";
-  edit->source_interpolation = io::interpolation_name(track->interpolation);
-  edit->source_keys = track->key_count();
-  interp::Curve curve;
-  if (std::string why = source_curve(*track, s, &curve); !why.empty()) return out;  // the bake's own curve says why
-  if (travel) {
-    remove_travel(track, plan, s, curve, edit);
-    if (plan.clip.parent_animated) edit->note = "root motion: the root's parents are animated; their rest pose sets the ground plane";
-    if (!yaw && !blend) return out;
-    source_curve(*track, s, &curve);
-  }
   const bool step = curve.mode == interp::Mode::Step;
-  if (blend && step) {
-    edit->note += std::string(edit->note.empty() ? "" : "; ") + "loop-blend: a step track is not blended";
-    blend = false;
-  }
-  if (blend && anim::loops(*track, s.curves) && curve.loop && interp::curve_start(curve) == plan.start &&
-      interp::curve_end(curve) == plan.end) {
-    edit->gap = edit->slope_gap = 0;  // the track loops over the clip already
-    blend = false;
-  }
-  if (!yaw && !blend) return out;
-
-  // Dense samples: the frames of the clip and the track's own keys inside it, as float times.
+  // The frames of the clip and the track's own keys inside it, as float times.
   // They count against the document's memory bound (times, values, two tangents, scratch).
   const double samples = frame_count(plan.start, plan.end, s.fps) + double(track->key_count());
   if (!(samples < 1e12) || !io::spend(d, uint64_t(samples * (24 + 16 * double(track->width)))))
@@ -531,7 +503,7 @@ const Settings& clip_track(anim::Track* track, const Plan& plan, const Settings&
                                " bytes: lower --fps or cut a shorter clip");
   const Grid knots = merge_grids(make_grid(plan.start, plan.end, s.fps), key_grid(track->times, plan.start, plan.end));
   std::vector<double> at(knots.times.begin(), knots.times.end());
-  if (at.size() < 2) return out;
+  if (at.size() < 2) return false;
   std::vector<float> values, in, outs;
   sample(curve, at, &values, &in, &outs);
   const bool rotation = track->path == anim::Path::Rotation && track->width == 4;
@@ -566,6 +538,44 @@ const Settings& clip_track(anim::Track* track, const Plan& plan, const Settings&
   track->out_tangents = step ? std::vector<float>{} : std::move(outs);
   track->interpolation = step ? Interpolation::Step : Interpolation::CubicSpline;
   edit->dense = true;
+  return true;
+}
+
+}  // namespace
+
+const Settings& clip_track(anim::Track* track, const Plan& plan, const Settings& s, const io::Document& d,
+                           const std::string& cplace, ClipEdit* edit, std::optional<Settings>* own) {
+  const Settings& out = s;
+  const ClipSettings& c = s.clip;
+  const bool root = c.root_motion != RootMotion::Keep && track->node == plan.clip.root;  // node pointers resolve to their node and path
+  const bool travel = root && track->path == anim::Path::Translation;
+  const bool yaw = root && c.root_motion == RootMotion::InPlaceYaw && track->path == anim::Path::Rotation && track->width == 4;
+  bool blend = c.loop_blend > 0 && track->key_count() > 0;
+  if (!travel && !yaw && !blend) return out;
+  edit->mode = interp::mode_name(anim::resolve_mode(*track, s.curves));
+  if (track->path == anim::Path::Rotation && edit->mode == "linear") edit->mode = "slerp";
+  edit->source_interpolation = io::interpolation_name(track->interpolation);
+  edit->source_keys = track->key_count();
+  interp::Curve curve;
+  if (std::string why = source_curve(*track, s, &curve); !why.empty()) return out;  // the bake's own curve says why
+  if (travel) {
+    remove_travel(track, plan, s, curve, edit);
+    if (plan.clip.parent_animated) edit->note = "root motion: the root's parents are animated; their rest pose sets the ground plane";
+    if (!yaw && !blend) return out;
+    source_curve(*track, s, &curve);
+  }
+  const bool step = curve.mode == interp::Mode::Step;
+  if (blend && step) {
+    edit->note += std::string(edit->note.empty() ? "" : "; ") + "loop-blend: a step track is not blended";
+    blend = false;
+  }
+  if (blend && anim::loops(*track, s.curves) && curve.loop && interp::curve_start(curve) == plan.start &&
+      interp::curve_end(curve) == plan.end) {
+    edit->gap = edit->slope_gap = 0;  // the track loops over the clip already
+    blend = false;
+  }
+  if (!yaw && !blend) return out;
+  if (!densify(track, curve, plan, s, d, cplace, yaw, blend, edit)) return out;
   own->emplace(s);
   play_own_keys(track->path, &**own);
   return **own;

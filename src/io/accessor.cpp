@@ -137,102 +137,123 @@ int accessor_component_type(const Document& doc, int accessor, bool* normalized)
 
 namespace {
 
-// Validation and decoding share one path, so what check_accessor accepts is exactly what
-// read_accessor_floats can read; check_only stops before anything is allocated.
-std::vector<float> decode_accessor(const Document& doc, int accessor, bool check_only) {
-  std::string place = "accessors[" + std::to_string(accessor) + "]";
-  const Json& a = accessor_json(doc, accessor, place);
-  Layout l = layout(doc, a, place);
-  const uint64_t csize = component_size(l.component_type);
-  const uint64_t elem = csize * l.components;
+// Where an accessor's elements and its sparse substitutes lie, every range checked against its
+// bufferViews: what decoding reads needs no further check.
+struct Located {
+  Layout l;
+  uint64_t elem = 0;                // bytes per element
+  uint64_t stride = 0;              // bytes from one element to the next
+  const uint8_t* base = nullptr;    // the first element; null without a bufferView (all zeros)
+  uint64_t sparse_count = 0;        // 0: not sparse
+  int idx_type = 0;
+  const uint8_t* indices = nullptr;  // sparse_count indices of idx_type
+  const uint8_t* values = nullptr;   // sparse_count packed elements
+};
 
-  // Validate every range first: nothing is allocated for a count the bytes cannot back.
-  View view;
-  uint64_t offset = get_uint(a, "byteOffset", display_name(doc), place, false);
-  uint64_t stride = elem;
-  const Json* bv = member(a, "bufferView");
-  if (bv) {
+void locate_sparse(const Document& doc, const Json& sparse, const std::string& place, Located* at) {
+  const std::string sp = place + ".sparse";
+  const Layout& l = at->l;
+  at->sparse_count = get_uint(sparse, "count", display_name(doc), sp, true);
+  if (at->sparse_count == 0 || at->sparse_count > l.count)
+    fail(display_name(doc), sp + ".count", std::to_string(at->sparse_count) + " must be from 1 to the accessor's count " + std::to_string(l.count));
+  const Json* ind = member(sparse, "indices");
+  const Json* val = member(sparse, "values");
+  if (!ind || !val) fail(display_name(doc), sp, "needs indices and values");
+  at->idx_type = int(get_uint(*ind, "componentType", display_name(doc), sp + ".indices", true));
+  if (at->idx_type != kUnsignedByte && at->idx_type != kUnsignedShort && at->idx_type != kUnsignedInt)
+    fail(display_name(doc), sp + ".indices.componentType", "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+  const uint64_t isize = component_size(at->idx_type);
+  const View idx_view = buffer_view(doc, get_uint(*ind, "bufferView", display_name(doc), sp + ".indices", true), sp + ".indices.bufferView");
+  const uint64_t idx_offset = get_uint(*ind, "byteOffset", display_name(doc), sp + ".indices", false);
+  check_fits(doc, idx_view, idx_offset, isize, at->sparse_count, isize, sp + ".indices");
+  const View val_view = buffer_view(doc, get_uint(*val, "bufferView", display_name(doc), sp + ".values", true), sp + ".values.bufferView");
+  const uint64_t val_offset = get_uint(*val, "byteOffset", display_name(doc), sp + ".values", false);
+  check_fits(doc, val_view, val_offset, at->elem, at->sparse_count, at->elem, sp + ".values");
+  at->indices = idx_view.bytes.data() + idx_offset;
+  at->values = val_view.bytes.data() + val_offset;
+}
+
+// Validates every range first: nothing is allocated for a count the bytes cannot back.
+Located locate(const Document& doc, int accessor, const std::string& place) {
+  const Json& a = accessor_json(doc, accessor, place);
+  Located at;
+  at.l = layout(doc, a, place);
+  const Layout& l = at.l;
+  at.elem = component_size(l.component_type) * l.components;
+  at.stride = at.elem;
+  const uint64_t offset = get_uint(a, "byteOffset", display_name(doc), place, false);
+  if (const Json* bv = member(a, "bufferView")) {
     if (!bv->is_number_unsigned()) fail(display_name(doc), place + ".bufferView", "must be a non-negative integer");
-    view = buffer_view(doc, bv->get<uint64_t>(), place + ".bufferView");
+    const View view = buffer_view(doc, bv->get<uint64_t>(), place + ".bufferView");
     if (view.stride) {
-      if (view.stride < elem) fail(display_name(doc), place, "byteStride " + std::to_string(view.stride) + " is smaller than one element");
-      stride = view.stride;
+      if (view.stride < at.elem) fail(display_name(doc), place, "byteStride " + std::to_string(view.stride) + " is smaller than one element");
+      at.stride = view.stride;
     }
-    check_fits(doc, view, offset, stride, l.count, elem, place);
+    check_fits(doc, view, offset, at.stride, l.count, at.elem, place);
+    at.base = view.bytes.data() + offset;
   } else if (l.count * l.components > (uint64_t(1) << 24)) {
     // No bytes back these zeros: refuse a claim that would only allocate.
     fail(display_name(doc), place, "count " + std::to_string(l.count) + " without a bufferView is implausibly large");
   }
+  if (const Json* sparse = member(a, "sparse")) locate_sparse(doc, *sparse, place, &at);
+  return at;
+}
 
-  const Json* sparse = member(a, "sparse");
-  uint64_t sparse_count = 0;
-  View idx_view, val_view;
-  uint64_t idx_offset = 0, val_offset = 0;
-  int idx_type = 0;
-  if (sparse) {
-    std::string sp = place + ".sparse";
-    sparse_count = get_uint(*sparse, "count", display_name(doc), sp, true);
-    if (sparse_count == 0 || sparse_count > l.count)
-      fail(display_name(doc), sp + ".count", std::to_string(sparse_count) + " must be from 1 to the accessor's count " + std::to_string(l.count));
-    const Json* ind = member(*sparse, "indices");
-    const Json* val = member(*sparse, "values");
-    if (!ind || !val) fail(display_name(doc), sp, "needs indices and values");
-    idx_type = int(get_uint(*ind, "componentType", display_name(doc), sp + ".indices", true));
-    if (idx_type != kUnsignedByte && idx_type != kUnsignedShort && idx_type != kUnsignedInt)
-      fail(display_name(doc), sp + ".indices.componentType", "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
-    idx_view = buffer_view(doc, get_uint(*ind, "bufferView", display_name(doc), sp + ".indices", true), sp + ".indices.bufferView");
-    idx_offset = get_uint(*ind, "byteOffset", display_name(doc), sp + ".indices", false);
-    check_fits(doc, idx_view, idx_offset, component_size(idx_type), sparse_count, component_size(idx_type), sp + ".indices");
-    val_view = buffer_view(doc, get_uint(*val, "bufferView", display_name(doc), sp + ".values", true), sp + ".values.bufferView");
-    val_offset = get_uint(*val, "byteOffset", display_name(doc), sp + ".values", false);
-    check_fits(doc, val_view, val_offset, elem, sparse_count, elem, sp + ".values");
-  }
-
-  if (check_only) return {};
-  spend_floats(doc, l.count * l.components * sizeof(float), place);
-  const uint64_t floats = l.count * l.components;
-  const uint8_t* base = bv ? view.bytes.data() + offset : nullptr;
+// The dense elements as floats (zeros without a bufferView).
+std::vector<float> decode_dense(const Located& at) {
+  const Layout& l = at.l;
+  const uint64_t floats = l.count * l.components, csize = component_size(l.component_type);
   // Packed, aligned floats (the usual case: the spec aligns accessors to their component size):
   // one copy of the file's floats, without zeroing the vector first.
-  const bool packed = bv && l.component_type == kFloat && stride == elem && reinterpret_cast<uintptr_t>(base) % alignof(float) == 0;
-  std::vector<float> out;
-  if (packed) {
-    const float* first = reinterpret_cast<const float*>(base);
-    out.assign(first, first + floats);
-  } else {
-    out.assign(floats, 0.0f);
+  const bool packed_floats = at.base && l.component_type == kFloat && at.stride == at.elem;
+  if (packed_floats && reinterpret_cast<uintptr_t>(at.base) % alignof(float) == 0) {
+    const float* first = reinterpret_cast<const float*>(at.base);
+    return std::vector<float>(first, first + floats);
   }
-  if (bv && !packed) {
-    if (l.component_type == kFloat && stride == elem) {
-      std::memcpy(out.data(), base, l.count * elem);
-    } else {
-      float* o = out.data();
-      for (uint64_t i = 0; i < l.count; ++i)
-        for (int c = 0; c < l.components; ++c) *o++ = decode(base + i * stride + c * csize, l.component_type, l.normalized);
+  std::vector<float> out(floats, 0.0f);
+  if (packed_floats) {
+    std::memcpy(out.data(), at.base, l.count * at.elem);
+  } else if (at.base) {
+    float* o = out.data();
+    for (uint64_t i = 0; i < l.count; ++i)
+      for (int c = 0; c < l.components; ++c) *o++ = decode(at.base + i * at.stride + c * csize, l.component_type, l.normalized);
+  }
+  return out;
+}
+
+// Writes the sparse substitutes over the dense elements; the indices must strictly increase.
+void apply_sparse(const Document& doc, const Located& at, const std::string& place, std::vector<float>* out) {
+  const Layout& l = at.l;
+  const uint64_t csize = component_size(l.component_type), isize = component_size(at.idx_type);
+  uint64_t previous = 0;
+  for (uint64_t s = 0; s < at.sparse_count; ++s) {
+    uint64_t index = uint64_t(decode(at.indices + s * isize, at.idx_type, false));
+    if (at.idx_type == kUnsignedInt) {  // a float cannot hold every 32-bit index exactly
+      uint32_t v;
+      std::memcpy(&v, at.indices + s * 4, 4);
+      index = v;
     }
+    if (index >= l.count)
+      fail(display_name(doc), place + ".sparse.indices", "index " + std::to_string(index) + " at " + std::to_string(s) +
+                                                    " is out of range (count " + std::to_string(l.count) + ")");
+    if (s > 0 && index <= previous)
+      fail(display_name(doc), place + ".sparse.indices", "indices must strictly increase (" + std::to_string(index) + " after " +
+                                                    std::to_string(previous) + ")");
+    previous = index;
+    for (int c = 0; c < l.components; ++c)
+      (*out)[index * l.components + c] = decode(at.values + s * at.elem + c * csize, l.component_type, l.normalized);
   }
-  if (sparse) {
-    const uint8_t* ip = idx_view.bytes.data() + idx_offset;
-    const uint8_t* vp = val_view.bytes.data() + val_offset;
-    uint64_t previous = 0;
-    for (uint64_t s = 0; s < sparse_count; ++s) {
-      uint64_t index = uint64_t(decode(ip + s * component_size(idx_type), idx_type, false));
-      if (idx_type == kUnsignedInt) {  // a float cannot hold every 32-bit index exactly
-        uint32_t v;
-        std::memcpy(&v, ip + s * 4, 4);
-        index = v;
-      }
-      if (index >= l.count)
-        fail(display_name(doc), place + ".sparse.indices", "index " + std::to_string(index) + " at " + std::to_string(s) +
-                                                      " is out of range (count " + std::to_string(l.count) + ")");
-      if (s > 0 && index <= previous)
-        fail(display_name(doc), place + ".sparse.indices", "indices must strictly increase (" + std::to_string(index) + " after " +
-                                                      std::to_string(previous) + ")");
-      previous = index;
-      for (int c = 0; c < l.components; ++c)
-        out[index * l.components + c] = decode(vp + s * elem + c * csize, l.component_type, l.normalized);
-    }
-  }
+}
+
+// Validation and decoding share one path, so what check_accessor accepts is exactly what
+// read_accessor_floats can read; check_only stops before anything is allocated.
+std::vector<float> decode_accessor(const Document& doc, int accessor, bool check_only) {
+  const std::string place = "accessors[" + std::to_string(accessor) + "]";
+  const Located at = locate(doc, accessor, place);
+  if (check_only) return {};
+  spend_floats(doc, at.l.count * at.l.components * sizeof(float), place);
+  std::vector<float> out = decode_dense(at);
+  if (at.sparse_count) apply_sparse(doc, at, place, &out);
   return out;
 }
 

@@ -594,34 +594,67 @@ Renumbered renumber(const Document& doc, Json& out, const Json& accessors, const
   return r;
 }
 
-// Step 3, the new animations: kept samplers renumbered, new key data laid out, identical input
-// arrays shared (found by address, equal copies by content), so one timeline per animation is
-// written once. Normalized rotation and weights outputs need no extension: glTF 2.0 3.11 allows them.
-Json add_animations(const Document& doc, std::span<const AnimationOut> animations, Renumbered* r, Layout* layout) {
-  const Json* source_anims = animations_of(doc);
-  const size_t n_acc = r->accessor_map.size();
-  auto remap_acc = [&](Json& v) {
-    int64_t i = v.get<int64_t>();
-    if (i >= 0 && size_t(i) < n_acc) v = r->accessor_map[size_t(i)];
-  };
-  std::map<uint64_t, std::vector<std::pair<std::span<const float>, int64_t>>> inputs_seen;
-  std::map<std::pair<const float*, size_t>, int64_t> inputs_by_address;
-  auto input_accessor = [&](std::span<const float> times) {
-    if (auto it = inputs_by_address.find({times.data(), times.size()}); it != inputs_by_address.end()) return it->second;
+// The new samplers' input accessors: identical arrays found by address, equal copies by content,
+// so one timeline per animation is written once.
+struct SharedInputs {
+  Renumbered* r;
+  Layout* layout;
+  std::map<uint64_t, std::vector<std::pair<std::span<const float>, int64_t>>> by_hash;
+  std::map<std::pair<const float*, size_t>, int64_t> by_address;
+
+  int64_t accessor(std::span<const float> times) {
+    if (auto it = by_address.find({times.data(), times.size()}); it != by_address.end()) return it->second;
     const uint64_t h = fnv1a(times);
     int64_t input = -1;
-    for (auto& [span, index] : inputs_seen[h])
+    for (auto& [span, index] : by_hash[h])
       if (span.size() == times.size() && std::memcmp(span.data(), times.data(), times.size_bytes()) == 0) input = index;
     if (input < 0) {
       Json min = Json::array({times.front()}), max = Json::array({times.back()});
       input = r->add_accessor(*layout, reinterpret_cast<const uint8_t*>(times.data()), times.size_bytes(), times.size(), 1,
                               Storage::Float, &min, &max);
-      inputs_seen[h].push_back({times, input});
+      by_hash[h].push_back({times, input});
     }
-    inputs_by_address[{times.data(), times.size()}] = input;
+    by_address[{times.data(), times.size()}] = input;
     return input;
-  };
+  }
+};
 
+// A new sampler's output accessor in its storage: float, normalized integers, or shorts through
+// the quaternion filter when that encodes the values back exactly and pays for its view.
+int64_t output_accessor(const SamplerOut& s, Renumbered* r, Layout* layout) {
+  const uint8_t* data = reinterpret_cast<const uint8_t*>(s.values.data());
+  size_t bytes = s.values.size_bytes();
+  Storage storage = s.storage;
+  if (storage == Storage::QuatFilter) {
+    // The values are what the filter decodes to; encoding them again must give them back.
+    std::vector<float> again(s.values.begin(), s.values.end());
+    std::vector<int16_t> shorts;
+    quaternion_filter_round_trip(again, s.filter_bits, &shorts);
+    // A stream costs at least 33 bytes and its view's JSON more: a few keys go as plain shorts.
+    const std::span<const uint8_t> raw(reinterpret_cast<const uint8_t*>(shorts.data()), shorts.size() * 2);
+    const bool pays = encode_meshopt_attributes(raw, shorts.size() / 4, 8).size() + kViewJsonCost < raw.size();
+    if (pays && std::memcmp(again.data(), s.values.data(), s.values.size_bytes()) == 0) {
+      layout->owned.emplace_back(raw.begin(), raw.end());
+      data = layout->owned.back().data();
+      bytes = layout->owned.back().size();
+    } else {
+      storage = Storage::Short;  // plain normalized shorts of the same values
+    }
+  }
+  if (storage != Storage::Float && storage != Storage::QuatFilter) {
+    layout->owned.push_back(quantize(s.values, storage));
+    data = layout->owned.back().data();
+    bytes = layout->owned.back().size();
+  }
+  return r->add_accessor(*layout, data, bytes, s.values.size() / size_t(s.width), s.width, storage, nullptr, nullptr);
+}
+
+// Step 3, the new animations: kept samplers renumbered, new key data laid out with shared inputs.
+// Normalized rotation and weights outputs need no extension: glTF 2.0 3.11 allows them.
+Json add_animations(const Document& doc, std::span<const AnimationOut> animations, Renumbered* r, Layout* layout) {
+  const Json* source_anims = animations_of(doc);
+  const size_t n_acc = r->accessor_map.size();
+  SharedInputs inputs{r, layout, {}, {}};
   Json new_anims = Json::array();
   for (const AnimationOut& anim : animations) {
     const Json& src = (*source_anims)[size_t(anim.source)];
@@ -631,43 +664,15 @@ Json add_animations(const Document& doc, std::span<const AnimationOut> animation
       if (s.keep >= 0) {
         Json smp = src["samplers"][size_t(s.keep)];
         for (const char* key : {"input", "output"})
-          if (smp.contains(key) && is_int(smp[key])) remap_acc(smp[key]);
+          if (smp.contains(key) && is_int(smp[key]))
+            if (const int64_t i = smp[key].get<int64_t>(); i >= 0 && size_t(i) < n_acc) smp[key] = r->accessor_map[size_t(i)];
         samplers.push_back(std::move(smp));
         continue;
       }
-      const int64_t input = input_accessor(s.times);
-      const uint8_t* data = reinterpret_cast<const uint8_t*>(s.values.data());
-      size_t bytes = s.values.size_bytes();
-      Storage storage = s.storage;
-      if (storage == Storage::QuatFilter) {
-        // The values are what the filter decodes to; encoding them again must give them back.
-        std::vector<float> again(s.values.begin(), s.values.end());
-        std::vector<int16_t> shorts;
-        quaternion_filter_round_trip(again, s.filter_bits, &shorts);
-        // A stream costs at least 33 bytes and its view's JSON more: a few keys go as plain shorts.
-        const bool pays = encode_meshopt_attributes(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(shorts.data()),
-                                                                             shorts.size() * 2),
-                                                    shorts.size() / 4, 8).size() + kViewJsonCost < shorts.size() * 2;
-        if (pays && std::memcmp(again.data(), s.values.data(), s.values.size_bytes()) == 0) {
-          layout->owned.emplace_back(reinterpret_cast<const uint8_t*>(shorts.data()),
-                                     reinterpret_cast<const uint8_t*>(shorts.data() + shorts.size()));
-          data = layout->owned.back().data();
-          bytes = layout->owned.back().size();
-        } else {
-          storage = Storage::Short;  // plain normalized shorts of the same values
-        }
-      }
-      if (storage != Storage::Float && storage != Storage::QuatFilter) {
-        layout->owned.push_back(quantize(s.values, storage));
-        data = layout->owned.back().data();
-        bytes = layout->owned.back().size();
-      }
-      const int64_t output =
-          r->add_accessor(*layout, data, bytes, s.values.size() / size_t(s.width), s.width, storage, nullptr, nullptr);
       Json smp = Json::object();
-      smp["input"] = input;
+      smp["input"] = inputs.accessor(s.times);
       smp["interpolation"] = interpolation_name(s.interpolation);
-      smp["output"] = output;
+      smp["output"] = output_accessor(s, r, layout);
       samplers.push_back(std::move(smp));
     }
     for (const ChannelOut& c : anim.channels) {
