@@ -12,6 +12,7 @@
 #include "anim/pose.h"
 #include "anim/read.h"
 #include "bake/pointer.h"
+#include "bake/queue.h"
 #include "bake/reduce.h"
 #include "io/error.h"
 #include "io/text.h"
@@ -226,21 +227,15 @@ int storage_bits(io::Storage st) {
 }
 bool storage_signed(io::Storage st) { return st != io::Storage::UnsignedShort && st != io::Storage::UnsignedByte; }
 
-// How far a player of the written keys is from the chosen curve.
-double measure(const anim::Track& track, const interp::Curve& curve, std::span<const float> times, Interpolation output,
-               const Plan& plan, std::span<const float> values) {
-  const std::vector<double> source_keys(track.times.begin(), track.times.end());
-  double deviation = -1;
-  DeviationJob dev;
-  dev.curve = &curve;
-  dev.key_times = times;
-  dev.values = values;
-  dev.output = output;
-  dev.shift = plan.shift;
-  dev.extra = source_keys;
-  dev.weights = track.path == anim::Path::Weights || track.path == anim::Path::Pointer;
-  dev.result = &deviation;
-  return dev.run() ? deviation : -1;
+// The figures measured beside the bake (bake/queue.h) are filed under the report channel's index
+// and which figure it is.
+size_t figure_tag(size_t report_channel, bool deviation) { return 2 * report_channel + (deviation ? 1 : 0); }
+
+void file_figures(FigureQueue& figures, AnimationReport* report) {
+  for (const auto& [tag, figure] : figures.finish()) {
+    ChannelReport& cr = report->channels[tag / 2];
+    (tag % 2 ? cr.max_deviation : cr.grid_miss) = figure;
+  }
 }
 
 // One track made ready to write: its curve, where its keys go, their values (not yet quantized)
@@ -313,11 +308,25 @@ void prepare(anim::Track&& track, const Plan& plan, const Settings& settings, co
   finish_clip_report(edit, &cr, &b.place.note);
 }
 
-// Quantize, align, measure, report and hand the sampler to the writer. times and values are
-// what is written (after reduction a subset of the placement's; values already quantized when
-// `rounded`).
+// How far a player of the written sampler is from the chosen curve, as a task for the queue: it
+// takes the curve (emit is the last to need it) and reads the sampler in Result::storage.
+DeviationTask deviation_task(Prepared& b, const io::SamplerOut& so, const Plan& plan) {
+  DeviationTask t;
+  t.curve = std::move(b.curve);
+  t.key_times = so.times;
+  t.values = so.values;
+  t.output = so.interpolation;
+  t.shift = plan.shift;
+  t.extra.assign(b.track.times.begin(), b.track.times.end());
+  t.weights = b.track.path == anim::Path::Weights || b.track.path == anim::Path::Pointer;
+  return t;
+}
+
+// Quantize, align, report and hand the sampler to the writer; with --report the deviation goes
+// to `figures`. times and values are what is written (after reduction a subset of the
+// placement's; values already quantized when `rounded`).
 void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, bool rounded, const Plan& plan,
-          const Settings& s, AnimationBake* ab, Result* r) {
+          const Settings& s, AnimationBake* ab, Result* r, FigureQueue* figures) {
   const anim::Track& track = b.track;
   ChannelReport& cr = b.report;
   if (!rounded && b.storage == io::Storage::QuatFilter && !quaternion_filter_keys(values, b.place.output))
@@ -328,7 +337,6 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   // quaternion filter's keys are continuous already, and its signs are its own.)
   const bool closes_negated = track.path == anim::Path::Rotation && b.storage != io::Storage::QuatFilter &&
                               align_rotations(values, b.place.output);
-  if (s.measure) cr.max_deviation = measure(track, b.curve, times, b.place.output, plan, values);
 
   const size_t w = size_t(track.width), n_out = times.size();
   const bool cubic = b.place.output == Interpolation::CubicSpline;
@@ -358,6 +366,7 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   so.filter_bits = b.filter_bits;
   ab->out.channels.push_back({track.channel, int(ab->out.samplers.size())});
   ab->out.samplers.push_back(so);
+  if (s.measure) figures->add(figure_tag(ab->report.channels.size(), true), deviation_task(b, so, plan));
   ab->report.channels.push_back(std::move(cr));
 }
 
@@ -395,17 +404,18 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   return true;
 }
 
-// The plain bake of one read track: prepare, emit; the grid miss goes to `misses` (null: none,
-// as for a property baked inside a reduction, whose keys go where the curve needs them).
+// The plain bake of one read track: prepare, emit; its figures go to `figures`, the grid miss
+// only `with_miss` (not for a property baked inside a reduction, whose keys go where the curve
+// needs them).
 void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Track&& track, const Plan& plan, const Settings& s,
-                AnimationBake* ab, Result* r, MissQueue* misses) {
+                AnimationBake* ab, Result* r, FigureQueue* figures, bool with_miss) {
   const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
   Prepared b;
   prepare(std::move(track), plan, s, d, cplace, &b);
   std::vector<float> times = b.place.grid().times;
   std::vector<float> values = std::move(b.values);
   // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
-  const bool miss = misses && b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear &&
+  const bool miss = with_miss && b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear &&
                     !b.place.use_own && (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) &&
                     times.size() > 1;
   if (miss) b.report.key_rate = key_rate(b.track.times);
@@ -420,9 +430,9 @@ void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Trac
                                                 : "--max-error-weights not held with every candidate (" + io::number(e, 3) + "): raise --fps");
   }
   std::vector<float> frames = miss ? values : std::vector<float>();  // as resampled, before emit edits them
-  emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
+  emit(b, std::move(times), std::move(values), false, plan, s, ab, r, figures);
   if (miss)
-    misses->add(ab->report.channels.size() - 1, std::move(b.track.times), std::move(b.track.values), b.track.width,
+    figures->add(figure_tag(ab->report.channels.size() - 1, false), std::move(b.track.times), std::move(b.track.values), b.track.width,
                 b.track.path == anim::Path::Rotation  ? Miss::Rotation
                 : b.track.path == anim::Path::Weights ? Miss::Largest
                                                        : Miss::Distance,
@@ -432,10 +442,10 @@ void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Trac
 // The plain bake of one channel: read, prepare, emit, drop.
 void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Plan& plan, const Settings& s,
                   anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors,
-                  MissQueue* misses) {
+                  FigureQueue* figures) {
   anim::Track track;
   if (read_channel(d, clip, c, s, targets, &track, ab, r, errors))
-    bake_track(d, clip, std::move(track), plan, s, ab, r, misses);
+    bake_track(d, clip, std::move(track), plan, s, ab, r, figures, true);
 }
 
 // The reduced bake of one animation: every channel prepared on its candidates, reduced together
@@ -444,12 +454,13 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
                       const anim::Rig& rig, const ReduceSettings& rs, AnimationBake* ab, Result* r,
                       std::vector<std::string>* errors, size_t* done, size_t total) {
   anim::Targets targets;
+  FigureQueue figures(s.measure && second_core());  // the figures are the same with or without its thread
   std::deque<Prepared> prepared;  // deque: ReduceChannel points into it
   for (size_t c = 0; c < clip.channels.size(); ++c) {
     anim::Track track;
     const bool read = read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors);
     if (read && track.is_property()) {
-      bake_track(d, clip, std::move(track), plan, s, ab, r, nullptr);  // a material, camera or light: bake/pointer.h
+      bake_track(d, clip, std::move(track), plan, s, ab, r, &figures, false);  // a material, camera or light: bake/pointer.h
     } else if (read) {
       const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
       prepare(std::move(track), plan, s, d, cplace, &prepared.emplace_back());
@@ -512,8 +523,9 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
       b.place.note += std::string(b.place.note.empty() ? "" : "; ") + "values " + what + ": the narrowest encoding within --max-error";
     }
     if (b.storage == io::Storage::QuatFilter && !rc.filtered) b.storage = io::Storage::Short;
-    emit(b, std::move(times), std::move(rc.written), true, plan, s, ab, r);
+    emit(b, std::move(times), std::move(rc.written), true, plan, s, ab, r, &figures);
   }
+  file_figures(figures, &ab->report);
   // Channels in their source order (those kept as they were came first).
   std::stable_sort(ab->report.channels.begin(), ab->report.channels.end(),
                    [](const ChannelReport& a, const ChannelReport& b) { return a.channel < b.channel; });
@@ -669,12 +681,12 @@ void BakeJob::run() const {
                                " off with every candidate kept): raise --fps or use --output cubicspline");
       } else {
         anim::Targets targets;  // duplicates are found across the animation's channels
-        MissQueue misses(second_core());  // the figures are the same with or without its thread
+        FigureQueue figures(second_core());  // the figures are the same with or without its thread
         for (size_t c = 0; c < clip.channels.size(); ++c) {
-          bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors, &misses);
+          bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors, &figures);
           if (s.progress) s.progress(++done_channels, total_channels);
         }
-        for (const auto& [i, figure] : misses.finish()) ab.report.channels[i].grid_miss = figure;
+        file_figures(figures, &ab.report);
       }
     }
     r.report.animations.push_back(std::move(ab.report));

@@ -6,8 +6,6 @@
 #include <cstdio>
 #include <utility>
 
-#include <sched.h>
-
 #include "math/quat.h"
 
 namespace bake {
@@ -276,65 +274,6 @@ double grid_miss(std::span<const float> key_times, std::span<const float> key_va
     default: break;
   }
   return vector_miss<0>(key_times, key_values, width, largest, shift, times, values);  // morph weights of many targets
-}
-
-bool second_core() {
-  cpu_set_t set;
-  return ::sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 1;
-}
-
-MissQueue::MissQueue(bool thread) {
-  if (thread) thread_ = std::thread([this] { work(); });
-}
-
-MissQueue::~MissQueue() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stop_ = true;
-  }
-  changed_.notify_all();
-  if (thread_.joinable()) thread_.join();
-}
-
-double MissQueue::measure(const Task& t) {
-  return grid_miss(t.key_times, t.key_values, t.width, t.kind, t.shift, t.times, t.values);
-}
-
-void MissQueue::add(size_t tag, std::vector<float>&& key_times, std::vector<float>&& key_values, int width, Miss kind,
-                    double shift, std::span<const float> times, std::vector<float>&& values) {
-  Task t{tag, std::move(key_times), std::move(key_values), std::move(values), width, kind, shift, times};
-  if (!thread_.joinable()) {
-    done_.emplace_back(tag, measure(t));
-    return;
-  }
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [this] { return waiting_.size() < kWaiting; });
-  waiting_.push_back(std::move(t));
-  changed_.notify_all();
-}
-
-void MissQueue::work() {
-  std::unique_lock<std::mutex> lock(mutex_);
-  for (;;) {
-    changed_.wait(lock, [this] { return stop_ || !waiting_.empty(); });
-    if (waiting_.empty()) return;  // stopping, nothing left
-    Task t = std::move(waiting_.front());
-    waiting_.pop_front();
-    ++busy_;
-    changed_.notify_all();
-    lock.unlock();
-    const double figure = measure(t);
-    lock.lock();
-    done_.emplace_back(t.tag, figure);
-    --busy_;
-    changed_.notify_all();
-  }
-}
-
-std::vector<std::pair<size_t, double>> MissQueue::finish() {
-  std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [this] { return waiting_.empty() && busy_ == 0; });
-  return std::exchange(done_, {});
 }
 
 }  // namespace bake

@@ -1,12 +1,7 @@
 #pragma once
 // The frame grid of one baked animation.
-#include <condition_variable>
-#include <deque>
-#include <mutex>
 #include <span>
 #include <string>
-#include <thread>
-#include <utility>
 #include <vector>
 
 namespace bake {
@@ -55,47 +50,8 @@ enum class Miss { Distance, Largest, Rotation };
 double grid_miss(std::span<const float> key_times, std::span<const float> key_values, int width, Miss kind, double shift,
                  std::span<const float> times, std::span<const float> values);
 
-// Grid misses measured on a second thread while the bake reads and resamples the next channels
-// (a quarter of a plain bake's work). Each figure depends on its own channel only, so the
-// figures, and everything made from them, are the same with the thread or without it. At most
-// kWaiting channels wait (a few MiB of copied keys at most), enough that the two threads rarely
-// wait for each other.
-// Whether this process may run on more than one processor (its affinity mask: taskset and cgroup
-// cpusets count), so a second thread can run beside the first.
-bool second_core();
-
-class MissQueue {
- public:
-  explicit MissQueue(bool thread);  // false: measure in add()
-  ~MissQueue();
-  MissQueue(const MissQueue&) = delete;
-  MissQueue& operator=(const MissQueue&) = delete;
-  // The miss of one channel, filed under `tag`; it takes the keys and the frames' values (copies
-  // of what the bake goes on to edit), and `times` must stay valid until finish().
-  void add(size_t tag, std::vector<float>&& key_times, std::vector<float>&& key_values, int width, Miss kind,
-           double shift, std::span<const float> times, std::vector<float>&& values);
-  // Every (tag, figure) added so far, in the order added.
-  std::vector<std::pair<size_t, double>> finish();
-
- private:
-  struct Task {
-    size_t tag;
-    std::vector<float> key_times, key_values, values;
-    int width;
-    Miss kind;
-    double shift;
-    std::span<const float> times;
-  };
-  static constexpr size_t kWaiting = 8;
-  static double measure(const Task& t);
-  void work();
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::deque<Task> waiting_;
-  size_t busy_ = 0;  // tasks taken but not done
-  bool stop_ = false;
-  std::vector<std::pair<size_t, double>> done_;
-  std::thread thread_;
-};
-
 }  // namespace bake
+
+// The queue that measures these beside the bake (MissQueue, tests/unit/bake_grid_miss.cpp) is
+// bake/queue.h's; it needs Miss, declared above.
+#include "bake/queue.h"

@@ -1,0 +1,93 @@
+#pragma once
+// Figures of the report measured on a second thread while the bake reads and resamples the next
+// channels: a LINEAR source's grid miss (bake/grid.h) and a channel's deviation from its curve
+// (DeviationJob, bake/resample.h, the bulk of a --report bake). Each figure depends on its own
+// task only, so the figures, and everything made from them, are the same bits with the thread or
+// without it, and with any interleaving of the two threads.
+#include <condition_variable>
+#include <cstddef>
+#include <deque>
+#include <mutex>
+#include <span>
+#include <thread>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "bake/grid.h"
+#include "bake/resample.h"
+#include "interp/curve.h"
+
+namespace bake {
+
+// grid_miss of one channel. It owns the source keys and the frames' values (copies of what the
+// bake goes on to edit); `times` must stay valid until the queue's finish().
+struct MissTask {
+  std::vector<float> key_times, key_values;
+  int width = 0;
+  Miss kind = Miss::Distance;
+  double shift = 0;
+  std::span<const float> times;
+  std::vector<float> values;
+};
+
+// A DeviationJob of one channel. It owns the curve (interp::Curve caches segments as it is
+// played, so it must not be shared) and the source key times; key_times and values are the
+// written sampler's, which must stay valid until finish() (Result::storage: a deque of vectors,
+// whose elements never move).
+struct DeviationTask {
+  interp::Curve curve;
+  std::span<const float> key_times, values;
+  Interpolation output = Interpolation::Linear;
+  double shift = 0;
+  std::vector<double> extra;
+  bool weights = false;
+};
+
+using FigureTask = std::variant<MissTask, DeviationTask>;
+
+// The task's figure (DeviationTask: -1 when the job refuses its input).
+double measure(const FigureTask& task);
+
+// Whether this process may run on more than one processor (its affinity mask: taskset and cgroup
+// cpusets count), so a second thread can run beside the first.
+bool second_core();
+
+class FigureQueue {
+ public:
+  explicit FigureQueue(bool thread);  // false: measure in add()
+  ~FigureQueue();
+  FigureQueue(const FigureQueue&) = delete;
+  FigureQueue& operator=(const FigureQueue&) = delete;
+  // Files the task's figure under `tag`. With the thread, when kWaiting tasks wait already the
+  // caller measures the oldest itself rather than wait: both processors stay busy.
+  void add(size_t tag, FigureTask&& task);
+  void add(size_t tag, std::vector<float>&& key_times, std::vector<float>&& key_values, int width, Miss kind,
+           double shift, std::span<const float> times, std::vector<float>&& values) {
+    add(tag, MissTask{std::move(key_times), std::move(key_values), width, kind, shift, times, std::move(values)});
+  }
+  // Every (tag, figure) added so far, in the order added. The caller measures waiting tasks
+  // beside the thread until none is left.
+  std::vector<std::pair<size_t, double>> finish();
+
+ private:
+  struct Waiting {
+    size_t seq;  // its place in done_
+    FigureTask task;
+  };
+  // A few MiB of copied keys and curves at most, enough that the two threads rarely wait.
+  static constexpr size_t kWaiting = 8;
+  void work();
+  bool run_one(std::unique_lock<std::mutex>& lock);  // measures the oldest waiting task, if any
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Waiting> waiting_;
+  size_t busy_ = 0;  // tasks taken but not done
+  bool stop_ = false;
+  std::vector<std::pair<size_t, double>> done_;  // in the order added
+  std::thread thread_;
+};
+
+using MissQueue = FigureQueue;  // its name when it measured grid misses only
+
+}  // namespace bake
