@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <atomic>
+#include <exception>
+#include <functional>
 #include <map>
 
 #include "anim/pointer.h"
@@ -372,8 +375,10 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
 
 // Reads channel c. Returns true with *track filled when it is to be baked; otherwise it was kept
 // as it was, or its problems were recorded.
+// A channel kept goes into *ab at once: before_keep first emits the channels read before it.
 bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Settings& s, anim::Targets* targets,
-                  anim::Track* track, AnimationBake* ab, Result* r, std::vector<std::string>* errors) {
+                  anim::Track* track, AnimationBake* ab, Result* r, std::vector<std::string>* errors,
+                  const std::function<void()>& before_keep = {}) {
   const std::string file = io::display_name(d);
   const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
   const anim::ChannelOutline& co = clip.channels[size_t(c)];
@@ -387,6 +392,7 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
     if (!p.error) warning = p.message;
   }
   if (failed) return false;
+  if ((!read || (track->is_property() && !track->property.resolved)) && before_keep) before_keep();
   if (!read) {
     // Not an error but nothing to reinterpret (e.g. no target node): keep it as it was.
     keep_channel(co, c, warning.empty() ? "not readable as a track" : warning, co.path, cplace, file, ab, errors);
@@ -407,18 +413,22 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
 // The plain bake of one read track: prepare, emit; its figures go to `figures`, the grid miss
 // only `with_miss` (not for a property baked inside a reduction, whose keys go where the curve
 // needs them).
-void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Track&& track, const Plan& plan, const Settings& s,
-                AnimationBake* ab, Result* r, FigureQueue* figures, bool with_miss) {
-  const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
-  Prepared b;
-  prepare(std::move(track), plan, s, d, cplace, &b);
+// Prepares the track; *miss: whether its grid miss is to be measured, then with its key rate.
+void prepare_track(anim::Track&& track, const Plan& plan, const Settings& s, const io::Document& d, const std::string& cplace,
+                   bool with_miss, Prepared* b, bool* miss) {
+  prepare(std::move(track), plan, s, d, cplace, b);
+  // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
+  *miss = with_miss && b->track.interpolation == Interpolation::Linear && b->place.output == Interpolation::Linear &&
+          !b->place.use_own && (b->choice.mode == interp::Mode::Linear || b->choice.mode == interp::Mode::Slerp) &&
+          b->place.grid().times.size() > 1;
+  if (*miss) b->report.key_rate = key_rate(b->track.times);
+}
+
+// The prepared track emitted, its grid miss queued.
+void finish_track(Prepared& b, bool miss, const Plan& plan, const Settings& s, AnimationBake* ab, Result* r,
+                  FigureQueue* figures) {
   std::vector<float> times = b.place.grid().times;
   std::vector<float> values = std::move(b.values);
-  // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
-  const bool miss = with_miss && b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear &&
-                    !b.place.use_own && (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) &&
-                    times.size() > 1;
-  if (miss) b.report.key_rate = key_rate(b.track.times);
   if (s.max_error && b.track.is_property()) {
     // No world-space bound for a colour or a field of view: the weights' absolute bound instead.
     b.report.candidates = times.size();
@@ -439,13 +449,68 @@ void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Trac
                 plan.shift, ab->out.samplers.back().times, std::move(frames));
 }
 
-// The plain bake of one channel: read, prepare, emit, drop.
-void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Plan& plan, const Settings& s,
-                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors,
-                  FigureQueue* figures) {
-  anim::Track track;
-  if (read_channel(d, clip, c, s, targets, &track, ab, r, errors))
-    bake_track(d, clip, std::move(track), plan, s, ab, r, figures, true);
+void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Track&& track, const Plan& plan, const Settings& s,
+                AnimationBake* ab, Result* r, FigureQueue* figures, bool with_miss) {
+  const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
+  Prepared b;
+  bool miss = false;
+  prepare_track(std::move(track), plan, s, d, cplace, with_miss, &b, &miss);
+  finish_track(b, miss, plan, s, ab, r, figures);
+}
+
+// One channel of the plain bake's pipeline: read on the main thread, prepared on either.
+struct InFlight {
+  anim::Track track;  // until prepared
+  Prepared b;
+  bool miss = false;
+  std::exception_ptr error;  // prepare's, rethrown when the channel's turn comes
+  size_t number = 0;         // its task in the queue
+};
+
+// The plain bake of one animation's channels. Reading stays in channel order on this thread
+// (anim::Targets finds duplicates across channels; errors and warnings keep their order). With
+// `ahead`, up to that many read channels are prepared by either thread while the next are read;
+// every channel is emitted in its order (one kept as it was waits for those before it), so the
+// output is the same bytes. Preparing out of order may meet a problem or pass the memory bound in
+// another channel first than a serial bake: BakeJob::run bakes again with `ahead` 0 then.
+void bake_channels(const io::Document& d, const anim::ClipOutline& clip, const Plan& plan, const Settings& s, size_t ahead,
+                   AnimationBake* ab, Result* r, std::vector<std::string>* errors, FigureQueue* figures, size_t* done,
+                   size_t total) {
+  anim::Targets targets;
+  std::deque<InFlight> flight;  // deque: the tasks point at their element
+  auto emit_oldest = [&] {
+    InFlight& f = flight.front();
+    figures->wait(f.number);
+    if (f.error) std::rethrow_exception(f.error);
+    finish_track(f.b, f.miss, plan, s, ab, r, figures);
+    flight.pop_front();
+  };
+  const std::function<void()> drain = [&] {
+    while (!flight.empty()) emit_oldest();
+  };
+  try {
+    for (size_t c = 0; c < clip.channels.size(); ++c) {
+      anim::Track track;
+      if (read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors, drain)) {
+        const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
+        InFlight& f = flight.emplace_back();
+        f.track = std::move(track);
+        f.number = figures->add(kNoFigure, ChannelTask{[&f, &plan, &s, &d, cplace] {
+                                  try {
+                                    prepare_track(std::move(f.track), plan, s, d, cplace, true, &f.b, &f.miss);
+                                  } catch (...) {
+                                    f.error = std::current_exception();
+                                  }
+                                }});
+        while (flight.size() > ahead) emit_oldest();
+      }
+      if (s.progress) s.progress(++*done, total);
+    }
+    drain();
+  } catch (...) {
+    figures->finish();  // no task may outlive the channels it prepares
+    throw;
+  }
 }
 
 // The reduced bake of one animation: every channel prepared on its candidates, reduced together
@@ -613,11 +678,10 @@ std::string BakeJob::validate() const {
   return "";
 }
 
-void BakeJob::run() const {
-  if (std::string p = validate(); !p.empty()) throw io::UsageError(p);
-  const io::Document& d = *doc;
-  const Settings& s = settings;
-  Result& r = *result;
+namespace {
+
+// BakeJob::run once; `ahead` as bake_channels'.
+void bake_document(const io::Document& d, const Settings& s, Result& r, size_t ahead) {
   const std::string file = io::display_name(d);
   r.report.fps = s.keep_keys ? 0 : s.fps;
   r.report.output_interpolation = s.keep_keys ? "keys" : io::interpolation_name(s.output);
@@ -680,12 +744,8 @@ void BakeJob::run() const {
                                " is " + io::number(ab.report.max_world_error, 4) +
                                " off with every candidate kept): raise --fps or use --output cubicspline");
       } else {
-        anim::Targets targets;  // duplicates are found across the animation's channels
         FigureQueue figures(second_core());  // the figures are the same with or without its thread
-        for (size_t c = 0; c < clip.channels.size(); ++c) {
-          bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors, &figures);
-          if (s.progress) s.progress(++done_channels, total_channels);
-        }
+        bake_channels(d, clip, plan, s, ahead, &ab, &r, &errors, &figures, &done_channels, total_channels);
         file_figures(figures, &ab.report);
       }
     }
@@ -695,6 +755,26 @@ void BakeJob::run() const {
   }
   if (!errors.empty()) throw io::Error(anim::error_list(errors));
   warn_grid_misses(d, s, &r);
+}
+
+}  // namespace
+
+void BakeJob::run() const {
+  if (std::string p = validate(); !p.empty()) throw io::UsageError(p);
+  // With two processors the plain bake prepares a few channels ahead (bake_channels). Should it
+  // fail, the serial bake runs again from the same memory budget (the attempt's allocations went
+  // with it), so the first error is the serial one whatever the thread count.
+  constexpr size_t kAhead = 4;
+  if (settings.max_error || !second_core()) return bake_document(*doc, settings, *result, 0);
+  std::atomic_ref<uint64_t> spent(doc->spent);
+  const uint64_t before = spent.load();
+  try {
+    bake_document(*doc, settings, *result, kAhead);
+  } catch (...) {
+    *result = Result();
+    spent.store(before);
+    bake_document(*doc, settings, *result, 0);
+  }
 }
 
 }  // namespace bake

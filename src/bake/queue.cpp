@@ -5,6 +5,10 @@
 namespace bake {
 
 double measure(const FigureTask& task) {
+  if (const ChannelTask* c = std::get_if<ChannelTask>(&task)) {
+    c->run();
+    return 0;
+  }
   if (const MissTask* m = std::get_if<MissTask>(&task))
     return grid_miss(m->key_times, m->key_values, m->width, m->kind, m->shift, m->times, m->values);
   const DeviationTask& t = std::get<DeviationTask>(task);
@@ -39,17 +43,24 @@ FigureQueue::~FigureQueue() {
   if (thread_.joinable()) thread_.join();
 }
 
-void FigureQueue::add(size_t tag, FigureTask&& task) {
+size_t FigureQueue::add(size_t tag, FigureTask&& task) {
   if (!thread_.joinable()) {
-    done_.emplace_back(tag, measure(task));
-    return;
+    done_.push_back({tag, measure(task), true});
+    return done_.size() - 1;
   }
   std::unique_lock<std::mutex> lock(mutex_);
   const size_t seq = done_.size();
-  done_.emplace_back(tag, 0.0);
+  done_.push_back({tag, 0.0, false});
   waiting_.push_back({seq, std::move(task)});
   changed_.notify_all();
   while (waiting_.size() > kWaiting) run_one(lock);
+  return seq;
+}
+
+void FigureQueue::wait(size_t number) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!done_[number].done)
+    if (!run_one(lock)) changed_.wait(lock, [&] { return done_[number].done || !waiting_.empty(); });
 }
 
 bool FigureQueue::run_one(std::unique_lock<std::mutex>& lock) {
@@ -62,7 +73,8 @@ bool FigureQueue::run_one(std::unique_lock<std::mutex>& lock) {
   const double figure = measure(w.task);
   w = {};  // the task's copies go before the lock is taken again
   lock.lock();
-  done_[seq].second = figure;
+  done_[seq].figure = figure;
+  done_[seq].done = true;
   --busy_;
   changed_.notify_all();
   return true;
@@ -81,7 +93,11 @@ std::vector<std::pair<size_t, double>> FigureQueue::finish() {
   while (run_one(lock)) {
   }
   changed_.wait(lock, [this] { return waiting_.empty() && busy_ == 0; });
-  return std::exchange(done_, {});
+  std::vector<std::pair<size_t, double>> figures;
+  for (const Done& d : done_)
+    if (d.tag != kNoFigure) figures.emplace_back(d.tag, d.figure);
+  done_.clear();
+  return figures;
 }
 
 }  // namespace bake

@@ -6,7 +6,9 @@
 // without it, and with any interleaving of the two threads.
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <span>
 #include <thread>
@@ -44,9 +46,18 @@ struct DeviationTask {
   bool weights = false;
 };
 
-using FigureTask = std::variant<MissTask, DeviationTask>;
+// A channel's preparation in the plain bake's pipeline (bake.cpp): no figure; the bake waits for
+// it by its number and emits channels in their order. run must not throw.
+struct ChannelTask {
+  std::function<void()> run;
+};
 
-// The task's figure (DeviationTask: -1 when the job refuses its input).
+using FigureTask = std::variant<MissTask, DeviationTask, ChannelTask>;
+
+// What finish() leaves out: a task without a figure.
+constexpr size_t kNoFigure = SIZE_MAX;
+
+// The task's figure (DeviationTask: -1 when the job refuses its input; ChannelTask: runs it, 0).
 double measure(const FigureTask& task);
 
 // Whether this process may run on more than one processor (its affinity mask: taskset and cgroup
@@ -59,21 +70,30 @@ class FigureQueue {
   ~FigureQueue();
   FigureQueue(const FigureQueue&) = delete;
   FigureQueue& operator=(const FigureQueue&) = delete;
-  // Files the task's figure under `tag`. With the thread, when kWaiting tasks wait already the
-  // caller measures the oldest itself rather than wait: both processors stay busy.
-  void add(size_t tag, FigureTask&& task);
+  // Files the task's figure under `tag` and returns the task's number (0, 1, ... since the last
+  // finish()). With the thread, when kWaiting tasks wait already the caller measures the oldest
+  // itself rather than wait: both processors stay busy.
+  size_t add(size_t tag, FigureTask&& task);
   void add(size_t tag, std::vector<float>&& key_times, std::vector<float>&& key_values, int width, Miss kind,
            double shift, std::span<const float> times, std::vector<float>&& values) {
     add(tag, MissTask{std::move(key_times), std::move(key_values), width, kind, shift, times, std::move(values)});
   }
-  // Every (tag, figure) added so far, in the order added. The caller measures waiting tasks
-  // beside the thread until none is left.
+  // Returns once task `number` is done; meanwhile the caller measures waiting tasks (the oldest
+  // first, so the one waited for is soon among them).
+  void wait(size_t number);
+  // Every (tag, figure) added so far but kNoFigure's, in the order added. The caller measures
+  // waiting tasks beside the thread until none is left.
   std::vector<std::pair<size_t, double>> finish();
 
  private:
   struct Waiting {
     size_t seq;  // its place in done_
     FigureTask task;
+  };
+  struct Done {
+    size_t tag;
+    double figure;
+    bool done;
   };
   // A few MiB of copied keys and curves at most, enough that the two threads rarely wait.
   static constexpr size_t kWaiting = 8;
@@ -84,7 +104,7 @@ class FigureQueue {
   std::deque<Waiting> waiting_;
   size_t busy_ = 0;  // tasks taken but not done
   bool stop_ = false;
-  std::vector<std::pair<size_t, double>> done_;  // in the order added
+  std::vector<Done> done_;  // in the order added
   std::thread thread_;
 };
 

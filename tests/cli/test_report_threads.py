@@ -2,9 +2,15 @@
 may use two processors (bake/queue.h FigureQueue), beside the grid misses. The report, the -v
 summary and the output must be the same bytes on one processor (taskset -c 0) as on two, in the
 curve modes whose deviations differ most in cost, and the output the same bytes as a bake without
---report (measuring changes nothing that is written)."""
+--report (measuring changes nothing that is written). The plain bake also prepares a few channels ahead on
+two processors (bake.cpp bake_channels): a bake that fails must fail with the serial bake's first
+error, here the memory bound passed by one channel of ten whose frames' values each take the same
+share of it."""
+import base64
 import json
+import math
 import os
+import struct
 import shutil
 import subprocess
 import tempfile
@@ -75,6 +81,37 @@ class ReportOnOneOrTwoProcessors(unittest.TestCase):
             for args in (MODES[1], MODES[4]):
                 with self.subTest(asset=entry["file"], mode=args):
                     self.same(os.path.join(gbtest.TESTDATA, entry["file"]), ["--fps", "17", *args])
+
+
+    def test_memory_bound_names_the_serial_channel(self):
+        # Ten translation channels of two keys spanning T seconds: the plan spends 12 bytes per
+        # frame (bake.cpp plan_animation), each channel 8 + 4 * 3 (prepare); the bound is 48 MiB
+        # + 7 x the file's size. The first channel past it, counted in channel order, is named.
+        T, fps, nodes = 13751.0, 30, 10
+        buf = struct.pack("<2f", 0.0, T) + struct.pack("<6f", 0, 0, 0, 1, 2, 3)
+        doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": list(range(nodes))}],
+               "nodes": [{"name": "n%d" % i} for i in range(nodes)],
+               "buffers": [{"byteLength": len(buf),
+                            "uri": "data:application/octet-stream;base64," + base64.b64encode(buf).decode()}],
+               "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 8},
+                               {"buffer": 0, "byteOffset": 8, "byteLength": 24}],
+               "accessors": [{"bufferView": 0, "componentType": 5126, "count": 2, "type": "SCALAR",
+                              "min": [0], "max": [T]},
+                             {"bufferView": 1, "componentType": 5126, "count": 2, "type": "VEC3"}],
+               "animations": [{"samplers": [{"input": 0, "output": 1}],
+                               "channels": [{"sampler": 0, "target": {"node": i, "path": "translation"}}
+                                            for i in range(nodes)]}]}
+        src = os.path.join(self.dir, "long.gltf")
+        with open(src, "w") as f:
+            json.dump(doc, f)
+        frames = math.ceil(T * fps) + 1
+        budget = (48 << 20) + 7 * os.path.getsize(src)
+        first = next(k for k in range(nodes) if 12 * frames + 20 * frames * (k + 1) > budget)
+        self.assertTrue(0 < first < nodes - 1)  # mid-way, with channels after it prepared ahead
+        for _ in range(3):
+            code, _, err = self.same(src, [])
+            self.assertEqual(code, 1)
+            self.assertIn(b"channels[%d]: its keys would need" % first, err)
 
 
 if __name__ == "__main__":
