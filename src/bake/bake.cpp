@@ -764,7 +764,7 @@ void BakeJob::run() const {
   // With two processors the plain bake prepares a few channels ahead (bake_channels). Should it
   // fail, the serial bake runs again from the same memory budget (the attempt's allocations went
   // with it), so the first error is the serial one whatever the thread count.
-  constexpr size_t kAhead = 4;
+  constexpr size_t kAhead = 2;
   if (settings.max_error || !second_core()) return bake_document(*doc, settings, *result, 0);
   std::atomic_ref<uint64_t> spent(doc->spent);
   const uint64_t before = spent.load();
