@@ -4,9 +4,9 @@
 #include "bake/bake.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
-#include <atomic>
 #include <exception>
 #include <functional>
 #include <map>
