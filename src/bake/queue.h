@@ -96,7 +96,7 @@ class FigureQueue {
     bool done;
   };
   // A few MiB of copied keys and curves at most, enough that the two threads rarely wait.
-  static constexpr size_t kWaiting = 8;
+  static constexpr size_t kWaiting = 4;
   void work();
   bool run_one(std::unique_lock<std::mutex>& lock);  // measures the oldest waiting task, if any
   std::mutex mutex_;
