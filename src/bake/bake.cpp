@@ -4,14 +4,18 @@
 #include "bake/bake.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <exception>
+#include <functional>
 #include <map>
 
 #include "anim/pointer.h"
 #include "anim/pose.h"
 #include "anim/read.h"
 #include "bake/pointer.h"
+#include "bake/queue.h"
 #include "bake/reduce.h"
 #include "io/error.h"
 #include "io/text.h"
@@ -226,21 +230,15 @@ int storage_bits(io::Storage st) {
 }
 bool storage_signed(io::Storage st) { return st != io::Storage::UnsignedShort && st != io::Storage::UnsignedByte; }
 
-// How far a player of the written keys is from the chosen curve.
-double measure(const anim::Track& track, const interp::Curve& curve, std::span<const float> times, Interpolation output,
-               const Plan& plan, std::span<const float> values) {
-  const std::vector<double> source_keys(track.times.begin(), track.times.end());
-  double deviation = -1;
-  DeviationJob dev;
-  dev.curve = &curve;
-  dev.key_times = times;
-  dev.values = values;
-  dev.output = output;
-  dev.shift = plan.shift;
-  dev.extra = source_keys;
-  dev.weights = track.path == anim::Path::Weights || track.path == anim::Path::Pointer;
-  dev.result = &deviation;
-  return dev.run() ? deviation : -1;
+// The figures measured beside the bake (bake/queue.h) are filed under the report channel's index
+// and which figure it is.
+size_t figure_tag(size_t report_channel, bool deviation) { return 2 * report_channel + (deviation ? 1 : 0); }
+
+void file_figures(FigureQueue& figures, AnimationReport* report) {
+  for (const auto& [tag, figure] : figures.finish()) {
+    ChannelReport& cr = report->channels[tag / 2];
+    (tag % 2 ? cr.max_deviation : cr.grid_miss) = figure;
+  }
 }
 
 // One track made ready to write: its curve, where its keys go, their values (not yet quantized)
@@ -313,11 +311,25 @@ void prepare(anim::Track&& track, const Plan& plan, const Settings& settings, co
   finish_clip_report(edit, &cr, &b.place.note);
 }
 
-// Quantize, align, measure, report and hand the sampler to the writer. times and values are
-// what is written (after reduction a subset of the placement's; values already quantized when
-// `rounded`).
+// How far a player of the written sampler is from the chosen curve, as a task for the queue: it
+// takes the curve (emit is the last to need it) and reads the sampler in Result::storage.
+DeviationTask deviation_task(Prepared& b, const io::SamplerOut& so, const Plan& plan) {
+  DeviationTask t;
+  t.curve = std::move(b.curve);
+  t.key_times = so.times;
+  t.values = so.values;
+  t.output = so.interpolation;
+  t.shift = plan.shift;
+  t.extra.assign(b.track.times.begin(), b.track.times.end());
+  t.weights = b.track.path == anim::Path::Weights || b.track.path == anim::Path::Pointer;
+  return t;
+}
+
+// Quantize, align, report and hand the sampler to the writer; with --report the deviation goes
+// to `figures`. times and values are what is written (after reduction a subset of the
+// placement's; values already quantized when `rounded`).
 void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, bool rounded, const Plan& plan,
-          const Settings& s, AnimationBake* ab, Result* r) {
+          const Settings& s, AnimationBake* ab, Result* r, FigureQueue* figures) {
   const anim::Track& track = b.track;
   ChannelReport& cr = b.report;
   if (!rounded && b.storage == io::Storage::QuatFilter && !quaternion_filter_keys(values, b.place.output))
@@ -328,7 +340,6 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   // quaternion filter's keys are continuous already, and its signs are its own.)
   const bool closes_negated = track.path == anim::Path::Rotation && b.storage != io::Storage::QuatFilter &&
                               align_rotations(values, b.place.output);
-  if (s.measure) cr.max_deviation = measure(track, b.curve, times, b.place.output, plan, values);
 
   const size_t w = size_t(track.width), n_out = times.size();
   const bool cubic = b.place.output == Interpolation::CubicSpline;
@@ -358,13 +369,16 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   so.filter_bits = b.filter_bits;
   ab->out.channels.push_back({track.channel, int(ab->out.samplers.size())});
   ab->out.samplers.push_back(so);
+  if (s.measure) figures->add(figure_tag(ab->report.channels.size(), true), deviation_task(b, so, plan));
   ab->report.channels.push_back(std::move(cr));
 }
 
 // Reads channel c. Returns true with *track filled when it is to be baked; otherwise it was kept
 // as it was, or its problems were recorded.
+// A channel kept goes into *ab at once: before_keep first emits the channels read before it.
 bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Settings& s, anim::Targets* targets,
-                  anim::Track* track, AnimationBake* ab, Result* r, std::vector<std::string>* errors) {
+                  anim::Track* track, AnimationBake* ab, Result* r, std::vector<std::string>* errors,
+                  const std::function<void()>& before_keep = {}) {
   const std::string file = io::display_name(d);
   const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
   const anim::ChannelOutline& co = clip.channels[size_t(c)];
@@ -378,6 +392,7 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
     if (!p.error) warning = p.message;
   }
   if (failed) return false;
+  if ((!read || (track->is_property() && !track->property.resolved)) && before_keep) before_keep();
   if (!read) {
     // Not an error but nothing to reinterpret (e.g. no target node): keep it as it was.
     keep_channel(co, c, warning.empty() ? "not readable as a track" : warning, co.path, cplace, file, ab, errors);
@@ -395,20 +410,25 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   return true;
 }
 
-// The plain bake of one read track: prepare, emit; the grid miss goes to `misses` (null: none,
-// as for a property baked inside a reduction, whose keys go where the curve needs them).
-void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Track&& track, const Plan& plan, const Settings& s,
-                AnimationBake* ab, Result* r, MissQueue* misses) {
-  const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
-  Prepared b;
-  prepare(std::move(track), plan, s, d, cplace, &b);
+// The plain bake of one read track: prepare, emit; its figures go to `figures`, the grid miss
+// only `with_miss` (not for a property baked inside a reduction, whose keys go where the curve
+// needs them).
+// Prepares the track; *miss: whether its grid miss is to be measured, then with its key rate.
+void prepare_track(anim::Track&& track, const Plan& plan, const Settings& s, const io::Document& d, const std::string& cplace,
+                   bool with_miss, Prepared* b, bool* miss) {
+  prepare(std::move(track), plan, s, d, cplace, b);
+  // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
+  *miss = with_miss && b->track.interpolation == Interpolation::Linear && b->place.output == Interpolation::Linear &&
+          !b->place.use_own && (b->choice.mode == interp::Mode::Linear || b->choice.mode == interp::Mode::Slerp) &&
+          b->place.grid().times.size() > 1;
+  if (*miss) b->report.key_rate = key_rate(b->track.times);
+}
+
+// The prepared track emitted, its grid miss queued.
+void finish_track(Prepared& b, bool miss, const Plan& plan, const Settings& s, AnimationBake* ab, Result* r,
+                  FigureQueue* figures) {
   std::vector<float> times = b.place.grid().times;
   std::vector<float> values = std::move(b.values);
-  // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
-  const bool miss = misses && b.track.interpolation == Interpolation::Linear && b.place.output == Interpolation::Linear &&
-                    !b.place.use_own && (b.choice.mode == interp::Mode::Linear || b.choice.mode == interp::Mode::Slerp) &&
-                    times.size() > 1;
-  if (miss) b.report.key_rate = key_rate(b.track.times);
   if (s.max_error && b.track.is_property()) {
     // No world-space bound for a colour or a field of view: the weights' absolute bound instead.
     b.report.candidates = times.size();
@@ -420,22 +440,77 @@ void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Trac
                                                 : "--max-error-weights not held with every candidate (" + io::number(e, 3) + "): raise --fps");
   }
   std::vector<float> frames = miss ? values : std::vector<float>();  // as resampled, before emit edits them
-  emit(b, std::move(times), std::move(values), false, plan, s, ab, r);
+  emit(b, std::move(times), std::move(values), false, plan, s, ab, r, figures);
   if (miss)
-    misses->add(ab->report.channels.size() - 1, std::move(b.track.times), std::move(b.track.values), b.track.width,
+    figures->add(figure_tag(ab->report.channels.size() - 1, false), std::move(b.track.times), std::move(b.track.values), b.track.width,
                 b.track.path == anim::Path::Rotation  ? Miss::Rotation
                 : b.track.path == anim::Path::Weights ? Miss::Largest
                                                        : Miss::Distance,
                 plan.shift, ab->out.samplers.back().times, std::move(frames));
 }
 
-// The plain bake of one channel: read, prepare, emit, drop.
-void bake_channel(const io::Document& d, const anim::ClipOutline& clip, int c, const Plan& plan, const Settings& s,
-                  anim::Targets* targets, AnimationBake* ab, Result* r, std::vector<std::string>* errors,
-                  MissQueue* misses) {
-  anim::Track track;
-  if (read_channel(d, clip, c, s, targets, &track, ab, r, errors))
-    bake_track(d, clip, std::move(track), plan, s, ab, r, misses);
+void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Track&& track, const Plan& plan, const Settings& s,
+                AnimationBake* ab, Result* r, FigureQueue* figures, bool with_miss) {
+  const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
+  Prepared b;
+  bool miss = false;
+  prepare_track(std::move(track), plan, s, d, cplace, with_miss, &b, &miss);
+  finish_track(b, miss, plan, s, ab, r, figures);
+}
+
+// One channel of the plain bake's pipeline: read on the main thread, prepared on either.
+struct InFlight {
+  anim::Track track;  // until prepared
+  Prepared b;
+  bool miss = false;
+  std::exception_ptr error;  // prepare's, rethrown when the channel's turn comes
+  size_t number = 0;         // its task in the queue
+};
+
+// The plain bake of one animation's channels. Reading stays in channel order on this thread
+// (anim::Targets finds duplicates across channels; errors and warnings keep their order). With
+// `ahead`, up to that many read channels are prepared by either thread while the next are read;
+// every channel is emitted in its order (one kept as it was waits for those before it), so the
+// output is the same bytes. Preparing out of order may meet a problem or pass the memory bound in
+// another channel first than a serial bake: BakeJob::run bakes again with `ahead` 0 then.
+void bake_channels(const io::Document& d, const anim::ClipOutline& clip, const Plan& plan, const Settings& s, size_t ahead,
+                   AnimationBake* ab, Result* r, std::vector<std::string>* errors, FigureQueue* figures, size_t* done,
+                   size_t total) {
+  anim::Targets targets;
+  std::deque<InFlight> flight;  // deque: the tasks point at their element
+  auto emit_oldest = [&] {
+    InFlight& f = flight.front();
+    figures->wait(f.number);
+    if (f.error) std::rethrow_exception(f.error);
+    finish_track(f.b, f.miss, plan, s, ab, r, figures);
+    flight.pop_front();
+  };
+  const std::function<void()> drain = [&] {
+    while (!flight.empty()) emit_oldest();
+  };
+  try {
+    for (size_t c = 0; c < clip.channels.size(); ++c) {
+      anim::Track track;
+      if (read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors, drain)) {
+        const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
+        InFlight& f = flight.emplace_back();
+        f.track = std::move(track);
+        f.number = figures->add(kNoFigure, ChannelTask{[&f, &plan, &s, &d, cplace] {
+                                  try {
+                                    prepare_track(std::move(f.track), plan, s, d, cplace, true, &f.b, &f.miss);
+                                  } catch (...) {
+                                    f.error = std::current_exception();
+                                  }
+                                }});
+        while (flight.size() > ahead) emit_oldest();
+      }
+      if (s.progress) s.progress(++*done, total);
+    }
+    drain();
+  } catch (...) {
+    figures->finish();  // no task may outlive the channels it prepares
+    throw;
+  }
 }
 
 // The reduced bake of one animation: every channel prepared on its candidates, reduced together
@@ -444,12 +519,13 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
                       const anim::Rig& rig, const ReduceSettings& rs, AnimationBake* ab, Result* r,
                       std::vector<std::string>* errors, size_t* done, size_t total) {
   anim::Targets targets;
+  FigureQueue figures(s.measure && second_core());  // the figures are the same with or without its thread
   std::deque<Prepared> prepared;  // deque: ReduceChannel points into it
   for (size_t c = 0; c < clip.channels.size(); ++c) {
     anim::Track track;
     const bool read = read_channel(d, clip, int(c), s, &targets, &track, ab, r, errors);
     if (read && track.is_property()) {
-      bake_track(d, clip, std::move(track), plan, s, ab, r, nullptr);  // a material, camera or light: bake/pointer.h
+      bake_track(d, clip, std::move(track), plan, s, ab, r, &figures, false);  // a material, camera or light: bake/pointer.h
     } else if (read) {
       const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(c) + "]";
       prepare(std::move(track), plan, s, d, cplace, &prepared.emplace_back());
@@ -512,8 +588,9 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
       b.place.note += std::string(b.place.note.empty() ? "" : "; ") + "values " + what + ": the narrowest encoding within --max-error";
     }
     if (b.storage == io::Storage::QuatFilter && !rc.filtered) b.storage = io::Storage::Short;
-    emit(b, std::move(times), std::move(rc.written), true, plan, s, ab, r);
+    emit(b, std::move(times), std::move(rc.written), true, plan, s, ab, r, &figures);
   }
+  file_figures(figures, &ab->report);
   // Channels in their source order (those kept as they were came first).
   std::stable_sort(ab->report.channels.begin(), ab->report.channels.end(),
                    [](const ChannelReport& a, const ChannelReport& b) { return a.channel < b.channel; });
@@ -601,11 +678,10 @@ std::string BakeJob::validate() const {
   return "";
 }
 
-void BakeJob::run() const {
-  if (std::string p = validate(); !p.empty()) throw io::UsageError(p);
-  const io::Document& d = *doc;
-  const Settings& s = settings;
-  Result& r = *result;
+namespace {
+
+// BakeJob::run once; `ahead` as bake_channels'.
+void bake_document(const io::Document& d, const Settings& s, Result& r, size_t ahead) {
   const std::string file = io::display_name(d);
   r.report.fps = s.keep_keys ? 0 : s.fps;
   r.report.output_interpolation = s.keep_keys ? "keys" : io::interpolation_name(s.output);
@@ -668,13 +744,9 @@ void BakeJob::run() const {
                                " is " + io::number(ab.report.max_world_error, 4) +
                                " off with every candidate kept): raise --fps or use --output cubicspline");
       } else {
-        anim::Targets targets;  // duplicates are found across the animation's channels
-        MissQueue misses(second_core());  // the figures are the same with or without its thread
-        for (size_t c = 0; c < clip.channels.size(); ++c) {
-          bake_channel(d, clip, int(c), plan, s, &targets, &ab, &r, &errors, &misses);
-          if (s.progress) s.progress(++done_channels, total_channels);
-        }
-        for (const auto& [i, figure] : misses.finish()) ab.report.channels[i].grid_miss = figure;
+        FigureQueue figures(second_core());  // the figures are the same with or without its thread
+        bake_channels(d, clip, plan, s, ahead, &ab, &r, &errors, &figures, &done_channels, total_channels);
+        file_figures(figures, &ab.report);
       }
     }
     r.report.animations.push_back(std::move(ab.report));
@@ -683,6 +755,26 @@ void BakeJob::run() const {
   }
   if (!errors.empty()) throw io::Error(anim::error_list(errors));
   warn_grid_misses(d, s, &r);
+}
+
+}  // namespace
+
+void BakeJob::run() const {
+  if (std::string p = validate(); !p.empty()) throw io::UsageError(p);
+  // With two processors the plain bake prepares a few channels ahead (bake_channels). Should it
+  // fail, the serial bake runs again from the same memory budget (the attempt's allocations went
+  // with it), so the first error is the serial one whatever the thread count.
+  constexpr size_t kAhead = 2;
+  if (settings.max_error || !second_core()) return bake_document(*doc, settings, *result, 0);
+  std::atomic_ref<uint64_t> spent(doc->spent);
+  const uint64_t before = spent.load();
+  try {
+    bake_document(*doc, settings, *result, kAhead);
+  } catch (...) {
+    *result = Result();
+    spent.store(before);
+    bake_document(*doc, settings, *result, 0);
+  }
 }
 
 }  // namespace bake
