@@ -3,11 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <memory>
 
-#include "anim/curves.h"
 #include "io/meshopt.h"
-#include "math/quat.h"
 
 namespace bake {
 
@@ -142,123 +139,6 @@ bool player_curve(std::span<const float> times, std::span<const float> values, i
     keys.values = values;
   }
   return interp::build_curve(keys, mode, interp::Options{}, out).empty();
-}
-
-bool DeviationJob::validate() const {
-  if (!curve || !result || probes < 0 || key_times.empty()) return false;
-  const size_t per = size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
-  if (values.size() != key_times.size() * per) return false;
-  for (size_t i = 1; i < key_times.size(); ++i)
-    if (!(key_times[i] > key_times[i - 1])) return false;
-  for (size_t i = 1; i < extra.size(); ++i)
-    if (!(extra[i] >= extra[i - 1])) return false;
-  return true;
-}
-
-namespace {
-
-// Probe times on the written timeline, in two ascending runs: `own` from the written keys and
-// `source` from the curve's or the source's times (the largest deviation does not depend on the
-// order or on repeats, so the runs are measured one after the other, not merged). Two curves that
-// are both linear between their keys (a LINEAR player of a lerp or slerp curve) part most at a
-// key of one of them, so their keys alone give the exact figure (for rotations to slerp's
-// curvature, as grid_miss): the written keys and the curve's knots. Otherwise: the written keys,
-// `probes` points inside every interval and STEP's left limits; the extra times; and where the
-// curve itself jumps (a step curve), the instant before each extra time, its left limit there.
-void probe_times(const DeviationJob& j, bool linear_pair, bool curve_jumps, std::vector<double>* own,
-                 std::vector<double>* source) {
-  const size_t n = j.key_times.size();
-  const double first = j.key_times.front(), last = j.key_times.back();
-  if (linear_pair) {
-    own->assign(j.key_times.begin(), j.key_times.end());
-    source->reserve(j.curve->knots.size());
-    for (double k : j.curve->knots)
-      if (const double x = k - j.shift; x >= first && x <= last) source->push_back(x);
-    return;
-  }
-  const size_t per = size_t(j.probes) + 1 + (j.output == Interpolation::Step ? 1 : 0);
-  own->resize((n - 1) * per + 1);
-  double* t = own->data();
-  for (size_t k = 0; k + 1 < n; ++k) {
-    const double a = j.key_times[k], b = j.key_times[k + 1];
-    *t++ = a;
-    for (int p = 1; p <= j.probes; ++p) *t++ = a + (b - a) * p / (j.probes + 1);
-    if (j.output == Interpolation::Step) *t++ = std::nextafter(b, a);
-  }
-  *t = last;
-  // Interior probes of an interval a few ulps long may round past a neighbour.
-  if (!std::is_sorted(own->begin(), own->end())) std::sort(own->begin(), own->end());
-  source->reserve(j.extra.size() * (curve_jumps ? 2 : 1));
-  for (double e : j.extra) {
-    if (curve_jumps)
-      if (const double x = std::nextafter(e - j.shift, -INFINITY); x >= first && x <= last) source->push_back(x);
-    if (const double x = e - j.shift; x >= first && x <= last) source->push_back(x);
-  }
-}
-
-// The largest deviation so far, found on cheap monotone stand-ins (squared distance, squared
-// ratio of the angle's atan2), so the figure is the same bits as measuring every probe fully.
-struct Worst {
-  double worst = 0, worst_sq = 0, worst_ratio2 = 0;
-};
-
-// Plays the written keys (player) and the chosen curve at the written times, and takes their
-// largest difference into *w.
-bool measure_run(const DeviationJob& j, const interp::Curve& player, const std::vector<double>& written, Worst* w) {
-  const size_t n = written.size(), width = size_t(j.curve->width);
-  if (n == 0) return true;
-  // The curve's times: shifted onto the source timeline, and held at a loop's ends.
-  std::vector<double> source;
-  if (j.shift != 0 || j.curve->loop) {
-    source.resize(n);
-    for (size_t i = 0; i < n; ++i) source[i] = written[i] + j.shift;
-    if (j.curve->loop) source = anim::held_times(*j.curve, source);
-  }
-  // Both evaluations in one buffer, not zeroed first (every float is written).
-  const std::unique_ptr<float[]> buffer(new float[2 * n * width]);
-  const std::span<float> played(buffer.get(), n * width), expected(buffer.get() + n * width, n * width);
-  if (!interp::SampleJob{&player, written, played, {}}.run() ||
-      !interp::SampleJob{j.curve, source.empty() ? written : source, expected, {}}.run())
-    return false;
-  for (size_t i = 0; i < n; ++i) {
-    const float* p = &played[i * width];
-    const float* e = &expected[i * width];
-    if (j.curve->kind == interp::Kind::Rotation) {
-      // The angle is 2 atan2(|d.xyz|, |d.w|) of d = conj(p) e, increasing with their ratio; a
-      // probe whose squared ratio is short of the largest by far more than atan2's rounding
-      // cannot be the largest (past 1e3, near 180 degrees, every probe is measured).
-      const glm::dquat d = glm::conjugate(math::dquat_from_gltf(p)) * math::dquat_from_gltf(e);
-      const double v2 = d.x * d.x + d.y * d.y + d.z * d.z, w2 = d.w * d.w;
-      if (v2 < w->worst_ratio2 * (1 - 2e-6) * w2 && v2 < 1e6 * w2) continue;
-      w->worst_ratio2 = std::max(w->worst_ratio2, v2 / w2);
-      w->worst = std::max(w->worst, math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(e)));
-    } else if (j.weights) {
-      for (size_t c = 0; c < width; ++c) w->worst = std::max(w->worst, std::fabs(double(p[c]) - e[c]));
-    } else {
-      double sq = 0;
-      for (size_t c = 0; c < width; ++c) sq += (double(p[c]) - e[c]) * (double(p[c]) - e[c]);
-      w->worst_sq = std::max(w->worst_sq, sq);  // sqrt is monotone and correctly rounded: sqrt of the largest
-    }
-  }
-  return true;
-}
-
-}  // namespace
-
-bool DeviationJob::run() const {
-  if (!validate()) return false;
-  interp::Curve player;
-  if (!player_curve(key_times, values, curve->width, curve->kind, output, &player)) return false;
-  interp::Mode exact = interp::Mode::Step;
-  const bool glTF_piece = interp::exact_gltf_mode(*curve, &exact);
-  const bool linear_pair = glTF_piece && exact == interp::Mode::Linear && output == Interpolation::Linear;
-  const bool curve_jumps = glTF_piece && exact == interp::Mode::Step;
-  std::vector<double> own, source;
-  probe_times(*this, linear_pair, curve_jumps, &own, &source);
-  Worst w;
-  if (!measure_run(*this, player, own, &w) || !measure_run(*this, player, source, &w)) return false;
-  *result = curve->kind != interp::Kind::Rotation && !weights ? std::sqrt(w.worst_sq) : w.worst;
-  return true;
 }
 
 void quantize_in_place(std::span<float> values, int bits, bool is_signed) {

@@ -4,6 +4,7 @@
 #include <span>
 #include <vector>
 
+#include "bake/deviation.h"  // DeviationJob, the report's figure
 #include "interp/curve.h"
 #include "io/gltf.h"
 
@@ -52,27 +53,6 @@ bool quaternion_filter_keys(std::span<float> values, Interpolation output);
 // width floats, CUBICSPLINE in-tangent, value, out-tangent.
 bool player_curve(std::span<const float> times, std::span<const float> values, int width, interp::Kind kind,
                   Interpolation output, interp::Curve* out);
-
-// The largest difference between the chosen curve and what a glTF player shows of the written
-// sampler: probed at every written key, at `probes` points inside every interval, just before
-// each key for STEP (where a held value is furthest off), and at `extra` times (the source's own
-// keys, where a piecewise-linear source has its corners). The player is interp's curve of the
-// written keys with the written interpolation (glTF Appendix C). Rotations: angle in degrees;
-// others: Euclidean distance (weights: the largest difference of one weight), in scene units.
-struct DeviationJob {
-  const interp::Curve* curve = nullptr;  // the chosen curve, on the source timeline
-  std::span<const float> key_times;      // the written sampler's key times (the file's timeline)
-  std::span<const float> values;         // its output as a player decodes it (quantized included)
-  Interpolation output = Interpolation::Linear;
-  double shift = 0;                      // source time = written time + shift
-  std::span<const double> extra;         // more source times to probe, ascending
-  bool weights = false;                  // per-component (max) rather than Euclidean distance
-  int probes = 9;                        // inside each interval
-  double* result = nullptr;              // out
-
-  bool validate() const;
-  bool run() const;
-};
 
 // Rounds values to what KHR_mesh_quantization's normalized integers of `bits` (8 or 16) decode
 // to, signed or not, so the report and the writer see the same numbers.

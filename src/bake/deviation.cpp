@@ -1,0 +1,409 @@
+#include "bake/deviation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "bake/resample.h"
+#include "math/quat.h"
+
+namespace bake {
+
+bool DeviationJob::validate() const {
+  if (!curve || !result || probes < 0 || refinements < 0 || key_times.empty()) return false;
+  const size_t per = size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
+  if (values.size() != key_times.size() * per) return false;
+  for (size_t i = 1; i < key_times.size(); ++i)
+    if (!(key_times[i] > key_times[i - 1])) return false;
+  for (size_t i = 1; i < extra.size(); ++i)
+    if (!(extra[i] >= extra[i - 1])) return false;
+  return true;
+}
+
+namespace {
+
+// An interval is probed again where its parabola peaks when that peak comes within this share of
+// the best measured so far.
+constexpr double kRefineMargin = 0.05;
+
+// Scratch that grows and is never zeroed (every element used is written first).
+template <class T>
+struct Buffer {
+  std::unique_ptr<T[]> data;
+  size_t size = 0;
+  T* get(size_t n) {
+    if (n > size) data.reset(new T[n]), size = n;
+    return data.get();
+  }
+};
+
+// sin and cos of x, |x| <= 0.5, by their Taylor series to below 1e-16 (the first term left out is
+// x^15 / 15! and x^16 / 16!), Horner in x^2.
+void small_sin_cos(double x, double* s, double* c) {
+  const double z = x * x;
+  *s = x * (1 + z * (-1.0 / 6 + z * (1.0 / 120 + z * (-1.0 / 5040 + z * (1.0 / 362880 + z * (-1.0 / 39916800 + z * (1.0 / 6227020800)))))));
+  *c = 1 + z * (-1.0 / 2 + z * (1.0 / 24 + z * (-1.0 / 720 + z * (1.0 / 40320 + z * (-1.0 / 3628800 + z * (1.0 / 479001600 + z * (-1.0 / 87178291200)))))));
+}
+
+// A glTF player of the written keys (Appendix C) for LINEAR and STEP, straight from the keys:
+// lerp, slerp along the shorter arc between the unit keys, or the held key; on a key, the key as
+// written. CUBICSPLINE plays through interp's curve of the keys (player_curve).
+struct Player {
+  std::span<const float> times, values;
+  Interpolation output = Interpolation::Linear;
+  size_t at = SIZE_MAX;  // the interval the data below is for
+  double t0 = 0, inv = 0;
+  double q0[4] = {}, perp[4] = {}, omega = 0;
+
+  // Slerp as a rotation in the plane of q0 and q1: cos(s W) q0 + sin(s W) q_perp, q_perp the unit
+  // vector of that plane orthogonal to q0 (Gram-Schmidt, fine for tiny W too).
+  void enter_slerp(size_t k) {
+    const float* a = &values[k * 4];
+    const float* b = &values[(k + 1) * 4];
+    const glm::dvec4 u = glm::normalize(glm::dvec4(a[0], a[1], a[2], a[3]));
+    glm::dvec4 v = glm::normalize(glm::dvec4(b[0], b[1], b[2], b[3]));
+    if (glm::dot(u, v) < 0) v = -v;
+    omega = 2 * std::atan2(glm::length(u - v), glm::length(u + v));
+    const glm::dvec4 r = v - glm::dot(u, v) * u;
+    const double len = glm::length(r);
+    for (int c = 0; c < 4; ++c) q0[c] = u[c], perp[c] = len > 0 ? r[c] / len : 0;
+    if (!(len > 0)) omega = 0;
+  }
+  // The value at t in [times[k], times[k + 1]) into out (W floats; W = 0: w of them).
+  template <int W, bool Rotation>
+  void value(size_t k, double t, size_t w, float* out) {
+    if constexpr (W > 0) w = W;
+    const float* a = &values[k * w];
+    if (t == times[k] || output == Interpolation::Step) {
+      for (size_t c = 0; c < w; ++c) out[c] = a[c];
+      return;
+    }
+    if (at != k) {
+      at = k, t0 = times[k], inv = 1.0 / (double(times[k + 1]) - t0);
+      if constexpr (Rotation) enter_slerp(k);
+    }
+    const double s = (t - t0) * inv;
+    if constexpr (!Rotation) {
+      for (size_t c = 0; c < w; ++c) out[c] = float(a[c] + (double(a[w + c]) - a[c]) * s);
+    } else {
+      double sn, cs;
+      if (omega <= 0.5) small_sin_cos(s * omega, &sn, &cs);
+      else sn = std::sin(s * omega), cs = std::cos(s * omega);
+      for (int c = 0; c < 4; ++c) out[c] = float(cs * q0[c] + sn * perp[c]);
+    }
+  }
+};
+
+// How one probe's difference is measured: Euclidean distance, the largest component's (weights,
+// pointers), or the rotation angle.
+enum class Metric { Distance, Largest, Angle };
+
+// Plays the written keys and the chosen curve at batches of written times, and keeps their
+// largest difference. The figure is found on cheap monotone stand-ins (squared distance, squared
+// ratio of the angle's atan2), so it is the same bits as measuring every probe fully.
+struct Measure {
+  Measure(const DeviationJob& job, const interp::Curve* cubic) : j(job), player_curve(cubic) {
+    player.times = j.key_times;
+    player.values = j.values;
+    player.output = j.output;
+  }
+  const DeviationJob& j;
+  const interp::Curve* player_curve;  // CUBICSPLINE only
+  Player player;
+  double worst = 0, worst_sq = 0, worst_ratio2 = 0;
+  Buffer<float> played, expected;
+  Buffer<double> source;
+  Buffer<int64_t> at;
+
+  // e[i]: the deviation at t[i] or a stand-in that grows with it like a distance (rotations:
+  // tan of half the angle), which a parabola through three probes follows near a peak.
+  bool run(std::span<const double> t, double* e);
+  template <int W, Metric M>
+  void compare(std::span<const double> t, const float* sampled, double* e);
+  double figure() const {
+    return j.curve->kind != interp::Kind::Rotation && !j.weights ? std::sqrt(worst_sq) : worst;
+  }
+};
+
+// The player (W floats a probe; W = 0: the curve's width) against the curve, whose value at probe
+// i is its key at[i] >= 0 or sampled[-1 - at[i]].
+template <int W, Metric M>
+void Measure::compare(std::span<const double> t, const float* sampled, double* e) {
+  const size_t n = t.size(), w = W > 0 ? size_t(W) : size_t(j.curve->width), keys = j.key_times.size();
+  const float* knot_values = j.curve->keys.data();
+  const int64_t* where = at.data.get();
+  float* p = played.get(player_curve ? n * w : w);
+  const float* kt = j.key_times.data();
+  const double last = kt[keys - 1];
+  double next = kt[std::min<size_t>(1, keys - 1)];
+  double most = worst, most_sq = worst_sq, ratio2 = worst_ratio2;  // in registers
+  size_t k = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (player_curve) {
+      p = played.data.get() + i * w;
+    } else if (t[i] >= last) {
+      std::copy_n(&j.values[(keys - 1) * w], w, p);
+    } else {
+      while (t[i] >= next) next = kt[++k + 1];  // stops before the last key, t[i] < last
+      player.value<W, M == Metric::Angle>(k, t[i], w, p);
+    }
+    const float* x = where[i] >= 0 ? knot_values + size_t(where[i]) * w : sampled + size_t(-1 - where[i]) * w;
+    if constexpr (M == Metric::Angle) {
+      // The angle is 2 atan2(|d.xyz|, |d.w|) of d = conj(p) x, increasing with their ratio; a
+      // probe whose squared ratio is short of the largest by far more than atan2's rounding
+      // cannot be the largest (past 1e3, near 180 degrees, every probe is measured).
+      const glm::dquat d = glm::conjugate(math::dquat_from_gltf(p)) * math::dquat_from_gltf(x);
+      const double v2 = d.x * d.x + d.y * d.y + d.z * d.z, w2 = d.w * d.w;
+      e[i] = w2 > 0 ? std::sqrt(v2 / w2) : INFINITY;
+      if (v2 < ratio2 * (1 - 2e-6) * w2 && v2 < 1e6 * w2) continue;
+      ratio2 = std::max(ratio2, v2 / w2);
+      most = std::max(most, math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(x)));
+    } else if constexpr (M == Metric::Largest) {
+      double m = 0;
+      for (size_t c = 0; c < w; ++c) m = std::max(m, std::fabs(double(p[c]) - x[c]));
+      e[i] = m;
+      most = std::max(most, m);
+    } else {
+      double sq = 0;
+      for (size_t c = 0; c < w; ++c) sq += (double(p[c]) - x[c]) * (double(p[c]) - x[c]);
+      e[i] = std::sqrt(sq);
+      most_sq = std::max(most_sq, sq);  // sqrt is monotone and correctly rounded: sqrt of the largest
+    }
+  }
+  worst = most, worst_sq = most_sq, worst_ratio2 = ratio2;
+}
+
+bool Measure::run(std::span<const double> t, double* e) {
+  const interp::Curve& c = *j.curve;
+  const size_t n = t.size(), w = size_t(c.width);
+  if (n == 0) return true;
+  if (player_curve && !interp::SampleJob{player_curve, t, std::span(played.get(n * w), n * w), {}}.run()) return false;
+  // The curve's times: shifted onto the source timeline and held at a loop's ends. On one of its
+  // own knots the curve is its key bit for bit (interp/curve.h; a rotation maybe negated, the
+  // same angle), so only the times between knots are sampled.
+  const double lo = interp::curve_start(c), hi = interp::curve_end(c);
+  double* src = source.get(n);
+  int64_t* where = at.get(n);
+  size_t sampled = 0, k = 0;
+  const size_t knots = c.knots.size();
+  const double* knot = c.knots.data();
+  const double shift = j.shift;
+  const bool loop = c.loop;
+  for (size_t i = 0; i < n; ++i) {
+    double s = t[i] + shift;
+    if (loop) s = std::clamp(s, lo, hi);
+    while (k < knots && knot[k] < s) ++k;
+    if (k < knots && knot[k] == s) {
+      where[i] = int64_t(k);
+    } else {
+      where[i] = -1 - int64_t(sampled);
+      src[sampled++] = s;
+    }
+  }
+  float* values = expected.get(std::max<size_t>(sampled, 1) * w);
+  if (!interp::SampleJob{&c, std::span<const double>(src, sampled), std::span(values, sampled * w), {}}.run())
+    return false;
+  if (c.kind == interp::Kind::Rotation) compare<4, Metric::Angle>(t, values, e);
+  else if (j.weights) compare<0, Metric::Largest>(t, values, e);
+  else if (w == 3) compare<3, Metric::Distance>(t, values, e);
+  else if (w == 1) compare<1, Metric::Distance>(t, values, e);
+  else compare<0, Metric::Distance>(t, values, e);
+  return true;
+}
+
+// The source's own times on the written timeline, inside the written keys' range: the extra
+// times and, where the curve itself jumps (a step curve), the instant before each (its left
+// limit there). Two curves that are both linear between their keys (a LINEAR player of a lerp or
+// slerp curve) part most at a key of one of them, so their keys alone give the exact figure (for
+// rotations to slerp's curvature, as grid_miss): for them, the curve's knots.
+std::vector<double> source_times(const DeviationJob& j, bool linear_pair, bool curve_jumps) {
+  const double first = j.key_times.front(), last = j.key_times.back();
+  std::vector<double> inside;
+  auto keep = [&](double x) {
+    if (x >= first && x <= last) inside.push_back(x);
+  };
+  if (linear_pair) {
+    for (double k : j.curve->knots) keep(k - j.shift);
+    return inside;
+  }
+  inside.reserve(j.extra.size() * (curve_jumps ? 2 : 1));
+  for (double e : j.extra) {
+    if (curve_jumps) keep(std::nextafter(e - j.shift, -INFINITY));
+    keep(e - j.shift);
+  }
+  return inside;
+}
+
+// Probes of some of the written intervals, ascending: per interval its keys, the source's times
+// inside it, STEP's left limit, and uniform points in the gaps between those. First (fine =
+// false) every gap wider than 1 / (probes + 1) of the interval gets points at most that far
+// apart; then (fine) the intervals near the worst get as many and at least two in a gap between
+// source times that long, where the curve may swing off the player and back while pinned to its
+// keys at both ends (bezier-sphere through cornered keys does, twice per key interval), one in a
+// gap half as long. (Gaps within 1 % of a multiple of the limit count as that multiple: float
+// times of a source on a multiple of the rate, a few ulps of a long clip's time off.)
+struct Probes {
+  struct Span {
+    size_t k, a, b;  // written interval k; its keys' probes are t[a] and t[b]
+  };
+  std::vector<double> t;
+  std::vector<Span> spans;
+
+  // Appends interval k; fine: only when that adds points.
+  void add(const DeviationJob& j, const std::vector<double>& inside, size_t* s, size_t k, bool fine, bool fill) {
+    const double a = j.key_times[k], b = j.key_times[k + 1], widest = (b - a) / (j.probes + 1);
+    // bezier-sphere's construction (the seed's A_j, a quarter of the way along the neighbours'
+    // arc) leaves each key faster than the chord: between two keys it runs ahead of the
+    // uniform pace and then behind, an S-shaped swing off the player even on a steady turn.
+    const bool swings = j.curve->mode == interp::Mode::BezierSphere;
+    const int two = swings ? 3 : 2;  // fine points in a whole gap: a swing has two humps to bracket
+    const size_t begin = t.size();
+    if (t.empty() || t.back() != a) t.push_back(a);
+    const size_t at_a = t.size() - 1;
+    while (*s < inside.size() && inside[*s] <= a) ++*s;
+    bool more = false;
+    for (double prev = a;; ++*s) {
+      const double x = *s < inside.size() && inside[*s] < b ? inside[*s] : b;
+      const double gap = x - prev, parts = gap / widest;
+      const int coarse = parts > 1 + 1e-2 ? int(std::ceil(parts - 1e-2)) - 1 : 0;
+      const int m = !fine ? coarse : parts < 0.5 - 1e-2 ? coarse : parts < 1 - 1e-2 ? std::max(1, coarse) : std::max(two, coarse);
+      more = more || m > coarse;
+      if (fill && !fine && m <= 1 && swings && parts >= 0.5 - 1e-2) {
+        t.push_back(std::clamp(prev + gap / 3, prev, x));  // off centre: an S-shaped swing is 0 there
+      } else if (fill) {
+        for (int i = 1; i <= m; ++i) t.push_back(std::clamp(prev + gap * i / (m + 1), prev, x));
+      }
+      if (x == b) break;
+      if (x > prev) t.push_back(x);
+      prev = x;
+    }
+    if (fine && !more) {
+      t.resize(begin);
+      return;
+    }
+    if (j.output == Interpolation::Step && std::nextafter(b, a) > t.back()) t.push_back(std::nextafter(b, a));
+    t.push_back(b);
+    spans.push_back({k, at_a, t.size() - 1});
+  }
+};
+
+// Intervals whose first probes come within this share of the channel's worst get fine probes.
+constexpr double kFineShare = 0.8;
+
+// Three probes of one interval, the middle one the best: where the next one goes.
+struct Bracket {
+  double x[3], f[3];
+  double v = 0, peak = 0;  // the vertex of the parabola through the three, and its value there
+  // The parabola by divided differences, P(x) = f0 + d1 (x - x0) + c (x - x0)(x - x1); its
+  // vertex where P' = 0. False when it has none strictly between the outer two and off the middle.
+  bool fit() {
+    const double d1 = (f[1] - f[0]) / (x[1] - x[0]), d2 = (f[2] - f[1]) / (x[2] - x[1]);
+    const double c = (d2 - d1) / (x[2] - x[0]);
+    if (!(c < 0) || !std::isfinite(d1) || !std::isfinite(d2)) return false;
+    v = 0.5 * (x[0] + x[1]) - d1 / (2 * c);
+    peak = f[0] + d1 * (v - x[0]) + c * (v - x[0]) * (v - x[1]);
+    return v > x[0] && v < x[2] && v != x[1];
+  }
+  // Keeps the best of the four and its neighbours.
+  void take(double fv) {
+    const bool left = v < x[1];
+    if (fv > f[1]) {
+      if (left) x[2] = x[1], f[2] = f[1];
+      else x[0] = x[1], f[0] = f[1];
+      x[1] = v, f[1] = fv;
+    } else if (left) {
+      x[0] = v, f[0] = fv;
+    } else {
+      x[2] = v, f[2] = fv;
+    }
+  }
+};
+
+// The brackets worth a probe: a vertex whose parabola reaches within kRefineMargin of the best
+// measured so far (its peak estimate; a smooth error's parabola through probes a quarter interval
+// apart is close to the error's own peak).
+void keep_promising(std::vector<Bracket>* open, double best) {
+  size_t kept = 0;
+  for (Bracket& b : *open)
+    if (b.fit() && b.peak >= (1 - kRefineMargin) * best) (*open)[kept++] = b;
+  open->resize(kept);
+}
+
+// The interval's best probe and its neighbours, when the best is inside the interval.
+void add_bracket(const Probes& p, const Probes::Span& sp, const double* e, std::vector<Bracket>* out) {
+  size_t m = sp.a;
+  for (size_t i = sp.a + 1; i <= sp.b; ++i)
+    if (e[i] > e[m]) m = i;
+  if (m != sp.a && m != sp.b) out->push_back({{p.t[m - 1], p.t[m], p.t[m + 1]}, {e[m - 1], e[m], e[m + 1]}});
+}
+
+}  // namespace
+
+bool DeviationJob::run() const {
+  if (!validate()) return false;
+  interp::Curve cubic;
+  if (output == Interpolation::CubicSpline && !player_curve(key_times, values, curve->width, curve->kind, output, &cubic))
+    return false;
+  interp::Mode exact = interp::Mode::Step;
+  const bool glTF_piece = interp::exact_gltf_mode(*curve, &exact);
+  const bool linear_pair = glTF_piece && exact == interp::Mode::Linear && output == Interpolation::Linear;
+  const bool curve_jumps = glTF_piece && exact == interp::Mode::Step;
+  const std::vector<double> inside = source_times(*this, linear_pair, curve_jumps);
+  const bool fill = !linear_pair && probes > 0;
+  Measure m(*this, output == Interpolation::CubicSpline ? &cubic : nullptr);
+  // First probes everywhere.
+  Probes first;
+  const size_t n = key_times.size();
+  first.t.reserve(n * (fill ? size_t(probes) + 1 : 1) + inside.size() + (output == Interpolation::Step ? n : 0));
+  size_t s = 0;
+  for (size_t k = 0; k + 1 < n; ++k) first.add(*this, inside, &s, k, false, fill);
+  if (n == 1) first.t.push_back(key_times[0]);
+  std::vector<double> e(first.t.size());
+  if (!m.run(first.t, e.data())) return false;
+  if (linear_pair) {
+    *result = m.figure();
+    return true;
+  }
+  double best = 0;
+  for (double v : e) best = std::max(best, v);
+  // Fine probes where the first ones come near the worst.
+  Probes fine;
+  std::vector<double> ef;
+  if (fill && best > 0) {
+    s = 0;
+    for (const Probes::Span& sp : first.spans) {
+      double top = 0;
+      for (size_t i = sp.a; i <= sp.b; ++i) top = std::max(top, e[i]);
+      if (top >= kFineShare * best) fine.add(*this, inside, &s, sp.k, true, true);
+    }
+    ef.resize(fine.t.size());
+    if (!m.run(fine.t, ef.data())) return false;
+    for (double v : ef) best = std::max(best, v);
+  }
+  if (refinements > 0 && best > 0 && std::isfinite(best)) {
+    std::vector<Bracket> open;
+    for (size_t i = 0, f = 0; i < first.spans.size(); ++i) {
+      if (f < fine.spans.size() && fine.spans[f].k == first.spans[i].k) add_bracket(fine, fine.spans[f++], ef.data(), &open);
+      else add_bracket(first, first.spans[i], e.data(), &open);
+    }
+    std::vector<double> t;
+    for (int step = 0; step < refinements; ++step) {
+      keep_promising(&open, best);
+      if (open.empty()) break;
+      // One batch per step, ascending: one vertex per interval, the intervals in order.
+      t.resize(open.size());
+      for (size_t b = 0; b < open.size(); ++b) t[b] = open[b].v;
+      if (!m.run(t, e.data())) return false;
+      for (size_t b = 0; b < open.size(); ++b) {
+        open[b].take(e[b]);
+        best = std::max(best, e[b]);
+      }
+    }
+  }
+  *result = m.figure();
+  return true;
+}
+
+}  // namespace bake

@@ -1,0 +1,41 @@
+#pragma once
+// How far a glTF player of a written sampler is from the chosen curve: the figure of bake's
+// --report (max_deviation), measured at probe times between the written keys.
+#include <span>
+
+#include "interp/curve.h"
+#include "io/gltf.h"
+
+namespace bake {
+
+using io::Interpolation;  // what a written sampler plays: STEP, LINEAR or CUBICSPLINE
+
+// The largest difference between the chosen curve and what a glTF player shows of the written
+// sampler, at times where both are evaluated (never an estimate): every written key, the `extra`
+// times (the source's own keys, where a piecewise-linear source has its corners, and where the
+// curve's value is its key), just before each key for STEP (where a held value is furthest off),
+// and inside every interval uniform points wherever those leave a gap wider than 1 / (probes + 1)
+// of it. Then each interval whose worst probe is inside it and near the channel's worst so far
+// is probed again at the vertex of the parabola through that probe and its two neighbours, twice
+// (successive parabolic interpolation), which for a smooth error lands closer to its peak than a
+// dense uniform comb. The player is interp's curve of the written keys with the written
+// interpolation (glTF Appendix C). Rotations: angle in degrees; others: Euclidean distance
+// (weights: the largest difference of one weight), in scene units. The same inputs give the same
+// bits whatever ran before.
+struct DeviationJob {
+  const interp::Curve* curve = nullptr;  // the chosen curve, on the source timeline
+  std::span<const float> key_times;      // the written sampler's key times (the file's timeline)
+  std::span<const float> values;         // its output as a player decodes it (quantized included)
+  Interpolation output = Interpolation::Linear;
+  double shift = 0;                      // source time = written time + shift
+  std::span<const double> extra;         // more source times to probe, ascending
+  bool weights = false;                  // per-component (max) rather than Euclidean distance
+  int probes = 3;                        // the widest gap inside an interval: 1 / (probes + 1) of it
+  int refinements = 4;                   // parabolic steps at each interval near the worst
+  double* result = nullptr;              // out
+
+  bool validate() const;
+  bool run() const;
+};
+
+}  // namespace bake
