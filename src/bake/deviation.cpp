@@ -194,7 +194,11 @@ bool Measure::run(std::span<const double> t, double* e) {
   for (size_t i = 0; i < n; ++i) {
     double s = t[i] + shift;
     if (loop) s = std::clamp(s, lo, hi);
-    while (k < knots && knot[k] < s) ++k;
+    if (k < knots && knot[k] < s) {  // galloping: a few steps for the next knot, log steps for a far one
+      size_t step = 1;
+      while (k + step < knots && knot[k + step] < s) k += step, step *= 2;
+      k = size_t(std::lower_bound(knot + k, knot + std::min(knots, k + step + 1), s) - knot);
+    }
     if (k < knots && knot[k] == s) {
       where[i] = int64_t(k);
     } else {
@@ -236,14 +240,11 @@ std::vector<double> source_times(const DeviationJob& j, bool linear_pair, bool c
   return inside;
 }
 
-// Probes of some of the written intervals, ascending: per interval its keys, the source's times
-// inside it, STEP's left limit, and uniform points in the gaps between those. First (fine =
-// false) every gap wider than 1 / (probes + 1) of the interval gets points at most that far
-// apart; then (fine) the intervals near the worst get as many and at least two in a gap between
-// source times that long, where the curve may swing off the player and back while pinned to its
-// keys at both ends (bezier-sphere through cornered keys does, twice per key interval), one in a
-// gap half as long. (Gaps within 1 % of a multiple of the limit count as that multiple: float
-// times of a source on a multiple of the rate, a few ulps of a long clip's time off.)
+// Probes of written intervals, ascending: per interval its keys, the source's times inside it,
+// STEP's left limit, and uniform points in every gap between those wider than 1 / (probes + 1)
+// of the interval, at most that far apart. (Gaps within 1 % of a multiple of the limit count as
+// that multiple: float times of a source on a multiple of the rate, a few ulps of a long clip's
+// time off.)
 struct Probes {
   struct Span {
     size_t k, a, b;  // written interval k; its keys' probes are t[a] and t[b]
@@ -251,32 +252,41 @@ struct Probes {
   std::vector<double> t;
   std::vector<Span> spans;
 
-  // Appends interval k; fine: only when that adds points.
-  void add(const DeviationJob& j, const std::vector<double>& inside, size_t* s, size_t k, bool fine, bool fill) {
+  // Appends interval k; fill: the uniform points too; fine: bezier-sphere's second look, only
+  // when that adds points.
+  void add(const DeviationJob& j, const std::vector<double>& inside, size_t* s, size_t k, bool fill, bool fine) {
     const double a = j.key_times[k], b = j.key_times[k + 1], widest = (b - a) / (j.probes + 1);
     // bezier-sphere's construction (the seed's A_j, a quarter of the way along the neighbours'
-    // arc) leaves each key faster than the chord: between two keys it runs ahead of the
-    // uniform pace and then behind, an S-shaped swing off the player even on a steady turn.
-    const bool swings = j.curve->mode == interp::Mode::BezierSphere;
-    const int two = swings ? 3 : 2;  // fine points in a whole gap: a swing has two humps to bracket
+    // arc) leaves each key faster than the chord: between two keys it runs ahead of a steady
+    // pace and then behind, an S-shaped swing off the player that is 0 half-way. First a gap
+    // between source times at least half the limit gets a point a third of the way in instead of
+    // the middle; the second look puts at least three in a gap that long (a swing has two humps
+    // for the parabolic steps to bracket), one in a gap half as long.
+    const bool swings = fill && j.curve->mode == interp::Mode::BezierSphere;
+    // CUBICSPLINE output: the residual of a Hermite fit (two humps an interval, or float noise)
+    // keeps the comb of 9 uniform points the figure had before besides, so it reads no lower.
+    const int comb = fill && j.output == Interpolation::CubicSpline ? 9 : 0;
     const size_t begin = t.size();
     if (t.empty() || t.back() != a) t.push_back(a);
     const size_t at_a = t.size() - 1;
     while (*s < inside.size() && inside[*s] <= a) ++*s;
     bool more = false;
+    int p = 1;  // the comb's next point
     for (double prev = a;; ++*s) {
       const double x = *s < inside.size() && inside[*s] < b ? inside[*s] : b;
       const double gap = x - prev, parts = gap / widest;
       const int coarse = parts > 1 + 1e-2 ? int(std::ceil(parts - 1e-2)) - 1 : 0;
-      const int m = !fine ? coarse : parts < 0.5 - 1e-2 ? coarse : parts < 1 - 1e-2 ? std::max(1, coarse) : std::max(two, coarse);
+      const int m = !fine ? coarse : parts < 0.5 - 1e-2 ? coarse : parts < 1 - 1e-2 ? std::max(1, coarse) : std::max(3, coarse);
       more = more || m > coarse;
-      if (fill && !fine && m <= 1 && swings && parts >= 0.5 - 1e-2) {
-        t.push_back(std::clamp(prev + gap / 3, prev, x));  // off centre: an S-shaped swing is 0 there
+      if (comb > 0) {
+        for (; p <= comb && a + (b - a) * p / (comb + 1) < x; ++p) t.push_back(a + (b - a) * p / (comb + 1));
+      } else if (swings && !fine && coarse <= 1 && parts >= 0.5 - 1e-2) {
+        t.push_back(std::clamp(prev + gap / 3, prev, x));
       } else if (fill) {
         for (int i = 1; i <= m; ++i) t.push_back(std::clamp(prev + gap * i / (m + 1), prev, x));
       }
       if (x == b) break;
-      if (x > prev) t.push_back(x);
+      if (x > t.back()) t.push_back(x);
       prev = x;
     }
     if (fine && !more) {
@@ -289,7 +299,8 @@ struct Probes {
   }
 };
 
-// Intervals whose first probes come within this share of the channel's worst get fine probes.
+// bezier-sphere: intervals whose first probes come within this share of the channel's worst get
+// a second, finer look.
 constexpr double kFineShare = 0.8;
 
 // Three probes of one interval, the middle one the best: where the next one goes.
@@ -358,7 +369,7 @@ bool DeviationJob::run() const {
   const size_t n = key_times.size();
   first.t.reserve(n * (fill ? size_t(probes) + 1 : 1) + inside.size() + (output == Interpolation::Step ? n : 0));
   size_t s = 0;
-  for (size_t k = 0; k + 1 < n; ++k) first.add(*this, inside, &s, k, false, fill);
+  for (size_t k = 0; k + 1 < n; ++k) first.add(*this, inside, &s, k, fill, false);
   if (n == 1) first.t.push_back(key_times[0]);
   std::vector<double> e(first.t.size());
   if (!m.run(first.t, e.data())) return false;
@@ -371,7 +382,7 @@ bool DeviationJob::run() const {
   // Fine probes where the first ones come near the worst.
   Probes fine;
   std::vector<double> ef;
-  if (fill && best > 0) {
+  if (fill && best > 0 && curve->mode == interp::Mode::BezierSphere) {
     s = 0;
     for (const Probes::Span& sp : first.spans) {
       double top = 0;

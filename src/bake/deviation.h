@@ -12,16 +12,17 @@ using io::Interpolation;  // what a written sampler plays: STEP, LINEAR or CUBIC
 
 // The largest difference between the chosen curve and what a glTF player shows of the written
 // sampler, at times where both are evaluated (never an estimate): every written key, the `extra`
-// times (the source's own keys, where a piecewise-linear source has its corners, and where the
-// curve's value is its key), just before each key for STEP (where a held value is furthest off),
-// and inside every interval uniform points wherever those leave a gap wider than 1 / (probes + 1)
-// of it. Then each interval whose worst probe is inside it and near the channel's worst so far
-// is probed again at the vertex of the parabola through that probe and its two neighbours, twice
-// (successive parabolic interpolation), which for a smooth error lands closer to its peak than a
-// dense uniform comb. The player is interp's curve of the written keys with the written
-// interpolation (glTF Appendix C). Rotations: angle in degrees; others: Euclidean distance
-// (weights: the largest difference of one weight), in scene units. The same inputs give the same
-// bits whatever ran before.
+// times (the source's own keys, where a piecewise-linear source has its corners and where the
+// curve is its key, so only the player is evaluated there), just before each key for STEP (where
+// a held value is furthest off), and uniform points wherever those leave a gap wider than
+// 1 / (probes + 1) of an interval. bezier-sphere, whose construction swings off a steady pace
+// between keys and back, gets a point in every gap between source keys and finer points in the
+// intervals near the worst. Then each interval whose best probe is inside it and whose parabola
+// through that probe and its neighbours peaks near the worst is probed at the vertex, and again
+// (successive parabolic interpolation): for a smooth error closer to its peak than a dense
+// uniform comb. The player is glTF's (Appendix C) of the written keys and interpolation.
+// Rotations: angle in degrees; others: Euclidean distance (weights: the largest difference of one
+// weight), in scene units. The same inputs give the same bits whatever ran before.
 struct DeviationJob {
   const interp::Curve* curve = nullptr;  // the chosen curve, on the source timeline
   std::span<const float> key_times;      // the written sampler's key times (the file's timeline)
