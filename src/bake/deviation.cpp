@@ -301,7 +301,7 @@ struct Probes {
 
 // bezier-sphere: intervals whose first probes come within this share of the channel's worst get
 // a second, finer look.
-constexpr double kFineShare = 0.8;
+constexpr double kFineShare = 0.9;
 
 // Three probes of one interval, the middle one the best: where the next one goes.
 struct Bracket {
