@@ -274,6 +274,11 @@ struct Probes {
     int p = 1;  // the comb's next point
     for (double prev = a;; ++*s) {
       const double x = *s < inside.size() && inside[*s] < b ? inside[*s] : b;
+      if (!fill) {  // the keys and the source's times only
+        if (x == b) break;
+        if (x > t.back()) t.push_back(x);
+        continue;
+      }
       const double gap = x - prev, parts = gap / widest;
       const int coarse = parts > 1 + 1e-2 ? int(std::ceil(parts - 1e-2)) - 1 : 0;
       const int m = !fine ? coarse : parts < 0.5 - 1e-2 ? coarse : parts < 1 - 1e-2 ? std::max(1, coarse) : std::max(3, coarse);
@@ -282,7 +287,7 @@ struct Probes {
         for (; p <= comb && a + (b - a) * p / (comb + 1) < x; ++p) t.push_back(a + (b - a) * p / (comb + 1));
       } else if (swings && !fine && coarse <= 1 && parts >= 0.5 - 1e-2) {
         t.push_back(std::clamp(prev + gap / 3, prev, x));
-      } else if (fill) {
+      } else {
         for (int i = 1; i <= m; ++i) t.push_back(std::clamp(prev + gap * i / (m + 1), prev, x));
       }
       if (x == b) break;
@@ -368,17 +373,19 @@ bool DeviationJob::run() const {
   Probes first;
   const size_t n = key_times.size();
   first.t.reserve(n * (fill ? size_t(probes) + 1 : 1) + inside.size() + (output == Interpolation::Step ? n : 0));
+  first.spans.reserve(n);
   size_t s = 0;
   for (size_t k = 0; k + 1 < n; ++k) first.add(*this, inside, &s, k, fill, false);
   if (n == 1) first.t.push_back(key_times[0]);
-  std::vector<double> e(first.t.size());
-  if (!m.run(first.t, e.data())) return false;
+  Buffer<double> errors;  // every element read is written first
+  double* e = errors.get(first.t.size());
+  if (!m.run(first.t, e)) return false;
   if (linear_pair) {
     *result = m.figure();
     return true;
   }
   double best = 0;
-  for (double v : e) best = std::max(best, v);
+  for (size_t i = 0; i < first.t.size(); ++i) best = std::max(best, e[i]);
   // Fine probes where the first ones come near the worst.
   Probes fine;
   std::vector<double> ef;
@@ -397,7 +404,7 @@ bool DeviationJob::run() const {
     std::vector<Bracket> open;
     for (size_t i = 0, f = 0; i < first.spans.size(); ++i) {
       if (f < fine.spans.size() && fine.spans[f].k == first.spans[i].k) add_bracket(fine, fine.spans[f++], ef.data(), &open);
-      else add_bracket(first, first.spans[i], e.data(), &open);
+      else add_bracket(first, first.spans[i], e, &open);
     }
     std::vector<double> t;
     for (int step = 0; step < refinements; ++step) {
@@ -406,7 +413,7 @@ bool DeviationJob::run() const {
       // One batch per step, ascending: one vertex per interval, the intervals in order.
       t.resize(open.size());
       for (size_t b = 0; b < open.size(); ++b) t[b] = open[b].v;
-      if (!m.run(t, e.data())) return false;
+      if (!m.run(t, e)) return false;
       for (size_t b = 0; b < open.size(); ++b) {
         open[b].take(e[b]);
         best = std::max(best, e[b]);
