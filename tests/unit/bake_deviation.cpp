@@ -85,7 +85,7 @@ TEST(Deviation, ChordPeakBetweenUniformProbesIsFoundInClosedForm) {
 
 TEST(Deviation, StepOutputIsWorstJustBeforeTheNextKey) {
   // The line 0 -> 3 on [0, 2] in three components, written as STEP keys at 0, 1, 2: the player
-  // holds (0, 0, 0) on [0, 1), so the worst is the left limit at 1, |(1.5, 0, -1.5) / ... |.
+  // holds (0, 0, 0) on [0, 1), so the worst is the left limit at 1: |(1.5, 0, -1.5)| = 1.5 sqrt(2).
   const std::vector<float> kt{0, 2}, kv{0, 0, 0, 3, 0, -3};
   interp::Keys k;
   k.times = kt, k.values = kv, k.width = 3;
