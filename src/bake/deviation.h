@@ -17,7 +17,8 @@ using io::Interpolation;  // what a written sampler plays: STEP, LINEAR or CUBIC
 // a held value is furthest off), and uniform points wherever those leave a gap wider than
 // 1 / (probes + 1) of an interval. bezier-sphere, whose construction swings off a steady pace
 // between keys and back, gets a point in every gap between source keys and finer points in the
-// intervals near the worst. Then each interval whose best probe is inside it and whose parabola
+// intervals near the worst; CUBICSPLINE output keeps 9 uniform points an interval besides (a
+// Hermite fit's residual has two humps an interval, or is float noise). Then each interval whose best probe is inside it and whose parabola
 // through that probe and its neighbours peaks near the worst is probed at the vertex, and again
 // (successive parabolic interpolation): for a smooth error closer to its peak than a dense
 // uniform comb. The player is glTF's (Appendix C) of the written keys and interpolation.
