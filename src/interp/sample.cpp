@@ -188,7 +188,8 @@ inline size_t run_segment(const Curve& c, const Seg& g, size_t p, const double* 
         while (left > 1 && s >= b[kFitPiece]) b += kFitPiece, --left;
         float* v = values + i * W;
         fitted<Deriv>(b, s, g.inv, v, Deriv ? derivs + i * W : nullptr);
-        if (u == k0) put_key<F>(g.key, W, v);
+        if constexpr (Deriv)  // without derivatives run_span gave a sample on the key the key
+          if (u == k0) put_key<F>(g.key, W, v);
         if (++i == n) break;
         u = times[i] - shift;
       } while (u < k1);
@@ -316,11 +317,13 @@ bool SampleJob::validate() const {
   const size_t w = size_t(curve->width);
   if (values.size() != times.size() * w) return false;
   if (!derivatives.empty() && derivatives.size() != values.size()) return false;
-  for (size_t i = 0; i < times.size(); ++i) {
-    if (!std::isfinite(times[i])) return false;
-    if (i > 0 && times[i] < times[i - 1]) return false;
-  }
-  return true;
+  // Finite (t - t is 0 only then) and ascending, without a branch per time: validate runs on
+  // every batch, at about a tenth of a fitted sample's cost when it stops at each time.
+  const double* t = times.data();
+  bool ok = true;
+  for (size_t i = 0; i < times.size(); ++i) ok &= t[i] - t[i] == 0;
+  for (size_t i = 1; i < times.size(); ++i) ok &= t[i] >= t[i - 1];
+  return ok;
 }
 
 bool SampleJob::run() const {

@@ -1,4 +1,5 @@
 // Mode names, refusals, and the guarantees every mode keeps: keys exactly, clamping, unit length.
+#include <cmath>
 #include <cstring>
 
 #include "interp_util.h"
@@ -69,6 +70,25 @@ TEST(InterpJob, ValidateRejectsBadSpans) {
   EXPECT_FALSE(job.run());
   job.values = out;
   job.derivatives = small;
+  EXPECT_FALSE(job.validate());
+  // A non-finite time anywhere in the batch, sorted or not around it.
+  job.derivatives = {};
+  std::vector<double> many = {0.0, 0.1, 0.2, 0.3, 0.4};
+  std::vector<float> many_out(many.size() * 3);
+  job.times = many;
+  job.values = many_out;
+  EXPECT_TRUE(job.validate());
+  for (double bad : {std::nan(""), double(INFINITY), -double(INFINITY)})
+    for (size_t at = 0; at < many.size(); ++at) {
+      std::vector<double> t = many;
+      t[at] = bad;
+      job.times = t;
+      EXPECT_FALSE(job.validate()) << bad << " at " << at;
+    }
+  many[4] = 0.3;  // equal times are sorted
+  job.times = many;
+  EXPECT_TRUE(job.validate());
+  many[4] = 0.25;  // only the last time out of order
   EXPECT_FALSE(job.validate());
 }
 
