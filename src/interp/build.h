@@ -140,45 +140,42 @@ inline double near_unit_scale(double len2) { return 1.5 - 0.5 * len2; }
 
 // A fitted piece is p(x) = (a0 + a1 x + a2 x^2) + x^3 (a3 + a4 x + a5 x^2 + a6 x^3), each a_k
 // four components, |x| <= 1/2. The second group is below ~5e-3 in any piece the fit accepts (a
-// piece turns less than ~0.6 rad), so float holds it to 1e-9; it is evaluated four components at
-// a time, the first group two at a time (GCC vector types: plain IEEE arithmetic, no fused
-// multiply-add). The fit's error is measured with this same evaluation.
+// piece turns less than ~0.6 rad), so float holds it to 1e-9; each group is evaluated four
+// components at a time (GCC vector types: plain IEEE arithmetic, no fused multiply-add, so the
+// same bits in 2 SSE or 1 AVX register per group). The fit's error is measured with this same
+// evaluation.
 using Float4 = float __attribute__((vector_size(16)));
-using Double2 = double __attribute__((vector_size(16)));
+using Double4 = double __attribute__((vector_size(32)));
 template <class V>
-inline V load(const void* p) {
-  V v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
+inline void load(V* v, const void* p) {
+  std::memcpy(v, p, sizeof *v);
 }
-inline void widen(const Float4& t, Double2* lo, Double2* hi) {
-  *lo = Double2{t[0], t[1]};
-  *hi = Double2{t[2], t[3]};
-}
-inline void fitted_value(const double* piece, double x, double r[4]) {
+// The float group t and the double coefficients a0, a1, a2 of a piece.
+struct PieceCoefs {
+  Float4 h[4];
+  Double4 a[3];
+};
+inline void load_piece(const double* piece, PieceCoefs* c) {
   const char* h = reinterpret_cast<const char*>(piece + 14);
+  for (int k = 0; k < 4; ++k) load(&c->h[k], h + 16 * k);
+  for (int k = 0; k < 3; ++k) load(&c->a[k], piece + 2 + 4 * k);
+}
+inline void fitted_value(const double* piece, double x, Double4* r) {
+  PieceCoefs c;
+  load_piece(piece, &c);
   const float xf = float(x), x2f = xf * xf;
-  const Float4 t = (load<Float4>(h) + load<Float4>(h + 16) * xf) + x2f * (load<Float4>(h + 32) + load<Float4>(h + 48) * xf);
-  Double2 t01, t23;
-  widen(t, &t01, &t23);
-  const double* a = piece + 2;
+  const Float4 t = (c.h[0] + c.h[1] * xf) + x2f * (c.h[2] + c.h[3] * xf);
   const double x2 = x * x;
-  const Double2 r01 = (load<Double2>(a) + load<Double2>(a + 4) * x) + x2 * (load<Double2>(a + 8) + x * t01);
-  const Double2 r23 = (load<Double2>(a + 2) + load<Double2>(a + 6) * x) + x2 * (load<Double2>(a + 10) + x * t23);
-  r[0] = r01[0], r[1] = r01[1], r[2] = r23[0], r[3] = r23[1];
+  *r = (c.a[0] + c.a[1] * x) + x2 * (c.a[2] + x * Double4{t[0], t[1], t[2], t[3]});
 }
 // p'(x) = (a1 + 2 a2 x) + x^2 (3 a3 + 4 a4 x + 5 a5 x^2 + 6 a6 x^3), in the same two groups.
-inline void fitted_derivative(const double* piece, double x, double q[4]) {
-  const char* h = reinterpret_cast<const char*>(piece + 14);
+inline void fitted_derivative(const double* piece, double x, Double4* q) {
+  PieceCoefs c;
+  load_piece(piece, &c);
   const float xf = float(x), x2f = xf * xf;
-  const Float4 t = (3 * load<Float4>(h) + 4 * load<Float4>(h + 16) * xf) + x2f * (5 * load<Float4>(h + 32) + 6 * load<Float4>(h + 48) * xf);
-  Double2 t01, t23;
-  widen(t, &t01, &t23);
-  const double* a = piece + 2;
+  const Float4 t = (3 * c.h[0] + 4 * c.h[1] * xf) + x2f * (5 * c.h[2] + 6 * c.h[3] * xf);
   const double x2 = x * x;
-  const Double2 q01 = (load<Double2>(a + 4) + 2 * load<Double2>(a + 8) * x) + x2 * t01;
-  const Double2 q23 = (load<Double2>(a + 6) + 2 * load<Double2>(a + 10) * x) + x2 * t23;
-  q[0] = q01[0], q[1] = q01[1], q[2] = q23[0], q[3] = q23[1];
+  *q = (c.a[1] + 2 * c.a[2] * x) + x2 * Double4{t[0], t[1], t[2], t[3]};
 }
 // Power-basis coefficients m ([power][component], degree 6) as a piece's a0..a6.
 inline void store_fitted(const double m[28], double* piece) {

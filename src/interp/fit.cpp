@@ -28,8 +28,8 @@ Piece make_piece(const Coefs& a, double lo, double hi) {
 }
 
 glm::dvec4 eval(const Piece& p, double s) {
-  double r[4];
-  fitted_value(p.data(), (s - p[0]) * p[1] - kFitCenter, r);
+  Double4 r;
+  fitted_value(p.data(), (s - p[0]) * p[1] - kFitCenter, &r);
   return {r[0], r[1], r[2], r[3]};
 }
 

@@ -55,32 +55,34 @@ struct Seg {
   double inv;
 };
 
-// A fitted bezier-sphere piece (fitted_value in build.h) at s of the segment, normalized.
+// A fitted bezier-sphere piece (fitted_value in build.h) at s of the segment, normalized: the
+// four components at a time, the sums of products in component order.
 template <bool Deriv>
 [[gnu::always_inline]] inline void fitted(const double* b, double s, double inv, float* v, float* d) {
   const double x = (s - b[0]) * b[1] - kFitCenter;
-  double r[4];
-  fitted_value(b, x, r);
-  const double k = near_unit_scale(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
-  double u[4];
-  for (int c = 0; c < 4; ++c) {
-    u[c] = r[c] * k;
-    v[c] = float(u[c]);
-  }
+  Double4 r;
+  fitted_value(b, x, &r);
+  const Double4 r2 = r * r;
+  const double k = near_unit_scale(r2[0] + r2[1] + r2[2] + r2[3]);
+  const Double4 u = r * k;
+  const Float4 uf = __builtin_convertvector(u, Float4);
+  std::memcpy(v, &uf, sizeof uf);
   if constexpr (Deriv) {
     // d(r / |r|) = (r' - u (u . r')) / |r|, per second
-    double q[4];
-    fitted_derivative(b, x, q);
-    const double ud = u[0] * q[0] + u[1] * q[1] + u[2] * q[2] + u[3] * q[3];
+    Double4 q;
+    fitted_derivative(b, x, &q);
+    const Double4 uq = u * q;
+    const double ud = uq[0] + uq[1] + uq[2] + uq[3];
     const double kk = k * inv * b[1];
-    for (int c = 0; c < 4; ++c) d[c] = float((q[c] - u[c] * ud) * kk);
+    const Float4 df = __builtin_convertvector((q - u * ud) * kk, Float4);
+    std::memcpy(d, &df, sizeof df);
   }
 }
 
 // Value of the segment at s into v and, when Deriv, its per-second derivative into d. Bezier and
 // euler segments: the exact curve when not fitted, else the fitted piece that holds s.
 template <Form F, int WT, bool Deriv>
-inline void eval_piece(const Curve& c, const Seg& g, double s, int W, float* v, float* d) {
+[[gnu::always_inline]] inline void eval_piece(const Curve& c, const Seg& g, double s, int W, float* v, float* d) {
   if constexpr (F == Form::Step) {
     std::memcpy(v, g.key, sizeof(float) * W);
     if constexpr (Deriv) std::fill(d, d + W, 0.0f);
@@ -130,7 +132,7 @@ inline void eval_piece(const Curve& c, const Seg& g, double s, int W, float* v, 
 // Segment j's data for a run of samples: lerp's and cubicspline's coefficients come from the keys
 // for each run (into scratch), the prepared forms' from the cache.
 template <Form F, int WT>
-inline Seg segment(const Curve& c, size_t j, int W, double* scratch) {
+[[gnu::always_inline]] inline Seg segment(const Curve& c, size_t j, int W, double* scratch) {
   if constexpr (WT > 0) W = WT;
   Seg g{nullptr, c.keys.data() + j * size_t(W), 0.0};
   if constexpr (F == Form::Step || F == Form::Lerp) {
@@ -174,7 +176,7 @@ inline void put_key(const float* key, int W, float* v) {
 // times[i] - shift on; returns the index of the first sample past the segment (or n). Only the
 // first sample (or repeats of its time) can sit on the segment's first key.
 template <Form F, int WT, bool Deriv>
-inline size_t run_segment(const Curve& c, const Seg& g, size_t p, const double* times, size_t i, size_t n,
+[[gnu::always_inline]] inline size_t run_segment(const Curve& c, const Seg& g, size_t p, const double* times, size_t i, size_t n,
                           double shift, int W, float* values, float* derivs) {
   const double k0 = c.knots[p], k1 = c.knots[p + 1];
   double u = times[i] - shift;
@@ -210,7 +212,7 @@ using RunFn = void (*)(const Curve&, const double*, size_t, double, float*, floa
 
 // Samples times[i] - shift for a sorted run of times.
 template <Form F, int WT, bool Deriv>
-void run_span(const Curve& c, const double* times, size_t n, double shift, float* values, float* derivs) {
+[[gnu::always_inline]] inline void run_span(const Curve& c, const double* times, size_t n, double shift, float* values, float* derivs) {
   const int W = WT > 0 ? WT : c.width;
   const size_t segments = c.knots.size() - 1;
   const double* knots = c.knots.data();
@@ -264,9 +266,38 @@ void run_span(const Curve& c, const double* times, size_t n, double shift, float
   }
 }
 
+template <Form F, int WT, bool Deriv>
+void run_span_sse2(const Curve& c, const double* times, size_t n, double shift, float* values, float* derivs) {
+  run_span<F, WT, Deriv>(c, times, n, shift, values, derivs);
+}
+
+// Bezier-sphere and euler once more for AVX2, whose fitted pieces are four-component vector
+// arithmetic (fitted_value): one AVX register per group and three-operand forms issue a sample in
+// about half the instructions. The same IEEE operations (the target adds no fused multiply-add),
+// so the same bits on every CPU.
+template <Form F, bool Deriv>
+[[gnu::target("avx2")]] void run_span_avx2(const Curve& c, const double* times, size_t n, double shift, float* values,
+                                          float* derivs) {
+  run_span<F, 4, Deriv>(c, times, n, shift, values, derivs);
+}
+
+bool has_avx2() {
+  static const bool yes = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return yes;
+}
+
+template <Form F>
+RunFn rotation_run(bool deriv) {
+  if (has_avx2()) return deriv ? run_span_avx2<F, true> : run_span_avx2<F, false>;
+  return deriv ? run_span_sse2<F, 4, true> : run_span_sse2<F, 4, false>;
+}
+
 template <Form F, int WT>
 RunFn with_deriv(bool deriv) {
-  return deriv ? run_span<F, WT, true> : run_span<F, WT, false>;
+  return deriv ? run_span_sse2<F, WT, true> : run_span_sse2<F, WT, false>;
 }
 
 template <Form F>
@@ -286,8 +317,8 @@ RunFn pick(const Curve& c, bool deriv) {
     case Form::Hermite: return by_width<Form::Hermite>(c.width, deriv);
     case Form::HermiteNormalized: return with_deriv<Form::HermiteNormalized, 4>(deriv);
     case Form::Slerp: return with_deriv<Form::Slerp, 4>(deriv);
-    case Form::Bezier: return with_deriv<Form::Bezier, 4>(deriv);
-    case Form::Euler: return with_deriv<Form::Euler, 4>(deriv);
+    case Form::Bezier: return rotation_run<Form::Bezier>(deriv);
+    case Form::Euler: return rotation_run<Form::Euler>(deriv);
   }
   return nullptr;
 }
