@@ -348,13 +348,11 @@ bool SampleJob::validate() const {
   const size_t w = size_t(curve->width);
   if (values.size() != times.size() * w) return false;
   if (!derivatives.empty() && derivatives.size() != values.size()) return false;
-  // Finite (t - t is 0 only then) and ascending, without a branch per time: validate runs on
-  // every batch, at about a tenth of a fitted sample's cost when it stops at each time.
-  const double* t = times.data();
-  bool ok = true;
-  for (size_t i = 0; i < times.size(); ++i) ok &= t[i] - t[i] == 0;
-  for (size_t i = 1; i < times.size(); ++i) ok &= t[i] >= t[i - 1];
-  return ok;
+  for (size_t i = 0; i < times.size(); ++i) {
+    if (!std::isfinite(times[i])) return false;
+    if (i > 0 && times[i] < times[i - 1]) return false;
+  }
+  return true;
 }
 
 bool SampleJob::run() const {
