@@ -71,25 +71,30 @@ TEST(InterpJob, ValidateRejectsBadSpans) {
   job.values = out;
   job.derivatives = small;
   EXPECT_FALSE(job.validate());
-  // A non-finite time anywhere in the batch, sorted or not around it.
+  // A non-finite time, or one before the time ahead of it, anywhere in a batch (batches of 1 to
+  // 11 times: every position of a block of four and of the tail after it).
   job.derivatives = {};
-  std::vector<double> many = {0.0, 0.1, 0.2, 0.3, 0.4};
-  std::vector<float> many_out(many.size() * 3);
-  job.times = many;
-  job.values = many_out;
-  EXPECT_TRUE(job.validate());
-  for (double bad : {std::nan(""), double(INFINITY), -double(INFINITY)})
-    for (size_t at = 0; at < many.size(); ++at) {
+  for (size_t n = 1; n <= 11; ++n) {
+    std::vector<double> many(n);
+    for (size_t k = 0; k < n; ++k) many[k] = 0.1 * double(k / 2);  // pairs of equal times
+    std::vector<float> many_out(n * 3);
+    job.times = many;
+    job.values = many_out;
+    EXPECT_TRUE(job.validate()) << n;
+    for (size_t at = 0; at < n; ++at) {
       std::vector<double> t = many;
-      t[at] = bad;
+      for (double bad : {std::nan(""), double(INFINITY), -double(INFINITY)}) {
+        t[at] = bad;
+        job.times = t;
+        EXPECT_FALSE(job.validate()) << bad << " at " << at << " of " << n;
+      }
+      if (at == 0) continue;
+      t = many;
+      t[at] = many[at - 1] - 0.05;  // before the time ahead of it
       job.times = t;
-      EXPECT_FALSE(job.validate()) << bad << " at " << at;
+      EXPECT_FALSE(job.validate()) << "unsorted at " << at << " of " << n;
     }
-  many[4] = 0.3;  // equal times are sorted
-  job.times = many;
-  EXPECT_TRUE(job.validate());
-  many[4] = 0.25;  // only the last time out of order
-  EXPECT_FALSE(job.validate());
+  }
 }
 
 // Every mode on every kind of value returns the key bit for bit at the key's time (rotations:
