@@ -176,8 +176,8 @@ inline void put_key(const float* key, int W, float* v) {
 // times[i] - shift on; returns the index of the first sample past the segment (or n). Only the
 // first sample (or repeats of its time) can sit on the segment's first key.
 template <Form F, int WT, bool Deriv>
-[[gnu::always_inline]] inline size_t run_segment(const Curve& c, const Seg& g, size_t p, const double* times, size_t i, size_t n,
-                          double shift, int W, float* values, float* derivs) {
+[[gnu::always_inline]] inline size_t run_segment(const Curve& c, const Seg& g, size_t p, const double* times, size_t i,
+                                                size_t n, double shift, int W, float* values, float* derivs) {
   const double k0 = c.knots[p], k1 = c.knots[p + 1];
   double u = times[i] - shift;
   if constexpr (F == Form::Bezier || F == Form::Euler) {
@@ -190,7 +190,7 @@ template <Form F, int WT, bool Deriv>
         while (left > 1 && s >= b[kFitPiece]) b += kFitPiece, --left;
         float* v = values + i * W;
         fitted<Deriv>(b, s, g.inv, v, Deriv ? derivs + i * W : nullptr);
-        if constexpr (Deriv)  // without derivatives run_span gave a sample on the key the key
+        if constexpr (Deriv)  // (without, run_span wrote a sample on the key itself)
           if (u == k0) put_key<F>(g.key, W, v);
         if (++i == n) break;
         u = times[i] - shift;
@@ -212,7 +212,8 @@ using RunFn = void (*)(const Curve&, const double*, size_t, double, float*, floa
 
 // Samples times[i] - shift for a sorted run of times.
 template <Form F, int WT, bool Deriv>
-[[gnu::always_inline]] inline void run_span(const Curve& c, const double* times, size_t n, double shift, float* values, float* derivs) {
+[[gnu::always_inline]] inline void run_span(const Curve& c, const double* times, size_t n, double shift, float* values,
+                                           float* derivs) {
   const int W = WT > 0 ? WT : c.width;
   const size_t segments = c.knots.size() - 1;
   const double* knots = c.knots.data();
@@ -272,9 +273,9 @@ void run_span_sse2(const Curve& c, const double* times, size_t n, double shift, 
 }
 
 // Bezier-sphere and euler once more for AVX2, whose fitted pieces are four-component vector
-// arithmetic (fitted_value): one AVX register per group and three-operand forms issue a sample in
-// about half the instructions. The same IEEE operations (the target adds no fused multiply-add),
-// so the same bits on every CPU.
+// arithmetic (fitted_value): one AVX register per group and three-operand forms take a fitted
+// sample from 111 to 76 instructions. The same IEEE operations in the same order (the target adds
+// no fused multiply-add), so the same bits on every CPU.
 template <Form F, bool Deriv>
 [[gnu::target("avx2")]] void run_span_avx2(const Curve& c, const double* times, size_t n, double shift, float* values,
                                           float* derivs) {
