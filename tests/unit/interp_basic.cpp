@@ -1,4 +1,5 @@
 // Mode names, refusals, and the guarantees every mode keeps: keys exactly, clamping, unit length.
+#include <cmath>
 #include <cstring>
 
 #include "interp_util.h"
@@ -70,6 +71,30 @@ TEST(InterpJob, ValidateRejectsBadSpans) {
   job.values = out;
   job.derivatives = small;
   EXPECT_FALSE(job.validate());
+  // A non-finite time, or one before the time ahead of it, anywhere in a batch (batches of 1 to
+  // 11 times: every position of a block of four and of the tail after it).
+  job.derivatives = {};
+  for (size_t n = 1; n <= 11; ++n) {
+    std::vector<double> many(n);
+    for (size_t k = 0; k < n; ++k) many[k] = 0.1 * double(k / 2);  // pairs of equal times
+    std::vector<float> many_out(n * 3);
+    job.times = many;
+    job.values = many_out;
+    EXPECT_TRUE(job.validate()) << n;
+    for (size_t at = 0; at < n; ++at) {
+      std::vector<double> t = many;
+      for (double bad : {std::nan(""), double(INFINITY), -double(INFINITY)}) {
+        t[at] = bad;
+        job.times = t;
+        EXPECT_FALSE(job.validate()) << bad << " at " << at << " of " << n;
+      }
+      if (at == 0) continue;
+      t = many;
+      t[at] = many[at - 1] - 0.05;  // before the time ahead of it
+      job.times = t;
+      EXPECT_FALSE(job.validate()) << "unsorted at " << at << " of " << n;
+    }
+  }
 }
 
 // Every mode on every kind of value returns the key bit for bit at the key's time (rotations:
