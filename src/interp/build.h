@@ -131,8 +131,8 @@ bool fit_per_sample(const Curve& c, size_t j);  // evaluate segment j per sample
 using ExactRotation = std::function<glm::dvec4(double u, glm::dvec4* derivative)>;
 // Appends P and the pieces; v0, v1, d0, d1: values and d/du at u = 0 and 1.
 void fit_segment(const ExactRotation& exact, bool derivatives, const glm::dvec4& v0, const glm::dvec4& v1,
-                 const glm::dvec4& d0, const glm::dvec4& d1, std::vector<double>* out);
-void bezier_segment(const Curve& c, size_t j, std::vector<double>* out);  // appends segment j's data
+                 const glm::dvec4& d0, const glm::dvec4& d1, Cache* out);
+void bezier_segment(const Curve& c, size_t j, Cache* out);  // appends segment j's data
 
 // r / |r| for r within about 1e-4 of the unit sphere: one Newton step for 1 / sqrt(|r|^2) from 1,
 // off by 3/8 (|r|^2 - 1)^2 (below 1e-13 for a fit within 1e-7 of unit quaternions).
@@ -190,7 +190,7 @@ inline void store_fitted(const double m[28], double* piece) {
 // keys; the first and last key of c->keys take the sign of the curve there.
 void build_euler(Curve* c);
 constexpr int kEulerStride = 12 + 6 + 1;  // angle coefs [power][axis], cos and sin at s = 0, bound
-void euler_segment(const Curve& c, size_t j, std::vector<double>* out);  // appends segment j's data
+void euler_segment(const Curve& c, size_t j, Cache* out);  // appends segment j's data
 // The rotation (x, y, z, w) at s of the exact data, and its derivative in s when d is given.
 void euler_eval(const double* seg, const math::EulerOrder& order, double s, double q[4], double d[4]);
 // The curve's value at key k (not the last), what a sample landing on it gives: the key, with the

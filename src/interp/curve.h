@@ -21,9 +21,12 @@
 //    quaternion). At a key where the curve has a corner it is the outgoing one, except at
 //    curve_end where it is the incoming one.
 #include <cstdint>
+#include <memory>
+#include <new>
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "math/euler.h"
@@ -106,6 +109,25 @@ struct Keys {
 //   Euler              three angle curves turned into a quaternion exactly, per sample
 enum class Form : uint8_t { Step, Lerp, Slerp, Hermite, HermiteNormalized, Bezier, Euler };
 
+// Vector storage whose resize leaves new elements uninitialized: a segment's preparation writes
+// every double it takes, and zeroing a whole curve's segments first cost a tenth of a --report.
+template <class T>
+struct UninitializedAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitializedAllocator<U>;
+  };
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+using Cache = std::vector<double, UninitializedAllocator<double>>;
+
 // A prepared curve. Treat the fields as read-only outside src/interp/.
 //
 // Building is about a copy of the keys (checks, hemisphere signs, Euler angles for euler): what a
@@ -139,7 +161,7 @@ struct Curve {
 
   // Segments prepared so far: cache_at[j] is the offset of segment j's data in cache, or -1.
   mutable std::vector<int64_t> cache_at;
-  mutable std::vector<double> cache;
+  mutable Cache cache;
 };
 
 // Builds *out from keys. Returns "" on success, else a one-line reason, e.g. "bezier-sphere

@@ -163,7 +163,7 @@ static void euler_exact(const Curve& c, size_t j, double* out) {
   out[18] = bound;
 }
 
-void euler_segment(const Curve& c, size_t j, std::vector<double>* out) {
+void euler_segment(const Curve& c, size_t j, Cache* out) {
   double e[kEulerStride];
   euler_exact(c, j, e);
   if (fit_per_sample(c, j)) {

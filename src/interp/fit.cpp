@@ -61,7 +61,7 @@ Coefs interpolate(const std::array<double, kD + 1>& z, const std::array<glm::dve
 struct Fitter {
   const ExactRotation& exact;
   bool derivatives;  // exact() gives derivatives (in u) too
-  std::vector<double>* out;
+  Cache* out;
   int pieces = 0;
 
   double error(const Piece& p, double u) const { return max_abs(near_unit(eval(p, u)) - exact(u, nullptr)); }
@@ -151,7 +151,7 @@ bool fit_per_sample(const Curve& c, size_t j) {
 }
 
 void fit_segment(const ExactRotation& exact, bool derivatives, const glm::dvec4& v0, const glm::dvec4& v1,
-                 const glm::dvec4& d0, const glm::dvec4& d1, std::vector<double>* out) {
+                 const glm::dvec4& d0, const glm::dvec4& d1, Cache* out) {
   const size_t head = out->size();
   out->push_back(1);
   Fitter f{exact, derivatives, out};
@@ -162,7 +162,7 @@ void fit_segment(const ExactRotation& exact, bool derivatives, const glm::dvec4&
   (*out)[head] = f.pieces;
 }
 
-void bezier_segment(const Curve& c, size_t j, std::vector<double>* out) {
+void bezier_segment(const Curve& c, size_t j, Cache* out) {
   glm::dvec4 q[4];
   bezier_controls(c, j, q);
   double series[kBezierExact];
