@@ -26,6 +26,8 @@ OPTION_SETS = {
     "loop-on": ["--loop", "on", "--interp", "catmull-rom"],
     "range": ["--range", "0.25:0.75"],
     "report": ["--report", "REPORT"],
+    "max-error": ["--max-error", "0.01%"],
+    "max-error-meshopt": ["--max-error", "0.01%", "--compress", "meshopt"],
 }
 
 
