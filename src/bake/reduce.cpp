@@ -1007,6 +1007,57 @@ std::string ReduceJob::validate() const {
 
 namespace {
 
+// How many keys channel c keeps at each budget level (tolerance(level) its tolerance there),
+// judged on what a player decodes, as reduce_and_write does.
+template <class Tolerance>
+std::vector<size_t> keys_at_levels(const ReduceChannel& c, const std::vector<double>& levels, Tolerance tolerance, double shift) {
+  const ChannelTruth t = channel_truth(c, true);
+  ReduceChannel view = c;
+  bool filtered = false;
+  const std::vector<float> decoded = decoded_candidates(view, &filtered);
+  if (view.quantize_bits || view.quaternion_filter) view.values = decoded;
+  std::vector<size_t> keys;
+  for (double l : levels) keys.push_back(reduce_channel(view, t, tolerance(l), shift).size());
+  return keys;
+}
+
+// The measured errors into each channel (its node's, or its own for weights) and the result's
+// worst node.
+void file_errors(std::span<ReduceChannel> channels, const std::vector<double>& node_error,
+                 const std::vector<double>& weights_error, ReduceResult* r) {
+  for (size_t i = 0; i < channels.size(); ++i) {
+    ReduceChannel& c = channels[i];
+    c.error = c.track->path == anim::Path::Weights ? weights_error[i] : node_error[size_t(c.track->node)];
+  }
+  for (size_t n = 0; n < node_error.size(); ++n)
+    if (node_error[n] > r->max_error) r->max_error = node_error[n], r->worst_node = int(n);
+}
+
+// Shared timelines are measured like any other key set; they stay only if they hold, else every
+// channel goes back to its own keys (reduce(i, keep_all)) and errors (check() measured into
+// node_error and weights_error).
+template <class Reduce, class Check>
+void try_shared_timelines(std::span<ReduceChannel> channels, const Targets& aim, const std::vector<double>& used,
+                          Reduce& reduce, Check& check, std::vector<double>& node_error, std::vector<double>& weights_error) {
+  if (!share_source_timelines(channels)) return;
+  const std::vector<double> before_nodes = node_error, before_weights = weights_error;
+  check();
+  if (holds(aim, node_error, weights_error)) return;
+  for (size_t i = 0; i < channels.size(); ++i)
+    if (!channels[i].dropped) reduce(i, used[i] < 0);
+  node_error = before_nodes;
+  weights_error = before_weights;
+}
+
+// A node's budget is shared by its TRS channels that move (a constant one costs nothing): how
+// many each node has.
+std::map<int, int> moving_per_node(std::span<const ReduceChannel> channels) {
+  std::map<int, int> sharing;
+  for (const ReduceChannel& c : channels)
+    if (c.track->path != anim::Path::Weights && moves(c)) ++sharing[c.track->node];
+  return sharing;
+}
+
 // One reduction (encoding fraction 0: the chosen channels float).
 void run_pass(const ReduceJob& job, double fraction) {
   const anim::Rig* rig = job.rig;
@@ -1018,10 +1069,7 @@ void run_pass(const ReduceJob& job, double fraction) {
     if (c.choose_encoding) set_encoding(c, c.filter_only ? Encoding{16, 16} : Encoding{0, 0});
   Sensitivity sens = sensitivity(*rig, s.point_distance);
   const size_t nodes = rig->nodes.size(), count = channels.size();
-  // A node's budget is shared by its TRS channels that move (a constant one costs nothing).
-  std::map<int, int> sharing;
-  for (const ReduceChannel& c : channels)
-    if (c.track->path != anim::Path::Weights && moves(c)) ++sharing[c.track->node];
+  std::map<int, int> sharing = moving_per_node(channels);
   std::vector<double> budget(nodes, s.max_error), wtol(count, s.max_error_weights);
   auto tolerance_at = [&](size_t i, double b) {
     const ReduceChannel& c = channels[i];
@@ -1071,14 +1119,7 @@ void run_pass(const ReduceJob& job, double fraction) {
     const Targets aim = aims(s, node_error, weights_error, &r.held);
     if (s.max_error > 0)
       budget = first_budgets(*rig, channels, s.max_error, [&](size_t i, const std::vector<double>& levels) {
-        const ChannelTruth t = channel_truth(channels[i], true);
-        ReduceChannel view = channels[i];  // judged on what a player decodes, as reduce_and_write does
-        bool filtered = false;
-        const std::vector<float> decoded = decoded_candidates(view, &filtered);
-        if (view.quantize_bits || view.quaternion_filter) view.values = decoded;
-        std::vector<size_t> keys;
-        for (double l : levels) keys.push_back(reduce_channel(view, t, tolerance_at(i, l), s.shift).size());
-        return keys;
+        return keys_at_levels(channels[i], levels, [&](double l) { return tolerance_at(i, l); }, s.shift);
       });
     Snapshot best{node_error, weights_error, 0, 0, {}, {}};  // the unreduced bake: within aim by definition
     for (const ReduceChannel& c : channels) best.keys += c.kept.size();
@@ -1092,24 +1133,9 @@ void run_pass(const ReduceJob& job, double fraction) {
     }
     node_error = best.node_error;
     weights_error = best.weights_error;
-    // Shared timelines are measured like any other key set; they stay only if they hold.
-    if (s.max_error > 0 && share_source_timelines(channels)) {
-      const std::vector<double> before_nodes = node_error, before_weights = weights_error;
-      check();
-      if (!holds(aim, node_error, weights_error)) {
-        for (size_t i = 0; i < count; ++i)
-          if (!channels[i].dropped) reduce(i, used[i] < 0);
-        node_error = before_nodes;
-        weights_error = before_weights;
-      }
-    }
+    if (s.max_error > 0) try_shared_timelines(channels, aim, used, reduce, check, node_error, weights_error);
   }
-  for (size_t i = 0; i < count; ++i) {
-    ReduceChannel& c = channels[i];
-    c.error = c.track->path == anim::Path::Weights ? weights_error[i] : node_error[size_t(c.track->node)];
-  }
-  for (size_t n = 0; n < node_error.size(); ++n)
-    if (node_error[n] > r.max_error) r.max_error = node_error[n], r.worst_node = int(n);
+  file_errors(channels, node_error, weights_error, &r);
 }
 
 // The shares of the bound tried for rounding; the smallest file that holds is kept. All-float
