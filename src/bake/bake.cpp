@@ -513,6 +513,27 @@ void bake_channels(const io::Document& d, const anim::ClipOutline& clip, const P
   }
 }
 
+// A prepared channel as the reduction's input: its candidates and the encodings it may choose.
+ReduceChannel reduce_input(const Prepared& b, const Settings& s) {
+  ReduceChannel rc{};
+  rc.track = &b.track;
+  rc.curve = &b.curve;
+  rc.output = b.place.output;
+  rc.samples = b.place.grid().samples;
+  rc.times = b.place.grid().times;
+  rc.values = b.values;
+  rc.quantize_bits = storage_bits(b.storage);
+  rc.quantize_signed = storage_signed(b.storage);
+  rc.quaternion_filter = b.storage == io::Storage::QuatFilter;
+  rc.choose_encoding = b.choosable != io::Storage::Float;
+  rc.filter_allowed = s.compress_meshopt;
+  // --quantize 16 --compress with a bound: the quaternion filter's bits are the bound's to choose.
+  rc.filter_only = rc.quaternion_filter && *s.max_error > 0;
+  rc.choose_encoding = rc.choose_encoding || rc.filter_only;
+  if (rc.choose_encoding) rc.quantize_signed = storage_signed(b.choosable);
+  return rc;
+}
+
 // The reduced bake of one animation: every channel prepared on its candidates, reduced together
 // against the world-space bound (bake/reduce.h), then emitted with the keys kept.
 void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, const Plan& plan, const Settings& s,
@@ -532,26 +553,8 @@ void reduce_animation(const io::Document& d, const anim::ClipOutline& clip, cons
     }
     if (s.progress) s.progress(++*done, total);
   }
-  std::vector<ReduceChannel> channels(prepared.size());
-  for (size_t i = 0; i < prepared.size(); ++i) {
-    const Prepared& b = prepared[i];
-    ReduceChannel& rc = channels[i];
-    rc.track = &b.track;
-    rc.curve = &b.curve;
-    rc.output = b.place.output;
-    rc.samples = b.place.grid().samples;
-    rc.times = b.place.grid().times;
-    rc.values = b.values;
-    rc.quantize_bits = storage_bits(b.storage);
-    rc.quantize_signed = storage_signed(b.storage);
-    rc.quaternion_filter = b.storage == io::Storage::QuatFilter;
-    rc.choose_encoding = b.choosable != io::Storage::Float;
-    rc.filter_allowed = s.compress_meshopt;
-    // --quantize 16 --compress with a bound: the quaternion filter's bits are the bound's to choose.
-    rc.filter_only = rc.quaternion_filter && *s.max_error > 0;
-    rc.choose_encoding = rc.choose_encoding || rc.filter_only;
-    if (rc.choose_encoding) rc.quantize_signed = storage_signed(b.choosable);
-  }
+  std::vector<ReduceChannel> channels;
+  for (const Prepared& b : prepared) channels.push_back(reduce_input(b, s));
   ReduceResult result;
   ReduceJob job{&rig, rs, channels, &result};
   if (std::string why = job.validate(); !why.empty() || !job.run())
