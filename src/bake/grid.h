@@ -51,7 +51,3 @@ double grid_miss(std::span<const float> key_times, std::span<const float> key_va
                  std::span<const float> times, std::span<const float> values);
 
 }  // namespace bake
-
-// The queue that measures these beside the bake (MissQueue, tests/unit/bake_grid_miss.cpp) is
-// bake/queue.h's; it needs Miss, declared above.
-#include "bake/queue.h"

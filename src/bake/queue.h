@@ -108,6 +108,4 @@ class FigureQueue {
   std::thread thread_;
 };
 
-using MissQueue = FigureQueue;  // its name when it measured grid misses only
-
 }  // namespace bake

@@ -1,6 +1,6 @@
-// grid_miss and MissQueue: the figure against a brute-force evaluation written here (every
-// source key played by the frames, full slerp and angle for rotations, no screening), and the
-// queue's figures the same with its thread and without.
+// grid_miss: the figure against a brute-force evaluation written here (every source key played by
+// the frames, full slerp and angle for rotations, no screening), and through bake/queue.h's
+// FigureQueue the same figures with its thread and without.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +11,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "bake/grid.h"
+#include "bake/queue.h"
 
 namespace {
 
@@ -129,12 +130,12 @@ TEST(GridMiss, KeysOnFramesAndAShiftedTimeline) {
   EXPECT_NEAR(moved, plain, 1e-6);
 }
 
-TEST(MissQueue, SameFiguresWithAndWithoutItsThread) {
+TEST(FigureQueue, GridMissesOfRotationsAndVectorsSameWithAndWithoutItsThread) {
   std::vector<Case> cases;
   for (unsigned seed = 1; seed <= 12; ++seed) cases.push_back(make_case(seed % 2 ? 3 : 4, seed % 2 == 0, seed));
   std::vector<std::pair<size_t, double>> figures[2];
   for (int threaded = 0; threaded < 2; ++threaded) {
-    bake::MissQueue q(threaded == 1);
+    bake::FigureQueue q(threaded == 1);
     for (size_t i = 0; i < cases.size(); ++i) {
       Case c = cases[i];
       const bool rot = i % 2 == 1;

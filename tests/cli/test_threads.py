@@ -1,11 +1,12 @@
-"""A bake with --report or -v measures each channel's deviation on a second thread when the process
-may use two processors (bake/queue.h FigureQueue), beside the grid misses. The report, the -v
-summary and the output must be the same bytes on one processor (taskset -c 0) as on two, in the
-curve modes whose deviations differ most in cost, and the output the same bytes as a bake without
---report (measuring changes nothing that is written). The plain bake also prepares a few channels ahead on
-two processors (bake.cpp bake_channels): a bake that fails must fail with the serial bake's first
-error, here the memory bound passed by one channel of ten whose frames' values each take the same
-share of it."""
+"""On two processors a bake measures grid misses and each channel's --report/-v deviation on a
+second thread, and the plain bake prepares a few channels ahead (bake/queue.h FigureQueue,
+bake.cpp bake_channels). Outputs, reports, the -v summary and messages must be the same bytes on
+one processor (taskset -c 0) as on two: a small benchmark GLB whose 30 fps grid cuts the corners
+of its 120 fps keys (so the measured figures are in the warning) plainly and in the curve modes
+whose deviations differ most in cost, and the generated assets; the output the same bytes as a
+bake without --report (measuring changes nothing that is written). A bake that fails must fail
+with the serial bake's first error, here the memory bound passed by one channel of ten whose
+frames' values each take the same share of it."""
 import base64
 import json
 import math
@@ -26,18 +27,19 @@ MODES = [[], ["--interp", "catmull-rom"], ["--rotation", "euler"], ["--rotation"
 
 @unittest.skipUnless(shutil.which("taskset") and len(os.sched_getaffinity(0)) > 1,
                      "needs taskset and two processors")
-class ReportOnOneOrTwoProcessors(unittest.TestCase):
+class OneOrTwoProcessors(unittest.TestCase):
     def setUp(self):
-        self.dir = tempfile.mkdtemp(prefix="gb_report_threads_")
+        self.dir = tempfile.mkdtemp(prefix="gb_threads_")
         self.addCleanup(shutil.rmtree, self.dir, True)
 
     def bake(self, src, args, one_cpu, report=True):
-        """(exit code, {file: bytes}, stderr) of one bake, in a folder of its own under the same
-        relative names, so the report and the messages name the same files."""
+        """(exit code, {file: bytes}, stderr) of one bake (with report: -v and --report r.json),
+        in a folder of its own under the same relative names, so the report and the messages name
+        the same files."""
         work = tempfile.mkdtemp(dir=self.dir)
-        cmd = [gbtest.BIN, "bake", src, "-o", "out" + os.path.splitext(src)[1], "-v", *args]
+        cmd = [gbtest.BIN, "bake", src, "-o", "out" + os.path.splitext(src)[1], *args]
         if report:
-            cmd += ["--report", "r.json"]
+            cmd += ["-v", "--report", "r.json"]
         if one_cpu:
             cmd = ["taskset", "-c", str(min(os.sched_getaffinity(0))), *cmd]
         p = subprocess.run(cmd, capture_output=True, timeout=300, cwd=work)
@@ -48,9 +50,9 @@ class ReportOnOneOrTwoProcessors(unittest.TestCase):
         shutil.rmtree(work, True)
         return p.returncode, files, p.stderr
 
-    def same(self, src, args):
-        two = self.bake(src, args, False)
-        one = self.bake(src, args, True)
+    def same(self, src, args, report=True):
+        two = self.bake(src, args, False, report)
+        one = self.bake(src, args, True, report)
         what = "%s %s" % (os.path.basename(src), " ".join(args))
         self.assertEqual(two[0], one[0], what)
         self.assertEqual(two[2], one[2], what + ": messages differ")
@@ -58,6 +60,14 @@ class ReportOnOneOrTwoProcessors(unittest.TestCase):
         for name in two[1]:
             self.assertTrue(two[1][name] == one[1][name], "%s: %s differs" % (what, name))
         return two
+
+    def test_benchmark_scene_with_its_grid_warning(self):
+        src = os.path.join(self.dir, "bench.glb")
+        subprocess.run([GEN, "--bench", src, "--nodes", "20", "--keys", "1200"], check=True, capture_output=True)
+        code, files, err = self.same(src, ["--fps", "30"], report=False)
+        self.assertEqual(code, 0)
+        self.assertIn(b"grid cuts the source's corners", err)
+        self.assertGreater(len(files["out.glb"]), 0)
 
     def test_benchmark_scene_in_every_mode(self):
         src = os.path.join(self.dir, "bench.glb")
@@ -78,10 +88,12 @@ class ReportOnOneOrTwoProcessors(unittest.TestCase):
         for entry in gbtest.manifest():
             if not entry.get("loads") or entry["file"].startswith("bad/"):
                 continue
+            src = os.path.join(gbtest.TESTDATA, entry["file"])
+            with self.subTest(asset=entry["file"], mode="plain"):
+                self.same(src, ["--fps", "17"], report=False)
             for args in (MODES[1], MODES[4]):
                 with self.subTest(asset=entry["file"], mode=args):
-                    self.same(os.path.join(gbtest.TESTDATA, entry["file"]), ["--fps", "17", *args])
-
+                    self.same(src, ["--fps", "17", *args])
 
     def test_memory_bound_names_the_serial_channel(self):
         # Ten translation channels of two keys spanning T seconds: the plan spends 12 bytes per
