@@ -9,60 +9,14 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "interp/build.h"
+#include "interp/euler_keys.h"
 #include "math/euler.h"
 
 namespace interp {
 
 namespace {
 
-constexpr double kTwoPi = 2 * M_PI;
-
-// a plus the whole turns that bring each angle nearest prev's (ties away from zero).
-[[gnu::always_inline]] inline glm::dvec3 nearest_turns(glm::dvec3 a, const glm::dvec3& prev) {
-  constexpr double kTurnsPerRadian = 1 / kTwoPi;
-  for (int i = 0; i < 3; ++i) {
-    const double turns = (prev[i] - a[i]) * kTurnsPerRadian;  // far below 2^62 for any float angle
-    a[i] += kTwoPi * double(int64_t(turns + (turns < 0 ? -0.5 : 0.5)));
-  }
-  return a;
-}
-
-double distance2(const glm::dvec3& a, const glm::dvec3& b) {
-  const glm::dvec3 d = a - b;
-  return glm::dot(d, d);
-}
-
-// The other angle triple of the same rotation: R_p(a + pi) R_q(pi - b) R_r(c + pi) for three
-// distinct axes (Tait-Bryan), R_p(a + pi) R_q(-b) R_p(c + pi) for proper Euler orders (both follow
-// from R_p(pi) R_q(x) R_p(pi)^-1 = R_q(-x) for perpendicular p and q).
-glm::dvec3 other_solution(const glm::dvec3& a, const math::EulerOrder& order) {
-  const bool proper = order.axes[0] == order.axes[2];
-  return {a[0] + M_PI, proper ? -a[1] : M_PI - a[1], a[2] + M_PI};
-}
-
 glm::dvec4 to_xyzw(const glm::dquat& q) { return {q.x, q.y, q.z, q.w}; }
-
-// At gimbal lock the rotation fixes only the first angle plus or minus the third, so the angles
-// may slide along (1, 0, +-1). Returns that direction, found by trying both (which sign depends
-// on the order and flavour), or zero when the angles are not locked.
-glm::dvec3 lock_direction(const glm::dvec3& e, const math::EulerOrder& order) {
-  const glm::dquat q = math::euler_to_quat(e, order);
-  for (double sign : {1.0, -1.0}) {
-    const glm::dvec3 d(1.0, 0.0, sign);
-    if (std::abs(glm::dot(math::euler_to_quat(e + 0.25 * d, order), q)) > 1 - 1e-12) return d;
-  }
-  return glm::dvec3(0.0);
-}
-
-// Near gimbal lock the middle angle's cosine (Tait-Bryan) or sine (proper) is small. lock_direction
-// finds a slide only when that is below about 3e-5 (a slide by 0.25 then moves the rotation by
-// less than its 1e-12 test), so keys farther than 1e-3 skip its three quaternion products.
-bool near_lock(const glm::dvec3& e, const math::EulerOrder& order) {
-  // quat_to_euler gives the middle angle in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper); near
-  // the ends of that range |cos| or |sin| is about the distance to the end.
-  constexpr double kHalfPi = M_PI / 2, kNear = 1e-3;
-  return math::euler_order_proper(order) ? e[1] < kNear || e[1] > M_PI - kNear : std::abs(e[1]) > kHalfPi - kNear;
-}
 
 // q times the axis quaternion (c, s e_m) on the right: w' = c w - s v_m,
 // v' = c v + s w e_m + s v x e_m, where (v x e_m) has v_{m+2} at m + 1 and -v_{m+1} at m + 2.
@@ -104,34 +58,10 @@ inline void compose(const math::EulerOrder& order, const double c[3], const doub
 
 void build_euler(Curve* c) {
   const int n = key_count(*c);
-  const bool closed = c->loop;
   const math::EulerOrder& order = c->options.euler_order;
-  c->angles.assign(size_t(n + 2) * 3, 0.0);
+  euler_unwrap(c);  // keys 0, 1, n - 2 and n - 1 exact: the pads' and the end signs'
   double* a = c->angles.data();  // padded: key k at a + (k + 1) * 3
-  glm::dvec3 prev(0.0);
-  for (int k = 0; k < n; ++k) {
-    glm::dvec3 e;
-    if (closed && k == n - 1) {
-      // The seam: the closing key repeats the first key's angles up to whole turns, so the
-      // angle curves are periodic up to a constant and the tangents can wrap.
-      e = nearest_turns(glm::dvec3(a[3], a[4], a[5]), prev);
-    } else {
-      // The key as authored: quat_to_euler's matrix is that of q / |q| (no normalizing first).
-      const float* q = c->keys.data() + size_t(k) * 4;
-      e = math::quat_to_euler(glm::dquat(q[3], q[0], q[1], q[2]), order);
-      if (k > 0) {
-        // Locked: of all the triples of this rotation, take the one nearest the previous key.
-        if (near_lock(e, order))
-          if (const glm::dvec3 d = lock_direction(e, order); d != glm::dvec3(0.0))
-            e += d * (glm::dot(nearest_turns(prev, e) - e, d) / glm::dot(d, d));
-        const glm::dvec3 e1 = nearest_turns(e, prev), e2 = nearest_turns(other_solution(e, order), prev);
-        e = distance2(e1, prev) <= distance2(e2, prev) ? e1 : e2;
-      }
-    }
-    for (int i = 0; i < 3; ++i) a[(k + 1) * 3 + i] = e[i];
-    prev = e;
-  }
-  if (closed) {
+  if (c->loop) {
     double offset[3];
     for (int i = 0; i < 3; ++i) offset[i] = a[n * 3 + i] - a[3 + i];
     pad_cyclic(a + 6, a + (n - 1) * 3, 3, 1.0, offset, a, a + (n + 1) * 3);
@@ -164,6 +94,10 @@ static void euler_exact(const Curve& c, size_t j, double* out) {
 }
 
 void euler_segment(const Curve& c, size_t j, Cache* out) {
+  // The keys the angle curve reads (linear: the segment's two; Hermite: and their neighbours),
+  // exact from here on.
+  const int n = key_count(c), reach = c.options.euler_curve == Mode::Linear ? 0 : 1;
+  for (int k = std::max(0, int(j) - reach); k <= std::min(n - 1, int(j) + 1 + reach); ++k) euler_key_angles(c, k);
   double e[kEulerStride];
   euler_exact(c, j, e);
   if (fit_per_sample(c, j)) {
@@ -212,8 +146,10 @@ void rough_sin_cos(double x, double* s, double* c) {
 void euler_at_key(const Curve& c, size_t k, float v[4]) {
   // The key with the sign of the angle curves there (what euler_eval composes at s = 0 of
   // segment k), so a bake whose frames sit on keys prepares no segment. That rotation is the
-  // key's own, so the dot product is +-1 to rounding: rough sines decide it as well as exact ones.
-  const double* e = c.angles.data() + (k + 1) * 3;
+  // key's own, so the dot product is +-1 to rounding: rough sines of rough angles (euler_keys.h)
+  // decide it as well as exact ones.
+  double e[3];
+  euler_rough_angles(c, int(k), e);
   double cs[3], sn[3], q[4];
   for (int i = 0; i < 3; ++i) rough_sin_cos(e[i] / 2, &sn[i], &cs[i]);
   compose(c.options.euler_order, cs, sn, q);
