@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <utility>
 
 #include <glm/gtc/quaternion.hpp>
@@ -28,10 +29,13 @@ constexpr double kTurnsPerRadian = 1 / kTwoPi;
 // ---- The exact sequential step ----
 
 // a plus the whole turns that bring each angle nearest prev's (ties away from zero).
-[[gnu::always_inline]] inline glm::dvec3 nearest_turns(glm::dvec3 a, const glm::dvec3& prev) {
+// The whole turns into *whole when given.
+[[gnu::always_inline]] inline glm::dvec3 nearest_turns(glm::dvec3 a, const glm::dvec3& prev, int64_t* whole = nullptr) {
   for (int i = 0; i < 3; ++i) {
     const double turns = (prev[i] - a[i]) * kTurnsPerRadian;  // far below 2^62 for any float angle
-    a[i] += kTwoPi * double(int64_t(turns + (turns < 0 ? -0.5 : 0.5)));
+    const int64_t t = int64_t(turns + (turns < 0 ? -0.5 : 0.5));
+    a[i] += kTwoPi * double(t);
+    if (whole) whole[i] = t;
   }
   return a;
 }
@@ -70,15 +74,28 @@ bool near_lock(const glm::dvec3& e, bool proper) {
   return proper ? e[1] < kNear || e[1] > M_PI - kNear : std::abs(e[1]) > M_PI / 2 - kNear;
 }
 
+// What the exact step chose: the other triple or not, and the whole turns added to it; plain
+// when no lock slide moved the angles (they are then that triple plus 2 pi turns).
+struct Step {
+  bool other = false, plain = true;
+  int64_t whole[3] = {0, 0, 0};
+};
+
 // Key k (not the first) from its decomposition e and the previous key's angles.
-glm::dvec3 exact_step(glm::dvec3 e, const glm::dvec3& prev, const math::EulerOrder& order) {
+glm::dvec3 exact_step(glm::dvec3 e, const glm::dvec3& prev, const math::EulerOrder& order, Step* step) {
   const bool proper = math::euler_order_proper(order);
   // Locked: of all the triples of this rotation, take the one nearest the previous key.
   if (near_lock(e, proper))
-    if (const glm::dvec3 d = lock_direction(e, order); d != glm::dvec3(0.0))
+    if (const glm::dvec3 d = lock_direction(e, order); d != glm::dvec3(0.0)) {
       e += d * (glm::dot(nearest_turns(prev, e) - e, d) / glm::dot(d, d));
-  const glm::dvec3 e1 = nearest_turns(e, prev), e2 = nearest_turns(other_solution(e, proper), prev);
-  return distance2(e1, prev) <= distance2(e2, prev) ? e1 : e2;
+      step->plain = false;
+    }
+  Step other;
+  const glm::dvec3 e1 = nearest_turns(e, prev, step->whole), e2 = nearest_turns(other_solution(e, proper), prev, other.whole);
+  if (distance2(e1, prev) <= distance2(e2, prev)) return e1;
+  step->other = true;
+  std::copy(other.whole, other.whole + 3, step->whole);
+  return e2;
 }
 
 // The key as authored: quat_to_euler's matrix is that of q / |q| (no normalizing first).
@@ -98,168 +115,219 @@ uint8_t* key_states(const Curve& c) {
   return reinterpret_cast<uint8_t*>(const_cast<double*>(c.angles.data()) + (size_t(key_count(c)) + 2) * 3);
 }
 
-// ---- Rough angles ----
-
-// atan2 to 2.8e-9: z = min / max of |x|, |y|, and t = z, or (z - 1) / (z + 1) above tan(pi/8)
-// (atan z = pi/4 + atan t), so |t| <= tan(pi/8); atan t by its series to t^17 (alternating, so off
-// by less than t^19 / 19 < 2.8e-9); then the octant. Selects, no branches: blocks vectorize.
-// Gives NaN for 0 / 0.
-inline double rough_atan2(double y, double x) {
-  constexpr double kTanEighth = 0.41421356237309503, kQuarter = M_PI / 4, kHalf = M_PI / 2;
-  const double ax = std::fabs(x), ay = std::fabs(y);
-  const double big = std::max(ax, ay), small = std::min(ax, ay);
-  const bool wide = small > kTanEighth * big;
-  const double t = (wide ? small - big : small) / (wide ? small + big : big);
-  const double t2 = t * t;
-  const double p = t + t * t2 * (-1.0 / 3 + t2 * (1.0 / 5 + t2 * (-1.0 / 7 + t2 * (1.0 / 9 + t2 * (-1.0 / 11 + t2 *
-                   (1.0 / 13 + t2 * (-1.0 / 15 + t2 * (1.0 / 17))))))));
-  double r = (wide ? kQuarter : 0.0) + p;
-  r = ay > ax ? kHalf - r : r;
-  r = x < 0 ? M_PI - r : r;
-  return std::copysign(r, y);
-}
-
-// Angles (a, b, c) of R = R_u(a) R_v(b) R_w(c) for count keys (x, y, z, w floats), as
-// math::quat_to_euler's decomposition reads them, from the entries of |q|^2 times q's matrix
-// (Shoemake): r(i, i) = 2 (w^2 + v_i^2) - |q|^2, r(i, j) = 2 (v_i v_j -+ w v_k) with minus for
-// cyclic (i, j, k). Away from gimbal lock (the middle angle's cosine or sine above 1e-3) each
-// is within 3e-9 of the exact decomposition's (atan2 inputs of length >= 1e-3 |q|^2 computed to
-// ~1e-16 |q|^2, the series' 2.8e-9).
-template <int U, int V, int W>
-void rough_block(const float* q, int count, double* out_a, double* out_b, double* out_c) {
-  if constexpr (U != V && V != W) {
-    constexpr int K = 3 - U - V;  // the axis that is neither u nor v
-    constexpr double e = V == (U + 1) % 3 ? 1.0 : -1.0;
-    for (int i = 0; i < count; ++i) {
-      const double v[3] = {q[4 * i], q[4 * i + 1], q[4 * i + 2]}, w = q[4 * i + 3];
-      const double n = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + w * w;
-      auto diag = [&](int m) { return 2 * (w * w + v[m] * v[m]) - n; };
-      auto off = [&](int r, int s) { return 2 * (v[r] * v[s] + (s == (r + 1) % 3 ? -1 : 1) * w * v[3 - r - s]); };
-      const double ruu = diag(U), ruv = off(U, V), ruk = off(U, K);
-      double a, b, c;
-      if constexpr (U == W) {  // see math/euler.cpp's decompose for both cases
-        const double s = std::sqrt(ruv * ruv + ruk * ruk);
-        b = rough_atan2(s, ruu);
-        a = rough_atan2(off(V, U), -e * off(K, U));
-        c = rough_atan2(ruv, e * ruk);
-      } else {
-        const double s = std::sqrt(ruu * ruu + ruv * ruv);
-        b = rough_atan2(e * ruk, s);
-        a = rough_atan2(-e * off(V, K), diag(K));
-        c = rough_atan2(-e * ruv, ruu);
-      }
-      out_a[i] = a, out_b[i] = b, out_c[i] = c;
-    }
-  }
-}
-
-using RoughFn = void (*)(const float*, int, double*, double*, double*);
-
-template <size_t... I>
-constexpr std::array<RoughFn, sizeof...(I)> rough_table(std::index_sequence<I...>) {
-  return {&rough_block<int(I / 9), int(I / 3 % 3), int(I % 3)>...};
-}
-
-// Rough angles of count keys from q, angle i of key j into out[i][j], for the curve's order.
-void rough_angles(const math::EulerOrder& order, const float* q, int count, double* const out[3]) {
-  static constexpr auto kTable = rough_table(std::make_index_sequence<27>());
-  const int* x = order.axes;
-  // Intrinsic: R = R_x0 R_x1 R_x2. Extrinsic: R = R_x2(angle 2) R_x1 R_x0(angle 0).
-  if (order.intrinsic) kTable[size_t(x[0] * 9 + x[1] * 3 + x[2])](q, count, out[0], out[1], out[2]);
-  else kTable[size_t(x[2] * 9 + x[1] * 3 + x[0])](q, count, out[2], out[1], out[0]);
-}
-
-// ---- Decisions from rough angles ----
-// Rough angles are within 3e-9 of the exact ones, and the previous key's within that plus
-// rounding, so a decision taken more than kSlack (in radians, turns or squared radians) from
-// its threshold is the exact step's.
-constexpr double kSlack = 1e-6;
-
-// The offset nearest_turns adds to a (2 pi times the whole turns); false near a tie.
-inline bool sure_turns(double a, double prev, double* offset) {
-  const double turns = (prev - a) * kTurnsPerRadian;
-  const double whole = double(int64_t(turns + (turns < 0 ? -0.5 : 0.5)));
-  *offset = kTwoPi * whole;
-  return std::fabs(turns - whole) < 0.5 - kSlack;
-}
-
-// The exact step's decision for a key of rough angles e after a key of rough angles prev: the
-// state bit, the turn offsets and the key's rough unwrapped angles into next; false when a
-// threshold is too close to tell (gimbal lock, an angle at +-pi, a turn or a distance tie).
-bool rough_decision(const double e[3], const double prev[3], bool proper, uint8_t* state, double offset[3],
-                    double next[3]) {
-  const bool clear_of_lock = proper ? e[1] > kNear + kSlack && e[1] < M_PI - kNear - kSlack
-                                    : std::fabs(e[1]) < M_PI / 2 - kNear - kSlack;
-  // quat_to_euler's first and third angles are in (-pi, pi]: near pi a rough one may be past it.
-  if (!(clear_of_lock && std::fabs(e[0]) < M_PI - kSlack && std::fabs(e[2]) < M_PI - kSlack)) return false;
-  double d1 = 0;
-  bool sure = true;
-  for (int i = 0; i < 3; ++i) {
-    sure &= sure_turns(e[i], prev[i], &offset[i]);
-    next[i] = e[i] + offset[i];
-    d1 += (next[i] - prev[i]) * (next[i] - prev[i]);
-  }
-  if (!sure) return false;
-  // The other triple's first angle is this one's plus pi, so it is at least pi - sqrt(d1) from
-  // prev's: within (pi/2)^2 this triple is the nearer by far.
-  constexpr double kSurelyNearer = (M_PI / 2 - 0.01) * (M_PI / 2 - 0.01);
-  *state = 0;
-  if (d1 < kSurelyNearer) return true;
-  const double f[3] = {e[0] + M_PI, proper ? -e[1] : M_PI - e[1], e[2] + M_PI};
-  double o2[3], n2[3], d2 = 0;
-  for (int i = 0; i < 3; ++i) {
-    sure &= sure_turns(f[i], prev[i], &o2[i]);
-    n2[i] = f[i] + o2[i];
-    d2 += (n2[i] - prev[i]) * (n2[i] - prev[i]);
-  }
-  if (!sure || !(std::fabs(d1 - d2) > kSlack)) return false;
-  if (d2 < d1) {
-    *state = kOther;
-    for (int i = 0; i < 3; ++i) offset[i] = o2[i], next[i] = n2[i];
-  }
-  return true;
-}
-
 void put(double* at, const glm::dvec3& e) {
   for (int i = 0; i < 3; ++i) at[i] = e[i];
 }
 
 glm::dvec3 get(const double* at) { return {at[0], at[1], at[2]}; }
 
+// ---- Each angle as the decomposition reads it: atan2(y, x) of two matrix entries ----
+// From the entries of |q|^2 times q's matrix (Shoemake): r(i, i) = 2 (w^2 + v_i^2) - |q|^2,
+// r(i, j) = 2 (v_i v_j -+ w v_k), minus for cyclic (i, j, k). math/euler.cpp's decompose reads
+// R = R_u(a) R_v(b) R_w(c) as a = atan2(-e r(v,k), r(k,k)), b = atan2(e r(u,k), s), c = atan2(-e
+// r(u,v), r(u,u)) for Tait-Bryan orders, a = atan2(r(v,u), -e r(k,u)), b = atan2(s, r(u,u)),
+// c = atan2(r(u,v), e r(u,k)) for proper ones (s >= 0 the length of the first row's other two
+// entries; near lock c from what a and b leave over, the same angle to ~1e-16 / s). These
+// entries are within ~1e-16 |q|^2 of its, so away from gimbal lock (s >= 1e-3 |q|^2) the angles
+// of these vectors are within ~1e-13 of its angles.
+constexpr double kSlack = 1e-6;  // radians to spare between a decision here and its threshold
+// tan^2 of near_lock's distance plus the slack: the middle angle is clear of lock when the entry
+// beside s, squared, times this, is below s^2.
+const double kLockTan2 = std::tan(kNear + kSlack) * std::tan(kNear + kSlack);
+
+struct Vec2 {
+  double x, y;
+};
+
+// The vectors of the first and third angle of R_u(a) R_v(b) R_w(c) for key q, whether the middle
+// one is clear of lock, and when b is given the middle one's vector.
+template <int U, int V, int W>
+[[gnu::always_inline]] inline void key_vectors(const float* q, Vec2* a, Vec2* c, bool* clear, Vec2* b = nullptr) {
+  constexpr int K = 3 - U - V;  // the axis that is neither u nor v
+  constexpr double e = V == (U + 1) % 3 ? 1.0 : -1.0;
+  const double v[3] = {q[0], q[1], q[2]}, w = q[3];
+  const double n = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + w * w;
+  auto diag = [&](int m) { return 2 * (w * w + v[m] * v[m]) - n; };
+  auto off = [&](int r, int s) { return 2 * (v[r] * v[s] + (s == (r + 1) % 3 ? -1 : 1) * w * v[3 - r - s]); };
+  const double ruu = diag(U), ruv = off(U, V), ruk = off(U, K);
+  if constexpr (U == W) {
+    *a = {-e * off(K, U), off(V, U)};
+    *c = {e * ruk, ruv};
+    *clear = ruu * ruu * kLockTan2 < ruv * ruv + ruk * ruk;
+    if (b) *b = {ruu, std::sqrt(ruv * ruv + ruk * ruk)};
+  } else {
+    *a = {diag(K), -e * off(V, K)};
+    *c = {ruu, -e * ruv};
+    *clear = ruk * ruk * kLockTan2 < ruu * ruu + ruv * ruv;
+    if (b) *b = {std::sqrt(ruu * ruu + ruv * ruv), e * ruk};
+  }
+}
+
+// ---- Keys that continue the previous one ----
+// When key k turns less than 0.8 rad from key k - 1, its middle angle moves less than that (it
+// is pi/2 less the angle between two turned axes, or that angle); when its first and third angles
+// also move less than 0.8 rad (modulo 2 pi), the exact step keeps key k - 1's triple (the other
+// one's first angle is then at least pi - 0.8 sqrt 3 away) and adds key k - 1's whole turns,
+// plus one where the first or third angle crosses pi. This tells those keys from their vectors
+// alone, with kSlack to spare at every threshold; the others take the exact step.
+const double kStepTan = std::tan(0.8), kStepCos2 = std::cos(0.4) * std::cos(0.4);
+
+// A block of keys, structure of arrays: index 0 is the key before the block.
+constexpr int kBlock = 64, kPad = 4;  // kPad: room for a last partial vector
+struct Block {
+  double ax[kBlock + kPad], ay[kBlock + kPad], cx[kBlock + kPad], cy[kBlock + kPad];  // first, third angle
+  double n[kBlock + kPad], clear[kBlock + kPad];  // |q|^2; 1 where the middle angle is clear of lock
+  double dot[kBlock + kPad];                      // q_j . q_(j-1)
+  int64_t near[kBlock + kPad], ta[kBlock + kPad], tc[kBlock + kPad];  // -1 where key j continues key j - 1; turns
+};
+
+// Vectors of count + 1 keys from q (the one before the block first). Plain loops: they vectorize.
+template <int U, int V, int W>
+[[gnu::always_inline]] inline void block_vectors(const float* q, int count, Block* b) {
+  for (int j = 0; j <= count; ++j) {
+    Vec2 a, c;
+    bool clear;
+    key_vectors<U, V, W>(q + 4 * j, &a, &c, &clear);
+    b->ax[j] = a.x, b->ay[j] = a.y, b->cx[j] = c.x, b->cy[j] = c.y, b->clear[j] = clear;
+    b->n[j] = double(q[4 * j]) * q[4 * j] + double(q[4 * j + 1]) * q[4 * j + 1] + double(q[4 * j + 2]) * q[4 * j + 2] +
+              double(q[4 * j + 3]) * q[4 * j + 3];
+  }
+  for (int j = 1; j <= count; ++j)
+    b->dot[j] = double(q[4 * j]) * q[4 * j - 4] + double(q[4 * j + 1]) * q[4 * j - 3] +
+                double(q[4 * j + 2]) * q[4 * j - 2] + double(q[4 * j + 3]) * q[4 * j - 1];
+}
+
+// Which keys of the block continue the one before, and their turns, L keys at a time (GCC vector
+// types D of doubles, M of 64-bit masks, -1 for true). An angle continues when its vector q is
+// within 0.8 rad of p's (dot > 0, |cross| < tan(0.8) dot) and neither is on the cut at +-pi
+// (x < 0 and |y| <= kSlack |x|, where it could come out as either); crossing pi from above
+// (y > 0) to below, the angle drops by 2 pi and the turns rise by one.
+template <class D, class M>
+[[gnu::always_inline]] inline void block_near(int count, Block* b) {
+  constexpr int L = sizeof(D) / sizeof(double);
+  const D zero = {};
+  for (int j = 1; j <= count; j += L) {
+    D d, n0, n1, clear;
+    load(&d, b->dot + j), load(&n0, b->n + j - 1), load(&n1, b->n + j), load(&clear, b->clear + j);
+    M good = (d * d > kStepCos2 * n0 * n1) & (clear > zero);
+    const double* xs[2] = {b->ax, b->cx};
+    const double* ys[2] = {b->ay, b->cy};
+    int64_t* ts[2] = {b->ta, b->tc};
+    for (int i = 0; i < 2; ++i) {
+      D px, py, qx, qy;
+      load(&px, xs[i] + j - 1), load(&py, ys[i] + j - 1), load(&qx, xs[i] + j), load(&qy, ys[i] + j);
+      const D dot = px * qx + py * qy, cross = px * qy - py * qx;
+      const D across = cross < zero ? -cross : cross, apy = py < zero ? -py : py, aqy = qy < zero ? -qy : qy;
+      good &= (dot > zero) & (across < kStepTan * dot) & (apy > -px * kSlack) & (aqy > -qx * kSlack);
+      const M turns = (px < zero) & (qx < zero) & ((py > zero) - (qy > zero));  // -1 - 0: p above, q below
+      std::memcpy(ts[i] + j, &turns, sizeof turns);
+    }
+    std::memcpy(b->near + j, &good, sizeof good);
+  }
+}
+
+using Double2 = double __attribute__((vector_size(16)));
+using Mask2 = int64_t __attribute__((vector_size(16)));
+using Mask4 = int64_t __attribute__((vector_size(32)));
+
+template <int U, int V, int W>
+void decide_block(const float* q, int count, Block* b) {
+  block_vectors<U, V, W>(q, count, b);
+  block_near<Double2, Mask2>(count, b);
+}
+// The same in AVX2: four keys at a time.
+template <int U, int V, int W>
+[[gnu::target("avx2")]] void decide_block_avx2(const float* q, int count, Block* b) {
+  block_vectors<U, V, W>(q, count, b);
+  block_near<Double4, Mask4>(count, b);
+}
+
+bool has_avx2() {
+  static const bool yes = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return yes;
+}
+
+// The keys after the first up to end (not a loop's closing key): the decisions of keys that
+// continue the previous one, the exact step for the others.
+template <int U, int V, int W>
+void unwrap_keys(Curve* c, int end) {
+  if constexpr (U != V && V != W) {
+    const math::EulerOrder& order = c->options.euler_order;
+    uint8_t* state = key_states(*c);
+    const float* keys = c->keys.data();
+    const auto decide = has_avx2() ? &decide_block_avx2<U, V, W> : &decide_block<U, V, W>;
+    // Whole turns of the first and third angle of the decomposition (a, b, c); the order's
+    // angles are (a, b, c) intrinsic, (c, b, a) extrinsic.
+    const int ia = order.intrinsic ? 0 : 2, ic = 2 - ia;
+    Block b{};
+    Step last;  // key k - 1's (whole turns in the order's angles)
+    int64_t wa = 0, wc = 0;
+    for (int first = 1; first < end; first += kBlock) {
+      const int count = std::min(kBlock, end - first);
+      decide(keys + size_t(first - 1) * 4, count, &b);
+      for (int j = 1; j <= count; ++j) {
+        const int k = first + j - 1;
+        double* slot = key_slot(*c, k);
+        if (b.near[j] && last.plain) {
+          wa -= b.ta[j], wc -= b.tc[j];  // a mask's -1 is a turn up
+          slot[ia] = kTwoPi * double(wa);  // as nearest_turns adds them
+          slot[1] = kTwoPi * double(last.whole[1]);
+          slot[ic] = kTwoPi * double(wc);
+          state[k] = last.other ? kOther : 0;
+        } else {
+          last = Step{};
+          put(slot, exact_step(exact_euler(*c, k), get(euler_key_angles(*c, k - 1)), order, &last));
+          state[k] = kExact;
+          wa = last.whole[ia], wc = last.whole[ic];
+        }
+      }
+    }
+  }
+}
+
+// Key q's angle vectors in the order's angles (intrinsic (a, b, c), extrinsic (c, b, a)).
+template <int U, int V, int W>
+void order_vectors(const float* q, bool intrinsic, Vec2 out[3]) {
+  if constexpr (U != V && V != W) {
+    bool clear;
+    key_vectors<U, V, W>(q, &out[intrinsic ? 0 : 2], &out[intrinsic ? 2 : 0], &clear, &out[1]);
+  }
+}
+
+// Per axis triple of the decomposition (u, v, w), each in 0..2.
+using UnwrapFn = void (*)(Curve*, int);
+using VectorsFn = void (*)(const float*, bool, Vec2*);
+template <size_t... I>
+constexpr std::array<UnwrapFn, sizeof...(I)> unwrap_table(std::index_sequence<I...>) {
+  return {&unwrap_keys<int(I / 9), int(I / 3 % 3), int(I % 3)>...};
+}
+template <size_t... I>
+constexpr std::array<VectorsFn, sizeof...(I)> vectors_table(std::index_sequence<I...>) {
+  return {&order_vectors<int(I / 9), int(I / 3 % 3), int(I % 3)>...};
+}
+// The triple the decomposition reads for the order (intrinsic R = R_x0 R_x1 R_x2, extrinsic
+// R = R_x2 R_x1 R_x0), as an index of that table.
+size_t triple(const math::EulerOrder& order) {
+  const int* x = order.axes;
+  return order.intrinsic ? size_t(x[0] * 9 + x[1] * 3 + x[2]) : size_t(x[2] * 9 + x[1] * 3 + x[0]);
+}
+
+
 }  // namespace
 
 void euler_unwrap(Curve* c) {
   const int n = key_count(*c);
-  const bool closed = c->loop, proper = math::euler_order_proper(c->options.euler_order);
   c->angles.assign(size_t(n + 2) * 3 + (size_t(n) + 7) / 8, 0.0);
   uint8_t* state = key_states(*c);
   // The first key as decomposed; a loop's closing key repeats it up to whole turns (below).
   put(key_slot(*c, 0), exact_euler(*c, 0));
   state[0] = kExact;
-  double prev[3];
-  for (int i = 0; i < 3; ++i) prev[i] = key_slot(*c, 0)[i];
-  constexpr int kBlock = 64;
-  double rough[3][kBlock];
-  double* const out[3] = {rough[0], rough[1], rough[2]};
-  const int end = closed ? n - 1 : n;
-  for (int first = 1; first < end; first += kBlock) {
-    const int count = std::min(kBlock, end - first);
-    rough_angles(c->options.euler_order, c->keys.data() + size_t(first) * 4, count, out);
-    for (int i = 0; i < count; ++i) {
-      const int k = first + i;
-      const double e[3] = {rough[0][i], rough[1][i], rough[2][i]};
-      double next[3];
-      if (rough_decision(e, prev, proper, &state[k], key_slot(*c, k), next)) {
-        for (int m = 0; m < 3; ++m) prev[m] = next[m];
-        continue;
-      }
-      const glm::dvec3 x = exact_step(exact_euler(*c, k), get(euler_key_angles(*c, k - 1)), c->options.euler_order);
-      put(key_slot(*c, k), x);
-      state[k] = kExact;
-      for (int m = 0; m < 3; ++m) prev[m] = x[m];
-    }
-  }
-  if (closed) {
+  static constexpr auto kUnwrap = unwrap_table(std::make_index_sequence<27>());
+  kUnwrap[triple(c->options.euler_order)](c, c->loop ? n - 1 : n);
+  if (c->loop) {
     // The seam: the closing key repeats the first key's angles up to whole turns, so the angle
     // curves are periodic up to a constant and the tangents can wrap.
     put(key_slot(*c, n - 1), nearest_turns(get(key_slot(*c, 0)), get(euler_key_angles(*c, n - 2))));
@@ -280,19 +348,32 @@ const double* euler_key_angles(const Curve& c, int k) {
   return a;
 }
 
-void euler_rough_angles(const Curve& c, int k, double out[3]) {
+bool euler_half_angles(const Curve& c, int k, double cs[3], double sn[3]) {
   const uint8_t state = key_states(c)[k];
-  const double* a = key_slot(c, k);
-  if (state & kExact) {
-    for (int i = 0; i < 3; ++i) out[i] = a[i];
-    return;
+  if (state & kExact) return false;
+  // Not yet exact, so clear of lock and of the cut at +-pi (continues): each angle t in (-pi, pi)
+  // of its vector (x, y) of length L has its half angle along (L + x, y) = 2 L cos(t/2) (cos t/2,
+  // sin t/2), to ~1e-10 (|y| > 1e-6 |x| where x < 0).
+  static constexpr auto kVectors = vectors_table(std::make_index_sequence<27>());
+  const math::EulerOrder& order = c.options.euler_order;
+  Vec2 v[3];
+  kVectors[triple(order)](c.keys.data() + size_t(k) * 4, order.intrinsic, v);
+  for (int i = 0; i < 3; ++i) {
+    cs[i] = std::sqrt(v[i].x * v[i].x + v[i].y * v[i].y) + v[i].x;
+    sn[i] = v[i].y;
   }
-  double e[3];
-  double* const to[3] = {&e[0], &e[1], &e[2]};
-  rough_angles(c.options.euler_order, c.keys.data() + size_t(k) * 4, 1, to);
-  const bool proper = math::euler_order_proper(c.options.euler_order);
-  if (state & kOther) e[0] += M_PI, e[1] = proper ? -e[1] : M_PI - e[1], e[2] += M_PI;
-  for (int i = 0; i < 3; ++i) out[i] = e[i] + a[i];
+  if (state & kOther) {
+    // The other triple's half angles: (t + pi)/2 turns (c, s) to (-s, c); (pi - t)/2 to (s, c)
+    // and -t/2 to (c, -s) for the middle angle.
+    for (int i : {0, 2}) std::swap(cs[i], sn[i]), cs[i] = -cs[i];
+    if (math::euler_order_proper(order)) sn[1] = -sn[1];
+    else std::swap(cs[1], sn[1]);
+  }
+  // Whole turns add half turns to the half angles.
+  const double* a = key_slot(c, k);
+  for (int i = 0; i < 3; ++i)
+    if (int64_t(std::fabs(a[i]) * kTurnsPerRadian + 0.5) & 1) cs[i] = -cs[i], sn[i] = -sn[i];
+  return true;
 }
 
 }  // namespace interp

@@ -18,8 +18,9 @@ void euler_unwrap(Curve* c);
 // every key exactly in sequence. Writes to the curve's angle storage, like the segment cache.
 const double* euler_key_angles(const Curve& c, int k);
 
-// Key k's unwrapped angles to ~3e-9 (the exact ones when already computed): enough for the sign
-// of the key's rotation on the curve.
-void euler_rough_angles(const Curve& c, int k, double out[3]);
+// For key k while its angles are not yet exact: the cosines and sines of its unwrapped half
+// angles, each pair scaled by a positive factor of its own (directions to ~1e-10), enough for the
+// sign of the key's rotation on the curve; true. False when they are exact (euler_key_angles).
+bool euler_half_angles(const Curve& c, int k, double cs[3], double sn[3]);
 
 }  // namespace interp
