@@ -143,21 +143,23 @@ void rough_sin_cos(double x, double* s, double* c) {
 
 }  // namespace
 
+bool euler_angles_negate(const Curve& c, const double* e, int k) {
+  double cs[3], sn[3], q[4];
+  for (int i = 0; i < 3; ++i) rough_sin_cos(e[i] / 2, &sn[i], &cs[i]);
+  compose(c.options.euler_order, cs, sn, q);
+  const float* key = c.keys.data() + size_t(k) * 4;
+  return q[0] * key[0] + q[1] * key[1] + q[2] * key[2] + q[3] * key[3] < 0;
+}
+
 void euler_at_key(const Curve& c, size_t k, float v[4]) {
   // The key with the sign of the angle curves there (what euler_eval composes at s = 0 of
   // segment k), so a bake whose frames sit on keys prepares no segment. That rotation is the
-  // key's own, so the dot product is +-1 to rounding: rough sines (or, for keys whose angles are
-  // not computed yet, unnormalized half-angle directions, euler_keys.h) decide it as well as exact
-  // ones.
-  double cs[3], sn[3], q[4];
-  if (!euler_half_angles(c, int(k), cs, sn)) {
-    const double* e = c.angles.data() + (k + 1) * 3;
-    for (int i = 0; i < 3; ++i) rough_sin_cos(e[i] / 2, &sn[i], &cs[i]);
-  }
-  compose(c.options.euler_order, cs, sn, q);
+  // key's own, so the dot product is +-1 to rounding: rough sines decide it as well as exact
+  // ones (and before the angles are computed, the unwrap's own record: euler_keys.h).
   const float* key = c.keys.data() + k * 4;
-  const double dot = q[0] * key[0] + q[1] * key[1] + q[2] * key[2] + q[3] * key[3];
-  for (int i = 0; i < 4; ++i) v[i] = dot < 0 ? -key[i] : key[i];
+  bool negated;
+  if (!euler_key_negated(c, int(k), &negated)) negated = euler_angles_negate(c, c.angles.data() + (k + 1) * 3, int(k));
+  for (int i = 0; i < 4; ++i) v[i] = negated ? -key[i] : key[i];
 }
 
 void euler_eval(const double* a, const math::EulerOrder& order, double s, double q[4], double d[4]) {

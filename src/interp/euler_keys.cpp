@@ -109,7 +109,8 @@ glm::dvec3 exact_euler(const Curve& c, int k) {
 // yet exact holds its turn offsets, 2 pi times whole turns, as the sequential step adds them. The
 // storage is the curve's own and is written on first use like its segment cache (curve.h: one
 // thread per curve at a time); its elements are heap objects, never const ones.
-constexpr uint8_t kOther = 1, kExact = 2;  // the other angle triple; angles exact
+// The other angle triple; angles exact; the rotation of the angles is the authored key negated.
+constexpr uint8_t kOther = 1, kExact = 2, kNegated = 4;
 double* key_slot(const Curve& c, int k) { return const_cast<double*>(c.angles.data()) + size_t(k + 1) * 3; }
 uint8_t* key_states(const Curve& c) {
   return reinterpret_cast<uint8_t*>(const_cast<double*>(c.angles.data()) + (size_t(key_count(c)) + 2) * 3);
@@ -142,7 +143,7 @@ struct Vec2 {
 // The vectors of the first and third angle of R_u(a) R_v(b) R_w(c) for key q, whether the middle
 // one is clear of lock, and when b is given the middle one's vector.
 template <int U, int V, int W>
-[[gnu::always_inline]] inline void key_vectors(const float* q, Vec2* a, Vec2* c, bool* clear, Vec2* b = nullptr) {
+[[gnu::always_inline]] inline void key_vectors(const float* q, Vec2* a, Vec2* c, double* clear, Vec2* b = nullptr) {
   constexpr int K = 3 - U - V;  // the axis that is neither u nor v
   constexpr double e = V == (U + 1) % 3 ? 1.0 : -1.0;
   const double v[3] = {q[0], q[1], q[2]}, w = q[3];
@@ -153,12 +154,12 @@ template <int U, int V, int W>
   if constexpr (U == W) {
     *a = {-e * off(K, U), off(V, U)};
     *c = {e * ruk, ruv};
-    *clear = ruu * ruu * kLockTan2 < ruv * ruv + ruk * ruk;
+    *clear = ruu * ruu * kLockTan2 < ruv * ruv + ruk * ruk ? 1.0 : 0.0;
     if (b) *b = {ruu, std::sqrt(ruv * ruv + ruk * ruk)};
   } else {
     *a = {diag(K), -e * off(V, K)};
     *c = {ruu, -e * ruv};
-    *clear = ruk * ruk * kLockTan2 < ruu * ruu + ruv * ruv;
+    *clear = ruk * ruk * kLockTan2 < ruu * ruu + ruv * ruv ? 1.0 : 0.0;
     if (b) *b = {std::sqrt(ruu * ruu + ruv * ruv), e * ruk};
   }
 }
@@ -186,9 +187,8 @@ template <int U, int V, int W>
 [[gnu::always_inline]] inline void block_vectors(const float* q, int count, Block* b) {
   for (int j = 0; j <= count; ++j) {
     Vec2 a, c;
-    bool clear;
-    key_vectors<U, V, W>(q + 4 * j, &a, &c, &clear);
-    b->ax[j] = a.x, b->ay[j] = a.y, b->cx[j] = c.x, b->cy[j] = c.y, b->clear[j] = clear;
+    key_vectors<U, V, W>(q + 4 * j, &a, &c, &b->clear[j]);
+    b->ax[j] = a.x, b->ay[j] = a.y, b->cx[j] = c.x, b->cy[j] = c.y;
     b->n[j] = double(q[4 * j]) * q[4 * j] + double(q[4 * j + 1]) * q[4 * j + 1] + double(q[4 * j + 2]) * q[4 * j + 2] +
               double(q[4 * j + 3]) * q[4 * j + 3];
   }
@@ -265,6 +265,11 @@ void unwrap_keys(Curve* c, int end) {
     Block b{};
     Step last;  // key k - 1's (whole turns in the order's angles)
     int64_t wa = 0, wc = 0;
+    // Whether the rotation of key k - 1's angles is the key negated. From key k - 1 to a key that
+    // continues it each half angle turns less than 0.4 rad, so that rotation moves less than 1.2
+    // rad on the sphere of quaternions and keeps its sign against the key where the keys' dot
+    // product is positive (it is away from 0 there: they are within 0.8 rad).
+    bool negated = euler_angles_negate(*c, key_slot(*c, 0), 0);
     for (int first = 1; first < end; first += kBlock) {
       const int count = std::min(kBlock, end - first);
       decide(keys + size_t(first - 1) * 4, count, &b);
@@ -276,37 +281,25 @@ void unwrap_keys(Curve* c, int end) {
           slot[ia] = kTwoPi * double(wa);  // as nearest_turns adds them
           slot[1] = kTwoPi * double(last.whole[1]);
           slot[ic] = kTwoPi * double(wc);
-          state[k] = last.other ? kOther : 0;
+          negated ^= b.dot[j] < 0;
+          state[k] = uint8_t((last.other ? kOther : 0) | (negated ? kNegated : 0));
         } else {
           last = Step{};
           put(slot, exact_step(exact_euler(*c, k), get(euler_key_angles(*c, k - 1)), order, &last));
           state[k] = kExact;
           wa = last.whole[ia], wc = last.whole[ic];
+          negated = euler_angles_negate(*c, slot, k);
         }
       }
     }
   }
 }
 
-// Key q's angle vectors in the order's angles (intrinsic (a, b, c), extrinsic (c, b, a)).
-template <int U, int V, int W>
-void order_vectors(const float* q, bool intrinsic, Vec2 out[3]) {
-  if constexpr (U != V && V != W) {
-    bool clear;
-    key_vectors<U, V, W>(q, &out[intrinsic ? 0 : 2], &out[intrinsic ? 2 : 0], &clear, &out[1]);
-  }
-}
-
 // Per axis triple of the decomposition (u, v, w), each in 0..2.
 using UnwrapFn = void (*)(Curve*, int);
-using VectorsFn = void (*)(const float*, bool, Vec2*);
 template <size_t... I>
 constexpr std::array<UnwrapFn, sizeof...(I)> unwrap_table(std::index_sequence<I...>) {
   return {&unwrap_keys<int(I / 9), int(I / 3 % 3), int(I % 3)>...};
-}
-template <size_t... I>
-constexpr std::array<VectorsFn, sizeof...(I)> vectors_table(std::index_sequence<I...>) {
-  return {&order_vectors<int(I / 9), int(I / 3 % 3), int(I % 3)>...};
 }
 // The triple the decomposition reads for the order (intrinsic R = R_x0 R_x1 R_x2, extrinsic
 // R = R_x2 R_x1 R_x0), as an index of that table.
@@ -348,31 +341,10 @@ const double* euler_key_angles(const Curve& c, int k) {
   return a;
 }
 
-bool euler_half_angles(const Curve& c, int k, double cs[3], double sn[3]) {
+bool euler_key_negated(const Curve& c, int k, bool* negated) {
   const uint8_t state = key_states(c)[k];
   if (state & kExact) return false;
-  // Not yet exact, so clear of lock and of the cut at +-pi (continues): each angle t in (-pi, pi)
-  // of its vector (x, y) of length L has its half angle along (L + x, y) = 2 L cos(t/2) (cos t/2,
-  // sin t/2), to ~1e-10 (|y| > 1e-6 |x| where x < 0).
-  static constexpr auto kVectors = vectors_table(std::make_index_sequence<27>());
-  const math::EulerOrder& order = c.options.euler_order;
-  Vec2 v[3];
-  kVectors[triple(order)](c.keys.data() + size_t(k) * 4, order.intrinsic, v);
-  for (int i = 0; i < 3; ++i) {
-    cs[i] = std::sqrt(v[i].x * v[i].x + v[i].y * v[i].y) + v[i].x;
-    sn[i] = v[i].y;
-  }
-  if (state & kOther) {
-    // The other triple's half angles: (t + pi)/2 turns (c, s) to (-s, c); (pi - t)/2 to (s, c)
-    // and -t/2 to (c, -s) for the middle angle.
-    for (int i : {0, 2}) std::swap(cs[i], sn[i]), cs[i] = -cs[i];
-    if (math::euler_order_proper(order)) sn[1] = -sn[1];
-    else std::swap(cs[1], sn[1]);
-  }
-  // Whole turns add half turns to the half angles.
-  const double* a = key_slot(c, k);
-  for (int i = 0; i < 3; ++i)
-    if (int64_t(std::fabs(a[i]) * kTurnsPerRadian + 0.5) & 1) cs[i] = -cs[i], sn[i] = -sn[i];
+  *negated = (state & kNegated) != 0;
   return true;
 }
 

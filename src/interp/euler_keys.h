@@ -18,9 +18,12 @@ void euler_unwrap(Curve* c);
 // every key exactly in sequence. Writes to the curve's angle storage, like the segment cache.
 const double* euler_key_angles(const Curve& c, int k);
 
-// For key k while its angles are not yet exact: the cosines and sines of its unwrapped half
-// angles, each pair scaled by a positive factor of its own (directions to ~1e-10), enough for the
-// sign of the key's rotation on the curve; true. False when they are exact (euler_key_angles).
-bool euler_half_angles(const Curve& c, int k, double cs[3], double sn[3]);
+// For key k while its angles are not yet exact: whether the rotation of its unwrapped angles is
+// the key as stored negated (their dot product below 0) into *negated, and true. False when the
+// angles are exact (then compose them).
+bool euler_key_negated(const Curve& c, int k, bool* negated);
+
+// Whether the rotation of the angles e (3) is key k as stored negated (euler.cpp).
+bool euler_angles_negate(const Curve& c, const double* e, int k);
 
 }  // namespace interp
