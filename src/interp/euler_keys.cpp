@@ -136,34 +136,6 @@ constexpr double kSlack = 1e-6;  // radians to spare between a decision here and
 // beside s, squared, times this, is below s^2.
 const double kLockTan2 = std::tan(kNear + kSlack) * std::tan(kNear + kSlack);
 
-struct Vec2 {
-  double x, y;
-};
-
-// The vectors of the first and third angle of R_u(a) R_v(b) R_w(c) for key q, whether the middle
-// one is clear of lock, and when b is given the middle one's vector.
-template <int U, int V, int W>
-[[gnu::always_inline]] inline void key_vectors(const float* q, Vec2* a, Vec2* c, double* clear, Vec2* b = nullptr) {
-  constexpr int K = 3 - U - V;  // the axis that is neither u nor v
-  constexpr double e = V == (U + 1) % 3 ? 1.0 : -1.0;
-  const double v[3] = {q[0], q[1], q[2]}, w = q[3];
-  const double n = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + w * w;
-  auto diag = [&](int m) { return 2 * (w * w + v[m] * v[m]) - n; };
-  auto off = [&](int r, int s) { return 2 * (v[r] * v[s] + (s == (r + 1) % 3 ? -1 : 1) * w * v[3 - r - s]); };
-  const double ruu = diag(U), ruv = off(U, V), ruk = off(U, K);
-  if constexpr (U == W) {
-    *a = {-e * off(K, U), off(V, U)};
-    *c = {e * ruk, ruv};
-    *clear = ruu * ruu * kLockTan2 < ruv * ruv + ruk * ruk ? 1.0 : 0.0;
-    if (b) *b = {ruu, std::sqrt(ruv * ruv + ruk * ruk)};
-  } else {
-    *a = {diag(K), -e * off(V, K)};
-    *c = {ruu, -e * ruv};
-    *clear = ruk * ruk * kLockTan2 < ruu * ruu + ruv * ruv ? 1.0 : 0.0;
-    if (b) *b = {std::sqrt(ruu * ruu + ruv * ruv), e * ruk};
-  }
-}
-
 // ---- Keys that continue the previous one ----
 // When key k turns less than 0.8 rad from key k - 1, its middle angle moves less than that (it
 // is pi/2 less the angle between two turned axes, or that angle); when its first and third angles
@@ -176,40 +148,83 @@ const double kStepTan = std::tan(0.8), kStepCos2 = std::cos(0.4) * std::cos(0.4)
 // A block of keys, structure of arrays: index 0 is the key before the block.
 constexpr int kBlock = 64, kPad = 4;  // kPad: room for a last partial vector
 struct Block {
+  double q[4][kBlock + kPad], n[kBlock + kPad];  // the keys' components, |q|^2
   double ax[kBlock + kPad], ay[kBlock + kPad], cx[kBlock + kPad], cy[kBlock + kPad];  // first, third angle
-  double n[kBlock + kPad], clear[kBlock + kPad];  // |q|^2; 1 where the middle angle is clear of lock
-  double dot[kBlock + kPad];                      // q_j . q_(j-1)
-  int64_t near[kBlock + kPad], ta[kBlock + kPad], tc[kBlock + kPad];  // -1 where key j continues key j - 1; turns
+  int64_t clear[kBlock + kPad];  // -1 where the middle angle is clear of lock
+  // -1 where key j continues key j - 1; its turns (-1 a turn up); -1 where the keys' dot is < 0
+  int64_t near[kBlock + kPad], ta[kBlock + kPad], tc[kBlock + kPad], flip[kBlock + kPad];
 };
 
-// Vectors of count + 1 keys from q (the one before the block first). Plain loops: they vectorize.
-template <int U, int V, int W>
-[[gnu::always_inline]] inline void block_vectors(const float* q, int count, Block* b) {
-  for (int j = 0; j <= count; ++j) {
-    Vec2 a, c;
-    key_vectors<U, V, W>(q + 4 * j, &a, &c, &b->clear[j]);
-    b->ax[j] = a.x, b->ay[j] = a.y, b->cx[j] = c.x, b->cy[j] = c.y;
-    b->n[j] = double(q[4 * j]) * q[4 * j] + double(q[4 * j + 1]) * q[4 * j + 1] + double(q[4 * j + 2]) * q[4 * j + 2] +
-              double(q[4 * j + 3]) * q[4 * j + 3];
-  }
-  for (int j = 1; j <= count; ++j)
-    b->dot[j] = double(q[4 * j]) * q[4 * j - 4] + double(q[4 * j + 1]) * q[4 * j - 3] +
-                double(q[4 * j + 2]) * q[4 * j - 2] + double(q[4 * j + 3]) * q[4 * j - 1];
+template <class V>
+inline void store(double* p, const V& v) {
+  std::memcpy(p, &v, sizeof v);
+}
+template <class V>
+inline void store(int64_t* p, const V& v) {
+  std::memcpy(p, &v, sizeof v);
 }
 
-// Which keys of the block continue the one before, and their turns, L keys at a time (GCC vector
-// types D of doubles, M of 64-bit masks, -1 for true). An angle continues when its vector q is
-// within 0.8 rad of p's (dot > 0, |cross| < tan(0.8) dot) and neither is on the cut at +-pi
-// (x < 0 and |y| <= kSlack |x|, where it could come out as either); crossing pi from above
-// (y > 0) to below, the angle drops by 2 pi and the turns rise by one.
+// Entry (R, S) of |q|^2 times q's rotation matrix, for L keys: v holds their x, y, z, w, n |q|^2.
+template <int R, int S, class D>
+[[gnu::always_inline]] inline void entry(const D v[4], const D& n, D* out) {
+  if constexpr (R == S) *out = 2 * (v[3] * v[3] + v[R] * v[R]) - n;
+  else *out = 2 * (v[R] * v[S] + (S == (R + 1) % 3 ? -1.0 : 1.0) * v[3] * v[3 - R - S]);
+}
+
+// The vectors of the first and third angle of R_u(a) R_v(b) R_w(c) for keys 0 .. count from q
+// (the one before the block first), and whether the middle one is clear of lock, L keys at a
+// time (GCC vector types D of doubles, M of 64-bit masks).
+template <int U, int V, int W, class D, class M>
+[[gnu::always_inline]] inline void block_vectors(const float* q, int count, Block* b) {
+  constexpr int L = sizeof(D) / sizeof(double);
+  constexpr int K = 3 - U - V;  // the axis that is neither u nor v
+  constexpr double e = V == (U + 1) % 3 ? 1.0 : -1.0;
+  for (int j = 0; j <= count; j += L) {
+    D v[4];  // x, y, z, w of L keys (past count, the last key again)
+    for (int l = 0; l < L; ++l) {
+      const float* k = q + 4 * std::min(j + l, count);
+      v[0][l] = k[0], v[1][l] = k[1], v[2][l] = k[2], v[3][l] = k[3];
+    }
+    const D n = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
+    D ruu, ruv, ruk, x, y;
+    entry<U, U>(v, n, &ruu), entry<U, V>(v, n, &ruv), entry<U, K>(v, n, &ruk);
+    M clear;
+    if constexpr (U == W) {
+      entry<K, U>(v, n, &x), entry<V, U>(v, n, &y);
+      store(b->ax + j, -e * x), store(b->ay + j, y);
+      store(b->cx + j, e * ruk), store(b->cy + j, ruv);
+      clear = ruu * ruu * kLockTan2 < ruv * ruv + ruk * ruk;
+    } else {
+      entry<K, K>(v, n, &x), entry<V, K>(v, n, &y);
+      store(b->ax + j, x), store(b->ay + j, -e * y);
+      store(b->cx + j, ruu), store(b->cy + j, -e * ruv);
+      clear = ruk * ruk * kLockTan2 < ruu * ruu + ruv * ruv;
+    }
+    store(b->clear + j, clear);
+    store(b->n + j, n);
+    store(b->q[0] + j, v[0]), store(b->q[1] + j, v[1]), store(b->q[2] + j, v[2]), store(b->q[3] + j, v[3]);
+  }
+}
+
+// Which keys of the block continue the one before, and their turns, L keys at a time. An angle
+// continues when its vector q is within 0.8 rad of p's (dot > 0, |cross| < tan(0.8) dot) and
+// neither is on the cut at +-pi (x < 0 and |y| <= kSlack |x|, where it could come out as
+// either); crossing pi from above (y > 0) to below, the angle drops by 2 pi and the turns rise
+// by one.
 template <class D, class M>
 [[gnu::always_inline]] inline void block_near(int count, Block* b) {
   constexpr int L = sizeof(D) / sizeof(double);
   const D zero = {};
   for (int j = 1; j <= count; j += L) {
-    D d, n0, n1, clear;
-    load(&d, b->dot + j), load(&n0, b->n + j - 1), load(&n1, b->n + j), load(&clear, b->clear + j);
-    M good = (d * d > kStepCos2 * n0 * n1) & (clear > zero);
+    D d = zero, n0, n1;
+    for (int i = 0; i < 4; ++i) {
+      D p, q;
+      load(&p, b->q[i] + j - 1), load(&q, b->q[i] + j);
+      d += p * q;
+    }
+    M clear;
+    load(&n0, b->n + j - 1), load(&n1, b->n + j), load(&clear, b->clear + j);
+    M good = (d * d > kStepCos2 * n0 * n1) & clear;
     const double* xs[2] = {b->ax, b->cx};
     const double* ys[2] = {b->ay, b->cy};
     int64_t* ts[2] = {b->ta, b->tc};
@@ -219,10 +234,10 @@ template <class D, class M>
       const D dot = px * qx + py * qy, cross = px * qy - py * qx;
       const D across = cross < zero ? -cross : cross, apy = py < zero ? -py : py, aqy = qy < zero ? -qy : qy;
       good &= (dot > zero) & (across < kStepTan * dot) & (apy > -px * kSlack) & (aqy > -qx * kSlack);
-      const M turns = (px < zero) & (qx < zero) & ((py > zero) - (qy > zero));  // -1 - 0: p above, q below
-      std::memcpy(ts[i] + j, &turns, sizeof turns);
+      store(ts[i] + j, M((px < zero) & (qx < zero) & ((py > zero) - (qy > zero))));  // -1 - 0: p above, q below
     }
-    std::memcpy(b->near + j, &good, sizeof good);
+    store(b->near + j, good);
+    store(b->flip + j, M(d < zero));
   }
 }
 
@@ -232,13 +247,13 @@ using Mask4 = int64_t __attribute__((vector_size(32)));
 
 template <int U, int V, int W>
 void decide_block(const float* q, int count, Block* b) {
-  block_vectors<U, V, W>(q, count, b);
+  block_vectors<U, V, W, Double2, Mask2>(q, count, b);
   block_near<Double2, Mask2>(count, b);
 }
 // The same in AVX2: four keys at a time.
 template <int U, int V, int W>
 [[gnu::target("avx2")]] void decide_block_avx2(const float* q, int count, Block* b) {
-  block_vectors<U, V, W>(q, count, b);
+  block_vectors<U, V, W, Double4, Mask4>(q, count, b);
   block_near<Double4, Mask4>(count, b);
 }
 
@@ -265,6 +280,7 @@ void unwrap_keys(Curve* c, int end) {
     Block b{};
     Step last;  // key k - 1's (whole turns in the order's angles)
     int64_t wa = 0, wc = 0;
+    double tb = 0;  // the middle angle's turn offset
     // Whether the rotation of key k - 1's angles is the key negated. From key k - 1 to a key that
     // continues it each half angle turns less than 0.4 rad, so that rotation moves less than 1.2
     // rad on the sphere of quaternions and keeps its sign against the key where the keys' dot
@@ -273,23 +289,23 @@ void unwrap_keys(Curve* c, int end) {
     for (int first = 1; first < end; first += kBlock) {
       const int count = std::min(kBlock, end - first);
       decide(keys + size_t(first - 1) * 4, count, &b);
-      for (int j = 1; j <= count; ++j) {
+      double* slot = key_slot(*c, first);
+      for (int j = 1; j <= count; ++j, slot += 3) {
         const int k = first + j - 1;
-        double* slot = key_slot(*c, k);
         if (b.near[j] && last.plain) {
           wa -= b.ta[j], wc -= b.tc[j];  // a mask's -1 is a turn up
           slot[ia] = kTwoPi * double(wa);  // as nearest_turns adds them
-          slot[1] = kTwoPi * double(last.whole[1]);
+          slot[1] = tb;
           slot[ic] = kTwoPi * double(wc);
-          negated ^= b.dot[j] < 0;
+          negated ^= b.flip[j] != 0;
           state[k] = uint8_t((last.other ? kOther : 0) | (negated ? kNegated : 0));
-        } else {
-          last = Step{};
-          put(slot, exact_step(exact_euler(*c, k), get(euler_key_angles(*c, k - 1)), order, &last));
-          state[k] = kExact;
-          wa = last.whole[ia], wc = last.whole[ic];
-          negated = euler_angles_negate(*c, slot, k);
+          continue;
         }
+        last = Step{};
+        put(slot, exact_step(exact_euler(*c, k), get(euler_key_angles(*c, k - 1)), order, &last));
+        state[k] = kExact;
+        wa = last.whole[ia], wc = last.whole[ic], tb = kTwoPi * double(last.whole[1]);
+        negated = euler_angles_negate(*c, slot, k);
       }
     }
   }
