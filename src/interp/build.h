@@ -186,8 +186,9 @@ inline void store_fitted(const double m[28], double* piece) {
 }
 
 // ---- Euler curves (euler.cpp) ----
-// Unwrapped angles of every key into c->angles (padded, 3 each), from the normalized authored
-// keys; the first and last key of c->keys take the sign of the curve there.
+// Unwrapped angles of every key into c->angles (padded, 3 each; a key's exact on first use,
+// euler_keys.h), from the normalized authored keys; the first and last key of c->keys take the
+// sign of the curve there.
 void build_euler(Curve* c);
 constexpr int kEulerStride = 12 + 6 + 1;  // angle coefs [power][axis], cos and sin at s = 0, bound
 void euler_segment(const Curve& c, size_t j, Cache* out);  // appends segment j's data

@@ -1,10 +1,12 @@
 // Euler curves' key angles. The unwrap is sequential (each key's angles continue the previous
 // key's), but only its decisions need every key: which of the rotation's two angle triples the
-// key takes and the whole turns added to each angle. Those come from rough angles (a short atan
-// series, branch-free over a block of keys) wherever every threshold is far from them; the exact
-// sequential step runs for the other keys. A key's exact angles are rebuilt when first asked for,
-// from its exact decomposition and its decision, by the very operations of the sequential step,
-// so they are the same bits whichever keys were asked for before.
+// key takes, the whole turns added to each angle, and (for samples that land on keys) the sign of
+// the resulting rotation against the key. For a key that continues the previous one (both
+// rotations close, every angle moving little, nothing near a threshold) those follow from
+// matrix entries alone, with no angle computed, a block of keys at a time in vector registers;
+// the exact sequential step runs for the other keys. A key's exact angles are rebuilt the first
+// time they are asked for, from its exact decomposition and its decision, by the very operations
+// of the sequential step, so they are the same bits whichever keys were asked for before.
 #include "interp/euler_keys.h"
 
 #include <algorithm>
@@ -139,9 +141,10 @@ const double kLockTan2 = std::tan(kNear + kSlack) * std::tan(kNear + kSlack);
 // ---- Keys that continue the previous one ----
 // When key k turns less than 0.8 rad from key k - 1, its middle angle moves less than that (it
 // is pi/2 less the angle between two turned axes, or that angle); when its first and third angles
-// also move less than 0.8 rad (modulo 2 pi), the exact step keeps key k - 1's triple (the other
-// one's first angle is then at least pi - 0.8 sqrt 3 away) and adds key k - 1's whole turns,
-// plus one where the first or third angle crosses pi. This tells those keys from their vectors
+// also move less than 0.8 rad (modulo 2 pi), the exact step keeps key k - 1's triple (at most
+// 0.8 sqrt 3 from key k - 1's angles, while the other triple's first angle, this one's plus pi,
+// is more than pi - 0.8 from them) and adds key k - 1's whole turns, plus one where the first or
+// third angle crosses pi (the middle one's range is shorter than a turn). This tells those keys from their vectors
 // alone, with kSlack to spare at every threshold; the others take the exact step.
 const double kStepTan = std::tan(0.8), kStepCos2 = std::cos(0.4) * std::cos(0.4);
 
@@ -323,7 +326,6 @@ size_t triple(const math::EulerOrder& order) {
   const int* x = order.axes;
   return order.intrinsic ? size_t(x[0] * 9 + x[1] * 3 + x[2]) : size_t(x[2] * 9 + x[1] * 3 + x[0]);
 }
-
 
 }  // namespace
 
