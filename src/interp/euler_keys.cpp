@@ -281,9 +281,12 @@ void unwrap_keys(Curve* c, int end) {
     // angles are (a, b, c) intrinsic, (c, b, a) extrinsic.
     const int ia = order.intrinsic ? 0 : 2, ic = 2 - ia;
     Block b{};
-    Step last;  // key k - 1's (whole turns in the order's angles)
+    // Key k - 1's decision: its triple, whether plain, the whole turns of the first and third
+    // angle of the decomposition and 2 pi times them, the middle angle's offset.
+    uint8_t other = 0;
+    bool plain = true;
     int64_t wa = 0, wc = 0;
-    double tb = 0;  // the middle angle's turn offset
+    double oa = 0, oc = 0, ob = 0;
     // Whether the rotation of key k - 1's angles is the key negated. From key k - 1 to a key that
     // continues it each half angle turns less than 0.4 rad, so that rotation moves less than 1.2
     // rad on the sphere of quaternions and keeps its sign against the key where the keys' dot
@@ -295,19 +298,22 @@ void unwrap_keys(Curve* c, int end) {
       double* slot = key_slot(*c, first);
       for (int j = 1; j <= count; ++j, slot += 3) {
         const int k = first + j - 1;
-        if (b.near[j] && last.plain) {
-          wa -= b.ta[j], wc -= b.tc[j];  // a mask's -1 is a turn up
-          slot[ia] = kTwoPi * double(wa);  // as nearest_turns adds them
-          slot[1] = tb;
-          slot[ic] = kTwoPi * double(wc);
+        if (b.near[j] && plain) {
+          if (b.ta[j] | b.tc[j]) {
+            wa -= b.ta[j], wc -= b.tc[j];  // a mask's -1 is a turn up
+            oa = kTwoPi * double(wa), oc = kTwoPi * double(wc);  // as nearest_turns adds them
+          }
+          slot[ia] = oa, slot[1] = ob, slot[ic] = oc;
           negated ^= b.flip[j] != 0;
-          state[k] = uint8_t((last.other ? kOther : 0) | (negated ? kNegated : 0));
+          state[k] = uint8_t(other | (negated ? kNegated : 0));
           continue;
         }
-        last = Step{};
-        put(slot, exact_step(exact_euler(*c, k), get(euler_key_angles(*c, k - 1)), order, &last));
+        Step step;
+        put(slot, exact_step(exact_euler(*c, k), get(euler_key_angles(*c, k - 1)), order, &step));
         state[k] = kExact;
-        wa = last.whole[ia], wc = last.whole[ic], tb = kTwoPi * double(last.whole[1]);
+        other = step.other ? kOther : 0, plain = step.plain;
+        wa = step.whole[ia], wc = step.whole[ic];
+        oa = kTwoPi * double(wa), oc = kTwoPi * double(wc), ob = kTwoPi * double(step.whole[1]);
         negated = euler_angles_negate(*c, slot, k);
       }
     }
