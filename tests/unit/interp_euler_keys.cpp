@@ -157,6 +157,13 @@ std::vector<Track> adversarial_tracks(const math::EulerOrder& order) {
   }), 200, 13));
   r.push_back(rotation_keys(from_angles([lock](int k, Rng&) { return glm::dvec3(0.05 * k, lock + 0.01 * (k - 30), -0.03 * k); }),
                             60, 17));
+  // The shortest curves (a block of one or two keys after the first), and one key past a block.
+  for (size_t n : {2, 3, 66}) {
+    Track t = r[1];
+    t.times.resize(n);
+    t.values.resize(4 * n);
+    r.push_back(t);
+  }
   return r;
 }
 
