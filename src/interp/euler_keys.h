@@ -5,13 +5,14 @@
 
 namespace interp {
 
-// Decides, for every key of c, which of the two angle triples of its rotation the curve takes and
-// the whole turns that bring each angle nearest the previous key's: the decisions of unwrapping
-// every key exactly in sequence, taken from cheap angles (within ~3e-9 rad of the exact ones)
-// wherever they are more than 1e-6 from a decision's threshold, else from the exact ones. Exact
-// angles now only for keys 0, 1, count - 2 and count - 1 (pads, end signs), a loop's closing key
-// and keys decided exactly. Lays out c->angles: padded angles (3 per key, then a state byte per
-// key after them).
+// Decides, for every key of c, which of the two angle triples of its rotation the curve takes,
+// the whole turns that bring each angle nearest the previous key's, and the sign of the resulting
+// rotation against the key: the decisions of unwrapping every key exactly in sequence. A key that
+// continues the previous one (rotations within 0.8 rad, each angle moving less than that, clear
+// of gimbal lock and of the cut at +-pi by 1e-6) takes them from matrix entries alone; the others
+// from the exact step. Exact angles now only for keys 0, 1, count - 2 and count - 1 (pads, end
+// signs), a loop's closing key and keys decided exactly. Lays out c->angles: padded angles (3 per
+// key), then a state byte per key.
 void euler_unwrap(Curve* c);
 
 // Key k's unwrapped angles (3 doubles), computed and kept on first use: the same bits as unwrapping
