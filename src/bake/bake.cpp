@@ -418,7 +418,7 @@ void prepare_track(anim::Track&& track, const Plan& plan, const Settings& s, con
                    bool with_miss, Prepared* b, bool* miss) {
   prepare(std::move(track), plan, s, d, cplace, b);
   // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
-  *miss = with_miss && b->track.interpolation == Interpolation::Linear && b->place.output == Interpolation::Linear &&
+  *miss = with_miss && s.grid_miss && b->track.interpolation == Interpolation::Linear && b->place.output == Interpolation::Linear &&
           !b->place.use_own && (b->choice.mode == interp::Mode::Linear || b->choice.mode == interp::Mode::Slerp) &&
           b->place.grid().times.size() > 1;
   if (*miss) b->report.key_rate = key_rate(b->track.times);

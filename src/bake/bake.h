@@ -30,6 +30,9 @@ struct Settings {
   std::vector<std::string> animations;  // names or indices to bake; empty: all
   int quantize_bits = 0;            // 0, 8 or 16: rotations and weights as normalized integers; 32: --quantize float
   bool measure = false;             // compute max_deviation per channel (report, -v)
+  // Measure how far the frames of a LINEAR source miss its keys (the report's grid_miss and
+  // key_rate, and the warning they make): false when neither is read (-q without --report).
+  bool grid_miss = true;
   // Key reduction (bake/reduce.h): the fewest keys within a world-space bound. Unset: a plain grid.
   std::optional<double> max_error;   // scene units, or a percentage of the rest-pose scene size
   bool max_error_percent = false;

@@ -156,6 +156,7 @@ bake::Settings settings_from(const Flags& f) {
   check_choice("--compress", f.compress, {"none", "meshopt"});
   s.compress_meshopt = f.compress == "meshopt";
   s.measure = !f.report.empty() || f.verbosity.verbose;
+  s.grid_miss = !f.report.empty() || !f.verbosity.quiet;  // the report's figure, or the warning made from it
   clip_settings(f, &s);
   // The settings' own checks need no file: run them once here, not once per input.
   io::Document none;
