@@ -26,10 +26,17 @@ std::string fmt(double v) { return io::number(v); }
 
 // Whether every float is finite (inf and NaN have an all-ones exponent): one pass with no early
 // exit, so it vectorizes; the rare file that fails is searched again for the message.
-bool all_finite(const std::vector<float>& v) {
+bool all_finite(std::span<const float> v) {
   uint32_t bad = 0;
   for (float f : v) bad |= uint32_t((std::bit_cast<uint32_t>(f) & 0x7F800000u) == 0x7F800000u);
   return bad == 0;
+}
+
+// An accessor's floats: in place when the file holds them as they are, else decoded. Either way
+// every range is checked and the floats count against the memory bound (io/document.h).
+Floats accessor_floats(const io::Document& doc, int accessor) {
+  const std::span<const float> in_place = io::view_accessor_floats(doc, accessor);
+  return in_place.empty() ? Floats(io::read_accessor_floats(doc, accessor)) : Floats::in_place(in_place);
 }
 
 struct Reader {
@@ -53,7 +60,7 @@ struct Reader {
     return &(*nodes)[index];
   }
 
-  bool check_times(const std::vector<float>& t) {
+  bool check_times(std::span<const float> t) {
     // One branch-free pass for the common, valid case; the loop below only runs to say what is wrong.
     bool ok = !t.empty() && t[0] >= 0 && t[0] <= FLT_MAX;
     for (size_t k = 1; k < t.size(); ++k) ok &= int(t[k] > t[k - 1]) & int(t[k] <= FLT_MAX);
@@ -212,13 +219,13 @@ struct Reader {
   // in-tangents, values and out-tangents. Decoding throws io::Error for malformed accessors: that
   // makes the whole file unreadable.
   // The input accessor's times into tr.times, checked; the timeline the channel before read, when
-  // it is the same accessor, as a copy (counted against the memory bound like a decode).
+  // it is the same accessor, shared (counted against the memory bound like a decode).
   bool read_times(Track& tr, int accessor, Targets& targets) {
     if (accessor == targets.times_accessor && io::spend(doc, targets.times.size() * sizeof(float))) {
       tr.times = targets.times;
       return true;
     }
-    tr.times = io::read_accessor_floats(doc, accessor);
+    tr.times = accessor_floats(doc, accessor);
     if (!check_times(tr.times)) return false;
     targets.times_accessor = accessor;
     targets.times = tr.times;
@@ -258,7 +265,7 @@ struct Reader {
                                (cubic ? " (3 per key for CUBICSPLINE)" : "") +
                                (tr.path == Path::Weights ? " (" + std::to_string(width) + " morph targets per key)" : "")),
              false;
-    std::vector<float> raw = io::read_accessor_floats(doc, ch.out_acc);
+    Floats raw = accessor_floats(doc, ch.out_acc);
     if (!all_finite(raw))
       for (size_t i = 0; i < raw.size(); ++i)
         if (!std::isfinite(raw[i]))
@@ -272,15 +279,16 @@ struct Reader {
     }
     // glTF stores per key: in-tangent, value, out-tangent, each `width` floats.
     const size_t w = size_t(width);
-    tr.in_tangents.resize(n * w);
-    tr.values.resize(n * w);
-    tr.out_tangents.resize(n * w);
+    std::vector<float> in(n * w), values(n * w), out(n * w);
     for (size_t k = 0; k < n; ++k)
       for (size_t c = 0; c < w; ++c) {
-        tr.in_tangents[k * w + c] = raw[(3 * k + 0) * w + c];
-        tr.values[k * w + c] = raw[(3 * k + 1) * w + c];
-        tr.out_tangents[k * w + c] = raw[(3 * k + 2) * w + c];
+        in[k * w + c] = raw[(3 * k + 0) * w + c];
+        values[k * w + c] = raw[(3 * k + 1) * w + c];
+        out[k * w + c] = raw[(3 * k + 2) * w + c];
       }
+    tr.in_tangents = std::move(in);
+    tr.values = std::move(values);
+    tr.out_tangents = std::move(out);
     return true;
   }
 
@@ -331,8 +339,9 @@ struct Reader {
     if (worst_sq <= 1.9e-6) return;
     size_t worst = 0;
     double worst_dev = 0;
+    const std::span<float> keys = tr.values.edit();  // normalized ones are the track's own
     for (size_t k = 0; k < tr.key_count(); ++k) {
-      float* q = tr.values.data() + 4 * k;
+      float* q = keys.data() + 4 * k;
       double len = std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]);
       if (len < 1e-6) return problem(true, "rotation key " + std::to_string(k) + " has zero length");
       double dev = std::fabs(len - 1.0);
@@ -455,7 +464,7 @@ std::vector<ClipOutline> outline_animations(const io::Document& doc) {
         const int acc = in->get<int>();
         auto it = input_range.find(acc);
         if (it == input_range.end()) {
-          std::vector<float> t = io::read_accessor_floats(doc, acc);
+          const Floats t = accessor_floats(doc, acc);
           if (t.empty()) continue;
           it = input_range.emplace(acc, std::make_pair(t.front(), t.back())).first;
         }

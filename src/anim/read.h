@@ -30,7 +30,7 @@ struct Targets {
   std::set<std::pair<int, int>> nodes;
   std::set<std::string> pointers;
   int times_accessor = -1;   // the accessor `times` holds, checked; -1: none yet
-  std::vector<float> times;
+  Floats times;
 };
 
 // One channel of one animation, for callers that stream a long clip channel by channel (bake)

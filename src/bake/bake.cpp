@@ -140,7 +140,7 @@ Placement place(const anim::Track& track, const interp::Curve& curve, const Choi
   if (c.step_as_is || s.keep_keys) {
     std::vector<float> key_times;
     if (c.step_as_is) {
-      key_times = track.times;
+      key_times.assign(track.times.begin(), track.times.end());
       p.output = Interpolation::Step;
     } else {
       for (double t : interp::key_times(curve)) key_times.push_back(float(t));

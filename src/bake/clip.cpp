@@ -440,16 +440,16 @@ void remove_travel(anim::Track* track, const Plan& plan, const Settings& s, cons
   interp::SampleJob job{&curve, at, v, {}};
   job.run();
   const glm::dvec3 t0(v[0], v[1], v[2]);
-  auto map = [&](std::vector<float>& keys, bool tangent) {
+  auto map = [&](std::span<float> keys, bool tangent) {
     for (size_t k = 0; k + 2 < keys.size(); k += 3) {
       const glm::dvec3 t(keys[k], keys[k + 1], keys[k + 2]);
       const glm::dvec3 r = t - M * (tangent ? t : t - t0);
       keys[k] = float(r.x), keys[k + 1] = float(r.y), keys[k + 2] = float(r.z);
     }
   };
-  map(track->values, false);
-  map(track->in_tangents, true);
-  map(track->out_tangents, true);
+  map(track->values.edit(), false);
+  map(track->in_tangents.edit(), true);
+  map(track->out_tangents.edit(), true);
   edit->root = true;
   edit->times = frames.times;
   for (size_t k = 0; k < frames.samples.size(); ++k) {

@@ -86,7 +86,7 @@ Grid merge_grids(const Grid& a, const Grid& b) {
   return g;
 }
 
-Grid key_grid(const std::vector<float>& keys, double start, double end, double shift) {
+Grid key_grid(std::span<const float> keys, double start, double end, double shift) {
   Grid g;
   if (!(start <= end)) return g;
   push(g, start, shift, true);

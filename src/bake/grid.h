@@ -29,7 +29,7 @@ std::string check_frame_count(double start, double end, double fps);
 
 // The key times inside [start, end] plus the two cut points (keep-keys and STEP tracks on a
 // trimmed range): written and sampled like make_grid's frames.
-Grid key_grid(const std::vector<float>& keys, double start, double end, double shift = 0);
+Grid key_grid(std::span<const float> keys, double start, double end, double shift = 0);
 
 // Both grids' frames in one (key reduction's candidates: the frame grid and a track's own key
 // times). Where a frame and a key are written as the same float, the key's sample time wins.

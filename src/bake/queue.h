@@ -16,16 +16,18 @@
 #include <variant>
 #include <vector>
 
+#include "anim/track.h"
 #include "bake/grid.h"
 #include "bake/resample.h"
 #include "interp/curve.h"
 
 namespace bake {
 
-// grid_miss of one channel. It owns the source keys and the frames' values (copies of what the
-// bake goes on to edit); `times` must stay valid until the queue's finish().
+// grid_miss of one channel. It holds the source keys (the track's: owned, or in place in the
+// document, which outlives the queue) and the frames' values (a copy of what the bake goes on to
+// edit); `times` must stay valid until the queue's finish().
 struct MissTask {
-  std::vector<float> key_times, key_values;
+  anim::Floats key_times, key_values;
   int width = 0;
   Miss kind = Miss::Distance;
   double shift = 0;
@@ -74,7 +76,7 @@ class FigureQueue {
   // finish()). With the thread, when kWaiting tasks wait already the caller measures the oldest
   // itself rather than wait: both processors stay busy.
   size_t add(size_t tag, FigureTask&& task);
-  void add(size_t tag, std::vector<float>&& key_times, std::vector<float>&& key_values, int width, Miss kind,
+  void add(size_t tag, anim::Floats&& key_times, anim::Floats&& key_values, int width, Miss kind,
            double shift, std::span<const float> times, std::vector<float>&& values) {
     add(tag, MissTask{std::move(key_times), std::move(key_values), width, kind, shift, times, std::move(values)});
   }

@@ -796,7 +796,7 @@ void adjust_and_verify(const anim::Rig& rig, std::span<ReduceChannel> channels, 
 // The candidates that are the track's own key times, and the two ends; empty when some key
 // inside the clip is not a candidate.
 std::vector<uint32_t> own_key_candidates(const ReduceChannel& c) {
-  const std::vector<float>& keys = c.track->times;
+  const std::span<const float> keys = c.track->times;
   const size_t m = c.samples.size();
   std::vector<uint32_t> s{0};
   size_t j = 0, inside = 0;

@@ -278,6 +278,18 @@ void spend_or_fail(const Document& doc, double bytes, const std::string& place, 
 
 std::vector<float> read_accessor_floats(const Document& doc, int accessor) { return decode_accessor(doc, accessor, false); }
 
+std::span<const float> view_accessor_floats(const Document& doc, int accessor) {
+  const std::string place = "accessors[" + std::to_string(accessor) + "]";
+  const Located at = locate(doc, accessor, place);
+  const uint64_t floats = at.l.count * at.l.components;
+  // What decode_dense copies as it is: the file's floats, one after another.
+  const bool in_place = at.base && at.l.component_type == kFloat && at.stride == at.elem && at.sparse_count == 0 &&
+                        reinterpret_cast<uintptr_t>(at.base) % alignof(float) == 0;
+  if (!in_place) return {};
+  spend_floats(doc, floats * sizeof(float), place);  // as a copy would: the same bound, the same errors
+  return {reinterpret_cast<const float*>(at.base), size_t(floats)};
+}
+
 void check_accessor(const Document& doc, int accessor) { decode_accessor(doc, accessor, true); }
 
 }  // namespace io

@@ -66,6 +66,11 @@ void spend_or_fail(const Document& doc, double bytes, const std::string& place, 
 // byteStride, byteOffset, normalized integer decoding (KHR_mesh_quantization formulas) and sparse
 // substitution. Returns count * components floats. Throws io::Error naming "accessors[i]".
 std::vector<float> read_accessor_floats(const Document& doc, int accessor);
+// The accessor's floats read in place, when the file stores them as they are handed out (FLOAT,
+// tightly packed, 4-byte aligned, backed by a bufferView, not sparse): a view into doc's buffers,
+// valid while doc lives, checked and counted against the memory bound like read_accessor_floats.
+// Empty when they need decoding (then read_accessor_floats copies them). Throws as it does.
+std::span<const float> view_accessor_floats(const Document& doc, int accessor);
 // Every check of read_accessor_floats, without reading or allocating.
 void check_accessor(const Document& doc, int accessor);
 int accessor_count(const Document& doc, int accessor);       // validated "count"

@@ -26,7 +26,7 @@ std::vector<float> floats(const Json& a) {
 }
 
 // glTF wants unit quaternions; compare rotations as directions (the loader may normalize).
-void expect_rotations(const std::vector<float>& got, const std::vector<float>& want, const std::string& what) {
+void expect_rotations(std::span<const float> got, const std::vector<float>& want, const std::string& what) {
   ASSERT_EQ(got.size(), want.size()) << what;
   for (size_t k = 0; k + 3 < want.size(); k += 4) {
     double n = std::sqrt(double(want[k]) * want[k] + double(want[k + 1]) * want[k + 1] + double(want[k + 2]) * want[k + 2] +

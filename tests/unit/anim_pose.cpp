@@ -214,7 +214,7 @@ TEST(Pose, LoopedShortTrackHoldsAfterItsRange) {
 TEST(Pose, RotationClosingOnMinusQClosesTheLoop) {
   anim::Track t = make_track(0, anim::Path::Rotation, {0, 1, 2}, {0, 0, 0, 1, 0, 1, 0, 0, -0.0f, -0.0f, -0.0f, -1}, 4);
   EXPECT_TRUE(anim::closes_loop(t));
-  t.values[11] = -0.999f;
+  t.values.edit()[11] = -0.999f;
   EXPECT_FALSE(anim::closes_loop(t));
 }
 

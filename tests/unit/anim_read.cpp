@@ -31,7 +31,8 @@ TEST(Animation, ChecksNameFileAnimationAndChannel) {
                                   {"channels", Json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}},
                                                             {{"sampler", 0}, {"target", {{"node", 1}, {"path", "scale"}}}}})}}});
   std::string path = write_gltf("checks", j, bin);
-  anim::Animations a = anim::read_animations(io::load(path));
+  const io::Document doc = io::load(path);  // the tracks read their keys in place: it outlives them
+  anim::Animations a = anim::read_animations(doc);
   ASSERT_EQ(a.problems.size(), 2u);
   EXPECT_EQ(a.problems[0].message, path + ": animations[0] \"Walk\" channels[0]: key times must strictly increase: times[2] = 0.5 is not after times[1] = 0.5");
   EXPECT_NE(a.problems[1].message.find("channels[1]: targets node 1 \"Fixed\", which has a matrix"), std::string::npos)
@@ -54,7 +55,8 @@ TEST(Animation, CubicSplineSplitsTangentsAndWeightsUseTargetCount) {
                                 {{"componentType", 5126}, {"count", 3}, {"type", "VEC3"}}});
   j["animations"] = Json::array({{{"samplers", Json::array({{{"input", 0}, {"output", 1}, {"interpolation", "CUBICSPLINE"}}})},
                                   {"channels", Json::array({{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}})}}});
-  anim::Animations a = anim::read_animations(io::load(write_gltf("cubic_weights", j, bin)));
+  const io::Document doc = io::load(write_gltf("cubic_weights", j, bin));
+  anim::Animations a = anim::read_animations(doc);
   ASSERT_TRUE(a.problems.empty()) << a.problems[0].message;
   const anim::Track& t = a.clips[0].tracks.at(0);
   EXPECT_EQ(t.width, 2);
@@ -103,7 +105,8 @@ TEST(Animation, PointerTracksCarryWhatTheyDrive) {
                                 {{"bufferView", 2}, {"componentType", 5126}, {"count", 2}, {"type", "VEC4"}}});
   j["animations"] = Json::array({{{"samplers", Json::array({{{"input", 0}, {"output", 1}}, {{"input", 0}, {"output", 2}}})},
                                   {"channels", Json::array({ptr_rot, ptr_mat})}}});
-  anim::Animations a = anim::read_animations(io::load(write_gltf("pointers", j, bin)));
+  const io::Document doc = io::load(write_gltf("pointers", j, bin));
+  anim::Animations a = anim::read_animations(doc);
   for (const anim::Problem& p : a.problems) EXPECT_FALSE(p.error) << p.message;
   ASSERT_EQ(a.clips[0].tracks.size(), 2u);
   const anim::Track& rot = a.clips[0].tracks[0];
@@ -197,7 +200,8 @@ TEST(Animation, SharedTimesReachEveryChannelAndTheirProblemsToo) {
                                   {{"sampler", 1}, {"target", {{"node", 0}, {"path", "rotation"}}}},
                                   {{"sampler", 2}, {"target", {{"node", 2}, {"path", "scale"}}}},
                                   {{"sampler", 0}, {"target", {{"node", 1}, {"path", "scale"}}}}})}}});
-  anim::Animations a = anim::read_animations(io::load(write_gltf("shared_times", j, bin)));
+  const io::Document doc = io::load(write_gltf("shared_times", j, bin));
+  anim::Animations a = anim::read_animations(doc);
   ASSERT_EQ(a.problems.size(), 2u);
   EXPECT_NE(a.problems[0].message.find("channels[1]: key time 1 is not finite"), std::string::npos) << a.problems[0].message;
   EXPECT_NE(a.problems[1].message.find("channels[3]: key time 1 is not finite"), std::string::npos) << a.problems[1].message;
@@ -209,4 +213,89 @@ TEST(Animation, SharedTimesReachEveryChannelAndTheirProblemsToo) {
   EXPECT_EQ(t[2].channel, 4);
   EXPECT_EQ(t[1].values, (std::vector<float>{0.f, 0.f, 0.f, 1.f, 0.f, 0.6f, 0.f, 0.8f, 1.f, 0.f, 0.f, 0.f}));
   EXPECT_EQ(t[2].values, (std::vector<float>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
+}
+
+// Whether a track's array is the file's own floats, read in place.
+bool in_file(const io::Document& doc, const anim::Floats& f) {
+  const auto* p = reinterpret_cast<const uint8_t*>(f.data());
+  return !doc.buffers.empty() && p >= doc.buffers[0].data() && p + f.size() * 4 <= doc.buffers[0].data() + doc.buffers[0].size();
+}
+
+// Plain packed floats are read in place; what needs decoding (a byteStride, normalized integers,
+// a sparse accessor) or changing (rotations off unit length) is the track's own, same values.
+TEST(Animation, KeysAreReadInPlaceUnlessTheyNeedDecoding) {
+  std::vector<uint8_t> bin;
+  for (float t : {0.0f, 1.0f}) put(bin, t);                                        // 0: times, at 0
+  for (float v : {1.f, 2.f, 3.f, 9.f, 4.f, 5.f, 6.f, 9.f}) put(bin, v);            // 1: vec3, stride 16, at 8
+  for (float v : {0.f, 0.f, 0.f, 2.f, 0.f, 0.6f, 0.f, 0.8f}) put(bin, v);          // 2: quats, one of length 2, at 40
+  for (float v : {7.f, 8.f, 9.f, 10.f, 11.f, 12.f}) put(bin, v);                   // 3: vec3 packed, at 72
+  for (int16_t c : {int16_t(0), int16_t(0), int16_t(0), int16_t(32767), int16_t(0), int16_t(0), int16_t(32767), int16_t(0)})
+    bin.push_back(uint8_t(c & 0xFF)), bin.push_back(uint8_t(uint16_t(c) >> 8));   // 4: normalized short quats, at 96
+  put(bin, uint32_t(1));                                                           // sparse index 1, at 112
+  for (float v : {20.f, 21.f, 22.f}) put(bin, v);                                  // sparse value, at 116
+  Json j;
+  j["nodes"] = Json::array({Json::object(), Json::object(), Json::object()});
+  j["bufferViews"] = Json::array({{{"buffer", 0}, {"byteLength", 8}},
+                                  {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}, {"byteStride", 16}},
+                                  {{"buffer", 0}, {"byteOffset", 40}, {"byteLength", 32}},
+                                  {{"buffer", 0}, {"byteOffset", 72}, {"byteLength", 24}},
+                                  {{"buffer", 0}, {"byteOffset", 96}, {"byteLength", 16}},
+                                  {{"buffer", 0}, {"byteOffset", 112}, {"byteLength", 4}},
+                                  {{"buffer", 0}, {"byteOffset", 116}, {"byteLength", 12}}});
+  j["accessors"] = Json::array({{{"bufferView", 0}, {"componentType", 5126}, {"count", 2}, {"type", "SCALAR"}},
+                                {{"bufferView", 1}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}},
+                                {{"bufferView", 2}, {"componentType", 5126}, {"count", 2}, {"type", "VEC4"}},
+                                {{"bufferView", 3}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"}},
+                                {{"bufferView", 4}, {"componentType", 5122}, {"normalized", true}, {"count", 2}, {"type", "VEC4"}},
+                                {{"bufferView", 3}, {"componentType", 5126}, {"count", 2}, {"type", "VEC3"},
+                                 {"sparse", {{"count", 1}, {"indices", {{"bufferView", 5}, {"componentType", 5125}}},
+                                             {"values", {{"bufferView", 6}}}}}}});
+  auto channel = [](int sampler, int node, const char* path) {
+    return Json{{"sampler", sampler}, {"target", {{"node", node}, {"path", path}}}};
+  };
+  j["animations"] = Json::array(
+      {{{"samplers", Json::array({{{"input", 0}, {"output", 1}}, {{"input", 0}, {"output", 2}}, {{"input", 0}, {"output", 3}},
+                                  {{"input", 0}, {"output", 4}}, {{"input", 0}, {"output", 5}}})},
+        {"channels", Json::array({channel(0, 0, "translation"), channel(1, 0, "rotation"), channel(2, 0, "scale"),
+                                  channel(3, 1, "rotation"), channel(4, 1, "scale")})}}});
+  const io::Document doc = io::load(write_gltf("in_place", j, bin));
+  const anim::Animations a = anim::read_animations(doc);
+  const std::vector<anim::Track>& t = a.clips.at(0).tracks;
+  ASSERT_EQ(t.size(), 5u);
+  for (const anim::Track& track : t) {
+    EXPECT_TRUE(in_file(doc, track.times));
+    EXPECT_EQ(track.times.data(), t[0].times.data());  // one timeline, shared
+  }
+  EXPECT_FALSE(in_file(doc, t[0].values));  // strided
+  EXPECT_EQ(t[0].values, (std::vector<float>{1, 2, 3, 4, 5, 6}));
+  EXPECT_FALSE(in_file(doc, t[1].values));  // normalized: key 0 of length 2 becomes (0, 0, 0, 1)
+  EXPECT_EQ(t[1].values, (std::vector<float>{0, 0, 0, 1, 0, 0.6f, 0, 0.8f}));
+  EXPECT_TRUE(in_file(doc, t[2].values));   // as stored
+  EXPECT_EQ(t[2].values, (std::vector<float>{7, 8, 9, 10, 11, 12}));
+  EXPECT_FALSE(in_file(doc, t[3].values));  // normalized shorts: c / 32767
+  EXPECT_EQ(t[3].values, (std::vector<float>{0, 0, 0, 1, 0, 0, 1, 0}));
+  EXPECT_FALSE(in_file(doc, t[4].values));  // sparse: element 1 substituted
+  EXPECT_EQ(t[4].values, (std::vector<float>{7, 8, 9, 20, 21, 22}));
+}
+
+// A copy of a track owns what the original owns (its own buffer) and reads in place what the
+// original reads in place; editing copies the file's floats out first and leaves the file alone.
+TEST(Animation, FloatsCopyOwnedAndShareInPlace) {
+  const float file[3] = {1, 2, 3};
+  anim::Floats viewed = anim::Floats::in_place(file);
+  anim::Floats owned = std::vector<float>{4, 5};
+  const anim::Floats viewed_copy = viewed, owned_copy = owned;
+  EXPECT_EQ(viewed_copy.data(), file);
+  EXPECT_NE(owned_copy.data(), owned.data());
+  EXPECT_EQ(owned_copy, (std::vector<float>{4, 5}));
+  anim::Floats moved = std::move(owned);
+  EXPECT_EQ(moved, (std::vector<float>{4, 5}));
+  viewed.edit()[0] = 7;
+  EXPECT_EQ(file[0], 1.f);
+  EXPECT_EQ(viewed, (std::vector<float>{7, 2, 3}));
+  EXPECT_EQ(viewed_copy, (std::vector<float>{1, 2, 3}));
+  anim::Floats built;
+  built.insert(built.end(), {1, 2});
+  built.insert(built.end(), {3});
+  EXPECT_EQ(built, (std::vector<float>{1, 2, 3}));
 }
