@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <set>
 
@@ -24,12 +25,51 @@ using io::member;
 
 std::string fmt(double v) { return io::number(v); }
 
+// Four lanes of GCC vector types: plain SSE2, which GCC does not reach from the scalar loops.
+using U32x4 = uint32_t __attribute__((vector_size(16)));
+using F32x4 = float __attribute__((vector_size(16)));
+using I32x4 = int32_t __attribute__((vector_size(16)));
+
 // Whether every float is finite (inf and NaN have an all-ones exponent): one pass with no early
-// exit, so it vectorizes; the rare file that fails is searched again for the message.
+// exit, four at a time; the rare file that fails is searched again for the message.
 bool all_finite(std::span<const float> v) {
-  uint32_t bad = 0;
-  for (float f : v) bad |= uint32_t((std::bit_cast<uint32_t>(f) & 0x7F800000u) == 0x7F800000u);
-  return bad == 0;
+  const size_t n = v.size();
+  U32x4 bad = {0, 0, 0, 0};
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    U32x4 x;
+    std::memcpy(&x, v.data() + i, sizeof x);
+    bad |= U32x4((x & 0x7F800000u) == 0x7F800000u);
+  }
+  uint32_t tail = bad[0] | bad[1] | bad[2] | bad[3];
+  for (; i < n; ++i) tail |= uint32_t((std::bit_cast<uint32_t>(v[i]) & 0x7F800000u) == 0x7F800000u);
+  return tail == 0;
+}
+
+// Whether every quaternion's squared length, summed in double as normalize_rotations does, is
+// within 1.9e-6 of 1, screened in float four keys at a time: a float sum of four squares is within
+// 7 * 2^-24 * len^2 (below 1e-6 for len^2 < 2) of the exact one, so a float result within 0.9e-6
+// of 1 puts the double one within 1.9e-6. False means: ask the double loop.
+bool unit_in_float(const float* q, size_t keys) {
+  I32x4 off = {0, 0, 0, 0};
+  const F32x4 one = {1, 1, 1, 1}, tolerance = {0.9e-6f, 0.9e-6f, 0.9e-6f, 0.9e-6f};
+  size_t k = 0;
+  for (; k + 4 <= keys; k += 4, q += 16) {
+    F32x4 a, b, c, d;
+    std::memcpy(&a, q, 16), std::memcpy(&b, q + 4, 16), std::memcpy(&c, q + 8, 16), std::memcpy(&d, q + 12, 16);
+    a *= a, b *= b, c *= c, d *= d;
+    // Lane j of the sum: key j's (x^2 + z^2) + (y^2 + w^2).
+    const F32x4 ab = __builtin_shuffle(a, b, I32x4{0, 4, 1, 5}) + __builtin_shuffle(a, b, I32x4{2, 6, 3, 7});
+    const F32x4 cd = __builtin_shuffle(c, d, I32x4{0, 4, 1, 5}) + __builtin_shuffle(c, d, I32x4{2, 6, 3, 7});
+    const F32x4 len2 = __builtin_shuffle(ab, cd, I32x4{0, 1, 4, 5}) + __builtin_shuffle(ab, cd, I32x4{2, 3, 6, 7});
+    const F32x4 e = len2 - one;
+    off |= (e > tolerance) | (-e > tolerance);
+  }
+  for (; k < keys; ++k, q += 4) {
+    const float e = (q[0] * q[0] + q[2] * q[2]) + (q[1] * q[1] + q[3] * q[3]) - 1.0f;
+    off[0] |= -int32_t(e > 0.9e-6f || -e > 0.9e-6f);
+  }
+  return (off[0] | off[1] | off[2] | off[3]) == 0;
 }
 
 // An accessor's floats: in place when the file holds them as they are, else decoded. Either way
@@ -330,6 +370,7 @@ struct Reader {
   void normalize_rotations(Track& tr) {
     // Unit keys (the usual case) are left alone after one vectorizable pass over squared lengths:
     // |len - 1| <= 1e-6 holds when |len^2 - 1| <= 2e-6 (to first order, and safely inside it here).
+    if (unit_in_float(tr.values.data(), tr.key_count())) return;
     double worst_sq = 0;
     const float* v = tr.values.data();
     for (size_t k = 0; k < tr.key_count(); ++k, v += 4) {

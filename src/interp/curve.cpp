@@ -76,12 +76,39 @@ std::string first_bad_key(const Keys& k) {
   return "key check failed";
 }
 
-// Whether every float is finite (the exponent of inf and NaN is all ones), with no early exit
-// so that it vectorizes.
+// Four lanes of GCC vector types: plain SSE2, which GCC does not reach from the scalar loops.
+using U32x4 = uint32_t __attribute__((vector_size(16)));
+using F32x4 = float __attribute__((vector_size(16)));
+using I32x4 = int32_t __attribute__((vector_size(16)));
+
+// Whether every float is finite (the exponent of inf and NaN is all ones), with no early exit,
+// four at a time.
 bool all_finite(const float* v, size_t n) {
-  uint32_t bad = 0;
-  for (size_t i = 0; i < n; ++i) bad |= (std::bit_cast<uint32_t>(v[i]) & 0x7F800000u) == 0x7F800000u;
-  return !bad;
+  U32x4 bad = {0, 0, 0, 0};
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    U32x4 x;
+    std::memcpy(&x, v + i, sizeof x);
+    bad |= U32x4((x & 0x7F800000u) == 0x7F800000u);
+  }
+  uint32_t tail = bad[0] | bad[1] | bad[2] | bad[3];
+  for (; i < n; ++i) tail |= (std::bit_cast<uint32_t>(v[i]) & 0x7F800000u) == 0x7F800000u;
+  return !tail;
+}
+
+// Whether t[i] > t[i - 1] for every i (false for NaN), four at a time.
+bool increasing(const float* t, size_t n) {
+  I32x4 ok = {-1, -1, -1, -1};
+  size_t i = 1;
+  for (; i + 4 <= n; i += 4) {
+    F32x4 a, b;
+    std::memcpy(&a, t + i, sizeof a);
+    std::memcpy(&b, t + i - 1, sizeof b);
+    ok &= a > b;
+  }
+  int32_t all = ok[0] & ok[1] & ok[2] & ok[3];
+  for (; i < n; ++i) all &= -int32_t(t[i] > t[i - 1]);
+  return all != 0;
 }
 
 // Appends src to *dst (capacity reserved for `extra` more) and checks it, block by block so each
@@ -103,14 +130,26 @@ bool copy_finite(std::span<const float> src, std::vector<float>* dst, size_t ext
 bool copy_times(std::span<const float> t, std::vector<double>* knots) {
   knots->reserve(t.size() + 1);
   knots->assign(t.begin(), t.end());
-  uint32_t bad = !all_finite(t.data(), t.size());
-  for (size_t i = 1; i < t.size(); ++i) bad |= !(t[i] > t[i - 1]);
-  return !bad;
+  return all_finite(t.data(), t.size()) & increasing(t.data(), t.size());
 }
 
+// No key is (+-0, +-0, +-0, +-0): four keys at a time, each one's components' bits but the sign
+// ORed into one lane.
 bool no_zero_quaternion(std::span<const float> v) {
-  uint32_t bad = 0;
-  for (size_t i = 0; i + 4 <= v.size(); i += 4) bad |= int(v[i] == 0) & int(v[i + 1] == 0) & int(v[i + 2] == 0) & int(v[i + 3] == 0);
+  const size_t keys = v.size() / 4;
+  const float* q = v.data();
+  I32x4 zero = {0, 0, 0, 0};
+  size_t k = 0;
+  for (; k + 4 <= keys; k += 4, q += 16) {
+    U32x4 a, b, c, d;
+    std::memcpy(&a, q, 16), std::memcpy(&b, q + 4, 16), std::memcpy(&c, q + 8, 16), std::memcpy(&d, q + 12, 16);
+    const U32x4 ab = __builtin_shuffle(a, b, U32x4{0, 4, 1, 5}) | __builtin_shuffle(a, b, U32x4{2, 6, 3, 7});
+    const U32x4 cd = __builtin_shuffle(c, d, U32x4{0, 4, 1, 5}) | __builtin_shuffle(c, d, U32x4{2, 6, 3, 7});
+    const U32x4 any = (__builtin_shuffle(ab, cd, U32x4{0, 1, 4, 5}) | __builtin_shuffle(ab, cd, U32x4{2, 3, 6, 7})) & 0x7FFFFFFFu;
+    zero |= I32x4(any == 0u);
+  }
+  int32_t bad = zero[0] | zero[1] | zero[2] | zero[3];
+  for (; k < keys; ++k, q += 4) bad |= int(q[0] == 0) & int(q[1] == 0) & int(q[2] == 0) & int(q[3] == 0);
   return !bad;
 }
 
