@@ -29,18 +29,21 @@ std::string fmt(double v) { return io::number(v); }
 using U32x4 = uint32_t __attribute__((vector_size(16)));
 using F32x4 = float __attribute__((vector_size(16)));
 using I32x4 = int32_t __attribute__((vector_size(16)));
+// An unaligned load of four floats' bits (may_alias: the floats are read as what they are too).
+using U32x4u = uint32_t __attribute__((vector_size(16), aligned(4), may_alias));
 
 // Whether every float is finite (inf and NaN have an all-ones exponent): one pass with no early
-// exit, four at a time; the rare file that fails is searched again for the message.
+// exit, sixteen at a time; the rare file that fails is searched again for the message.
 bool all_finite(std::span<const float> v) {
   const size_t n = v.size();
   U32x4 bad = {0, 0, 0, 0};
   size_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    U32x4 x;
-    std::memcpy(&x, v.data() + i, sizeof x);
-    bad |= U32x4((x & 0x7F800000u) == 0x7F800000u);
+  for (; i + 16 <= n; i += 16) {
+    const U32x4u* x = reinterpret_cast<const U32x4u*>(v.data() + i);
+    bad |= U32x4((x[0] & 0x7F800000u) == 0x7F800000u) | U32x4((x[1] & 0x7F800000u) == 0x7F800000u) |
+           U32x4((x[2] & 0x7F800000u) == 0x7F800000u) | U32x4((x[3] & 0x7F800000u) == 0x7F800000u);
   }
+  for (; i + 4 <= n; i += 4) bad |= U32x4((*reinterpret_cast<const U32x4u*>(v.data() + i) & 0x7F800000u) == 0x7F800000u);
   uint32_t tail = bad[0] | bad[1] | bad[2] | bad[3];
   for (; i < n; ++i) tail |= uint32_t((std::bit_cast<uint32_t>(v[i]) & 0x7F800000u) == 0x7F800000u);
   return tail == 0;

@@ -80,17 +80,20 @@ std::string first_bad_key(const Keys& k) {
 using U32x4 = uint32_t __attribute__((vector_size(16)));
 using F32x4 = float __attribute__((vector_size(16)));
 using I32x4 = int32_t __attribute__((vector_size(16)));
+// An unaligned load of four floats' bits (may_alias: the floats are read as what they are too).
+using U32x4u = uint32_t __attribute__((vector_size(16), aligned(4), may_alias));
 
 // Whether every float is finite (the exponent of inf and NaN is all ones), with no early exit,
-// four at a time.
+// sixteen at a time.
 bool all_finite(const float* v, size_t n) {
   U32x4 bad = {0, 0, 0, 0};
   size_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    U32x4 x;
-    std::memcpy(&x, v + i, sizeof x);
-    bad |= U32x4((x & 0x7F800000u) == 0x7F800000u);
+  for (; i + 16 <= n; i += 16) {
+    const U32x4u* x = reinterpret_cast<const U32x4u*>(v + i);
+    bad |= U32x4((x[0] & 0x7F800000u) == 0x7F800000u) | U32x4((x[1] & 0x7F800000u) == 0x7F800000u) |
+           U32x4((x[2] & 0x7F800000u) == 0x7F800000u) | U32x4((x[3] & 0x7F800000u) == 0x7F800000u);
   }
+  for (; i + 4 <= n; i += 4) bad |= U32x4((*reinterpret_cast<const U32x4u*>(v + i) & 0x7F800000u) == 0x7F800000u);
   uint32_t tail = bad[0] | bad[1] | bad[2] | bad[3];
   for (; i < n; ++i) tail |= (std::bit_cast<uint32_t>(v[i]) & 0x7F800000u) == 0x7F800000u;
   return !tail;
