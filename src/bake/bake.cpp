@@ -177,10 +177,11 @@ std::vector<float> resample(const interp::Curve& curve, const Placement& p,
   const size_t n = g.samples.size();
   const bool close_loop = looped && n > 1 && g.samples.front() == c_start && g.samples.back() == c_end;
   std::vector<float> values;
-  const std::vector<double> samples = anim::held_times(curve, g.samples);
+  // A looped curve's times held to its range; an open curve's as they are (no copy).
+  const std::vector<double> held = curve.loop ? anim::held_times(curve, g.samples) : std::vector<double>();
   ResampleJob job;
   job.curve = &curve;
-  job.times = samples;
+  job.times = curve.loop ? std::span<const double>(held) : std::span<const double>(g.samples);
   job.output = p.output;
   job.raw_rotation_tangents = true;
   job.close_loop = close_loop;
@@ -327,7 +328,7 @@ DeviationTask deviation_task(Prepared& b, const io::SamplerOut& so, const Plan& 
 
 // Quantize, align, report and hand the sampler to the writer; with --report the deviation goes
 // to `figures`. times and values are what is written (after reduction a subset of the
-// placement's; values already quantized when `rounded`).
+// placement's; values already quantized when `rounded`); times empty: the animation's frame grid.
 void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, bool rounded, const Plan& plan,
           const Settings& s, AnimationBake* ab, Result* r, FigureQueue* figures) {
   const anim::Track& track = b.track;
@@ -341,7 +342,7 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   const bool closes_negated = track.path == anim::Path::Rotation && b.storage != io::Storage::QuatFilter &&
                               align_rotations(values, b.place.output);
 
-  const size_t w = size_t(track.width), n_out = times.size();
+  const size_t w = size_t(track.width), n_out = times.empty() ? plan.grid_times.size() : times.size();
   const bool cubic = b.place.output == Interpolation::CubicSpline;
   const float* first = cubic ? &values[w] : &values[0];
   const float* last = cubic ? &values[(3 * (n_out - 1) + 1) * w] : &values[(n_out - 1) * w];
@@ -356,7 +357,8 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
 
   io::SamplerOut so;
   so.interpolation = b.place.output;
-  if (times.size() == plan.grid_times.size() && std::equal(times.begin(), times.end(), plan.grid_times.begin())) {
+  if (times.empty() ||
+      (times.size() == plan.grid_times.size() && std::equal(times.begin(), times.end(), plan.grid_times.begin()))) {
     so.times = plan.grid_times;  // the animation's shared timeline, written once
   } else {
     r->storage.push_back(std::move(times));
@@ -427,7 +429,9 @@ void prepare_track(anim::Track&& track, const Plan& plan, const Settings& s, con
 // The prepared track emitted, its grid miss queued.
 void finish_track(Prepared& b, bool miss, const Plan& plan, const Settings& s, AnimationBake* ab, Result* r,
                   FigureQueue* figures) {
-  std::vector<float> times = b.place.grid().times;
+  // On the animation's frame grid the times are its shared ones (emit: empty), else the track's.
+  const bool own_times = b.place.use_own || (s.max_error && b.track.is_property());
+  std::vector<float> times = own_times ? b.place.grid().times : std::vector<float>();
   std::vector<float> values = std::move(b.values);
   if (s.max_error && b.track.is_property()) {
     // No world-space bound for a colour or a field of view: the weights' absolute bound instead.
