@@ -415,15 +415,25 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
 // The plain bake of one read track: prepare, emit; its figures go to `figures`, the grid miss
 // only `with_miss` (not for a property baked inside a reduction, whose keys go where the curve
 // needs them).
+// A key rate found already: the rate of the `n` key times at `times` (bake_channels finds it once
+// per timeline, as an animation's channels usually share theirs).
+struct KnownRate {
+  const float* times = nullptr;
+  size_t n = 0;
+  int rate = 0;
+};
+
 // Prepares the track; *miss: whether its grid miss is to be measured, then with its key rate.
 void prepare_track(anim::Track&& track, const Plan& plan, const Settings& s, const io::Document& d, const std::string& cplace,
-                   bool with_miss, Prepared* b, bool* miss) {
+                   bool with_miss, Prepared* b, bool* miss, const KnownRate& known = {}) {
   prepare(std::move(track), plan, s, d, cplace, b);
   // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
   *miss = with_miss && s.grid_miss && b->track.interpolation == Interpolation::Linear && b->place.output == Interpolation::Linear &&
           !b->place.use_own && (b->choice.mode == interp::Mode::Linear || b->choice.mode == interp::Mode::Slerp) &&
           b->place.grid().times.size() > 1;
-  if (*miss) b->report.key_rate = key_rate(b->track.times);
+  if (*miss)
+    b->report.key_rate = known.times == b->track.times.data() && known.n == b->track.times.size() ? known.rate
+                                                                                                 : key_rate(b->track.times);
 }
 
 // The prepared track emitted, its grid miss queued.
@@ -467,6 +477,7 @@ struct InFlight {
   anim::Track track;  // until prepared
   Prepared b;
   bool miss = false;
+  KnownRate rate;            // its key times' rate, when its grid miss may be measured
   std::exception_ptr error;  // prepare's, rethrown when the channel's turn comes
   size_t number = 0;         // its task in the queue
 };
@@ -482,6 +493,8 @@ void bake_channels(const io::Document& d, const anim::ClipOutline& clip, const P
                    size_t total) {
   anim::Targets targets;
   std::deque<InFlight> flight;  // deque: the tasks point at their element
+  anim::Floats rate_times;      // the last timeline whose key rate was found, and that rate
+  int rate = 0;
   auto emit_oldest = [&] {
     InFlight& f = flight.front();
     figures->wait(f.number);
@@ -499,9 +512,15 @@ void bake_channels(const io::Document& d, const anim::ClipOutline& clip, const P
         const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
         InFlight& f = flight.emplace_back();
         f.track = std::move(track);
+        const anim::Floats& t = f.track.times;
+        if (s.grid_miss && f.track.interpolation == Interpolation::Linear && t.size() > 1) {
+          if (!(rate_times.size() == t.size() && (rate_times.data() == t.data() || rate_times == t)))
+            rate_times = t, rate = key_rate(t);
+          f.rate = {t.data(), t.size(), rate};
+        }
         f.number = figures->add(kNoFigure, ChannelTask{[&f, &plan, &s, &d, cplace] {
                                   try {
-                                    prepare_track(std::move(f.track), plan, s, d, cplace, true, &f.b, &f.miss);
+                                    prepare_track(std::move(f.track), plan, s, d, cplace, true, &f.b, &f.miss, f.rate);
                                   } catch (...) {
                                     f.error = std::current_exception();
                                   }
