@@ -453,14 +453,17 @@ void finish_track(Prepared& b, bool miss, const Plan& plan, const Settings& s, A
                      : e <= s.max_error_weights ? "reduced within --max-error-weights"
                                                 : "--max-error-weights not held with every candidate (" + io::number(e, 3) + "): raise --fps");
   }
-  std::vector<float> frames = miss ? values : std::vector<float>();  // as resampled, before emit edits them
+  // The frames as resampled: emit quantizes and sign-aligns rotations in place, so those get a copy.
+  const bool edited = b.storage != io::Storage::Float || b.track.path == anim::Path::Rotation;
+  std::vector<float> frames = miss && edited ? values : std::vector<float>();
   emit(b, std::move(times), std::move(values), false, plan, s, ab, r, figures);
   if (miss)
     figures->add(figure_tag(ab->report.channels.size() - 1, false), std::move(b.track.times), std::move(b.track.values), b.track.width,
                 b.track.path == anim::Path::Rotation  ? Miss::Rotation
                 : b.track.path == anim::Path::Weights ? Miss::Largest
                                                        : Miss::Distance,
-                plan.shift, ab->out.samplers.back().times, std::move(frames));
+                plan.shift, ab->out.samplers.back().times,
+                edited ? anim::Floats(std::move(frames)) : anim::Floats::in_place(ab->out.samplers.back().values));
 }
 
 void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Track&& track, const Plan& plan, const Settings& s,

@@ -24,15 +24,16 @@
 namespace bake {
 
 // grid_miss of one channel. It holds the source keys (the track's: owned, or in place in the
-// document, which outlives the queue) and the frames' values (a copy of what the bake goes on to
-// edit); `times` must stay valid until the queue's finish().
+// document, which outlives the queue) and the frames' values (the written sampler's, or a copy
+// where the writer's values are quantized or sign-aligned); `times` and values in place must
+// stay valid until the queue's finish().
 struct MissTask {
   anim::Floats key_times, key_values;
   int width = 0;
   Miss kind = Miss::Distance;
   double shift = 0;
   std::span<const float> times;
-  std::vector<float> values;
+  anim::Floats values;
 };
 
 // A DeviationJob of one channel. It owns the curve (interp::Curve caches segments as it is
@@ -77,7 +78,7 @@ class FigureQueue {
   // itself rather than wait: both processors stay busy.
   size_t add(size_t tag, FigureTask&& task);
   void add(size_t tag, anim::Floats&& key_times, anim::Floats&& key_values, int width, Miss kind,
-           double shift, std::span<const float> times, std::vector<float>&& values) {
+           double shift, std::span<const float> times, anim::Floats&& values) {
     add(tag, MissTask{std::move(key_times), std::move(key_values), width, kind, shift, times, std::move(values)});
   }
   // Returns once task `number` is done; meanwhile the caller measures waiting tasks (the oldest
