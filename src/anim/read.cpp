@@ -12,6 +12,7 @@
 
 #include "anim/pointer.h"
 #include "io/error.h"
+#include "io/floats.h"
 #include "io/gltf.h"
 #include "io/json_util.h"
 #include "io/text.h"
@@ -26,28 +27,8 @@ using io::member;
 std::string fmt(double v) { return io::number(v); }
 
 // Four lanes of GCC vector types: plain SSE2, which GCC does not reach from the scalar loops.
-using U32x4 = uint32_t __attribute__((vector_size(16)));
 using F32x4 = float __attribute__((vector_size(16)));
 using I32x4 = int32_t __attribute__((vector_size(16)));
-// An unaligned load of four floats' bits (may_alias: the floats are read as what they are too).
-using U32x4u = uint32_t __attribute__((vector_size(16), aligned(4), may_alias));
-
-// Whether every float is finite (inf and NaN have an all-ones exponent): one pass with no early
-// exit, sixteen at a time; the rare file that fails is searched again for the message.
-bool all_finite(std::span<const float> v) {
-  const size_t n = v.size();
-  U32x4 bad = {0, 0, 0, 0};
-  size_t i = 0;
-  for (; i + 16 <= n; i += 16) {
-    const U32x4u* x = reinterpret_cast<const U32x4u*>(v.data() + i);
-    bad |= U32x4((x[0] & 0x7F800000u) == 0x7F800000u) | U32x4((x[1] & 0x7F800000u) == 0x7F800000u) |
-           U32x4((x[2] & 0x7F800000u) == 0x7F800000u) | U32x4((x[3] & 0x7F800000u) == 0x7F800000u);
-  }
-  for (; i + 4 <= n; i += 4) bad |= U32x4((*reinterpret_cast<const U32x4u*>(v.data() + i) & 0x7F800000u) == 0x7F800000u);
-  uint32_t tail = bad[0] | bad[1] | bad[2] | bad[3];
-  for (; i < n; ++i) tail |= uint32_t((std::bit_cast<uint32_t>(v[i]) & 0x7F800000u) == 0x7F800000u);
-  return tail == 0;
-}
 
 // Whether every quaternion's squared length, summed in double as normalize_rotations does, is
 // within 1.9e-6 of 1, screened in float four keys at a time: a float sum of four squares is within
@@ -309,7 +290,7 @@ struct Reader {
                                (tr.path == Path::Weights ? " (" + std::to_string(width) + " morph targets per key)" : "")),
              false;
     Floats raw = accessor_floats(doc, ch.out_acc);
-    if (!all_finite(raw))
+    if (!io::all_finite(raw))
       for (size_t i = 0; i < raw.size(); ++i)
         if (!std::isfinite(raw[i]))
           return problem(true, "output value " + std::to_string(i) + " of accessor " + std::to_string(ch.out_acc) +

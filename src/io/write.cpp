@@ -12,6 +12,7 @@
 #include <set>
 
 #include "io/error.h"
+#include "io/floats.h"
 #include "io/json_util.h"
 #include "io/meshopt.h"
 #include "io/output.h"
@@ -308,14 +309,7 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
       checked_times = smp.times;
       size_t per_key = size_t(smp.width) * (cubic ? 3 : 1);
       if (smp.values.size() % (smp.times.size() * per_key) != 0) return sp + ": output count does not match the keys";
-      // Exponent bits all ones: infinite or NaN. Integer OR without early exit, so it vectorizes.
-      uint32_t non_finite = 0;
-      for (float v : smp.values) {
-        uint32_t bits;
-        std::memcpy(&bits, &v, 4);
-        non_finite |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
-      }
-      if (non_finite) return sp + ": output value is not finite";
+      if (!all_finite(smp.values)) return sp + ": output value is not finite";
       if (smp.storage == Storage::Bool) {
         if (smp.interpolation != Interpolation::Step) return sp + ": bool output needs STEP keys";
         for (float v : smp.values)

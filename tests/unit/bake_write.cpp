@@ -2,6 +2,8 @@
 // for the same input.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -176,6 +178,32 @@ TEST(Write, FailureLeavesTheOldFileAndNoTemporary) {
   EXPECT_EQ(read_all(out), (std::vector<uint8_t>{'o', 'l', 'd'}));
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
   EXPECT_THROW(io::write(doc, Baked().anims, (dir / "missing" / "out.glb").string(), glb_options()), io::Error);
+}
+
+// A NaN or an infinity anywhere among the written values (in a block of sixteen, of four, or in
+// the tail) is refused before anything is written.
+TEST(Write, NonFiniteValuesAreRefusedWhereverTheyAre) {
+  io::Document doc = make_doc();
+  std::vector<float> times, values;
+  for (int k = 0; k < 7; ++k) times.push_back(float(k));
+  for (int i = 0; i < 21; ++i) values.push_back(float(i));
+  for (size_t i : {size_t(0), size_t(15), size_t(17), size_t(20)})
+    for (float bad : {NAN, INFINITY, -INFINITY}) {
+      std::vector<float> v = values;
+      v[i] = bad;
+      io::AnimationOut a;
+      a.source = 0;
+      io::SamplerOut smp;
+      smp.times = times;
+      smp.values = v;
+      smp.width = 3;
+      a.samplers.push_back(smp);
+      a.channels.push_back({0, 0});
+      EXPECT_EQ(io::validate(doc, std::vector<io::AnimationOut>{a}, glb_options()), "animation 0 sampler 0: output value is not finite")
+          << i;
+    }
+  Baked baked;
+  EXPECT_EQ(io::validate(doc, baked.anims, glb_options()), "");
 }
 
 TEST(Write, KeptSamplerKeepsItsAccessors) {
