@@ -352,8 +352,9 @@ struct Reader {
   // bit for bit (so a frame on a key reproduces it); further ones are normalized, with a warning
   // past the validator's threshold.
   void normalize_rotations(Track& tr) {
-    // Unit keys (the usual case) are left alone after one vectorizable pass over squared lengths:
-    // |len - 1| <= 1e-6 holds when |len^2 - 1| <= 2e-6 (to first order, and safely inside it here).
+    // Unit keys (the usual case) are left alone after a float screen or, where it doubts, one pass
+    // over squared lengths: |len - 1| <= 1e-6 holds when |len^2 - 1| <= 2e-6 (to first order, and
+    // safely inside it here).
     if (unit_in_float(tr.values.data(), tr.key_count())) return;
     double worst_sq = 0;
     const float* v = tr.values.data();

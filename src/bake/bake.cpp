@@ -412,9 +412,6 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   return true;
 }
 
-// The plain bake of one read track: prepare, emit; its figures go to `figures`, the grid miss
-// only `with_miss` (not for a property baked inside a reduction, whose keys go where the curve
-// needs them).
 // A key rate found already: the rate of the `n` key times at `times` (bake_channels finds it once
 // per timeline, as an animation's channels usually share theirs).
 struct KnownRate {
@@ -423,6 +420,9 @@ struct KnownRate {
   int rate = 0;
 };
 
+// The plain bake of one read track: prepare, emit; its figures go to `figures`, the grid miss
+// only `with_miss` (not for a property baked inside a reduction, whose keys go where the curve
+// needs them).
 // Prepares the track; *miss: whether its grid miss is to be measured, then with its key rate.
 void prepare_track(anim::Track&& track, const Plan& plan, const Settings& s, const io::Document& d, const std::string& cplace,
                    bool with_miss, Prepared* b, bool* miss, const KnownRate& known = {}) {
