@@ -233,8 +233,26 @@ OutputFile::~OutputFile() {
   if (!tmp.empty()) ::unlink(tmp.c_str());
 }
 
+// A baked file is hundreds of samplers' keys of a few KiB each: one write() each cost the kernel
+// per call and per page-cache page, where a MiB at a time takes large folios (half the time).
+constexpr size_t kBuffer = 1u << 20;
+
 void OutputFile::write(const void* data, size_t size) {
   const char* p = static_cast<const char*>(data);
+  bytes += size;
+  if (buffer_.size() + size > kBuffer) flush();
+  if (size >= kBuffer) return write_through(p, size);
+  if (buffer_.capacity() < kBuffer) buffer_.reserve(kBuffer);
+  buffer_.insert(buffer_.end(), p, p + size);
+}
+
+void OutputFile::flush() {
+  if (buffer_.empty()) return;
+  write_through(buffer_.data(), buffer_.size());
+  buffer_.clear();
+}
+
+void OutputFile::write_through(const char* p, size_t size) {
   while (size > 0) {
     ssize_t n = ::write(fd, p, size);
     if (n < 0) {
@@ -243,15 +261,15 @@ void OutputFile::write(const void* data, size_t size) {
     }
     p += n;
     size -= size_t(n);
-    bytes += uint64_t(n);
+    written_ += uint64_t(n);
   }
 #ifdef __linux__
   // Start the disk writing each few MiB as they are written (it does not wait), so that sync()
   // finds most of the file on its way and waits for the rest only.
   constexpr uint64_t kKick = 2u << 20;
-  if (!in_place && bytes - flushing >= kKick) {
-    ::sync_file_range(fd, off64_t(flushing), off64_t(bytes - flushing), SYNC_FILE_RANGE_WRITE);
-    flushing = bytes;
+  if (!in_place && written_ - flushing >= kKick) {
+    ::sync_file_range(fd, off64_t(flushing), off64_t(written_ - flushing), SYNC_FILE_RANGE_WRITE);
+    flushing = written_;
   }
 #endif
 }
@@ -267,6 +285,7 @@ void OutputFile::fill(size_t n, char c) {
 }
 
 void OutputFile::sync() {
+  flush();
   if (in_place) return;
   // fdatasync: the data and what reading it back needs (its size, its blocks), not timestamps.
   if (::fdatasync(fd) != 0) fail(path, "", "fsync failed: " + errno_text());
@@ -274,6 +293,7 @@ void OutputFile::sync() {
 
 void OutputFile::commit() {
   if (fd < 0) fail(path, "", "internal: committed twice");
+  flush();
   if (in_place) {
     const int rc = own_fd_ ? ::close(fd) : 0;
     fd = -1;

@@ -48,7 +48,7 @@ struct OutputFile {
   std::string tmp;     // the temporary (Replace only)
   int fd = -1;
   bool in_place = false;  // Device, Socket or Descriptor: no temporary, no rename
-  uint64_t bytes = 0;     // written so far
+  uint64_t bytes = 0;     // written so far (some perhaps still in the buffer, see write())
   uint64_t flushing = 0;  // Replace: bytes whose writeback has been started (see write())
 
   // group: where commit() puts the finished temporary; null = the group of the innermost
@@ -58,14 +58,19 @@ struct OutputFile {
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
 
+  // Small pieces are gathered and go out a MiB at a time; sync() and commit() write what is left.
   void write(const void* data, size_t size);
   void fill(size_t n, char c = 0);  // n bytes of c (padding)
   void sync();    // data reaches the disk before the name does
   void commit();  // close, and rename into place (or hand the temporary to the group)
 
  private:
+  void flush();                                  // the buffer to the file
+  void write_through(const char* p, size_t size);  // straight to the file
   CommitGroup* group_ = nullptr;
   bool own_fd_ = true;
+  std::vector<char> buffer_;
+  uint64_t written_ = 0;  // bytes handed to the kernel
 };
 
 // Finished temporaries waiting for their renames, in the order their files were committed.
