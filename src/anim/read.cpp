@@ -6,11 +6,13 @@
 #include <cfloat>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <set>
 
 #include "anim/pointer.h"
 #include "io/error.h"
+#include "io/floats.h"
 #include "io/gltf.h"
 #include "io/json_util.h"
 #include "io/text.h"
@@ -24,12 +26,41 @@ using io::member;
 
 std::string fmt(double v) { return io::number(v); }
 
-// Whether every float is finite (inf and NaN have an all-ones exponent): one pass with no early
-// exit, so it vectorizes; the rare file that fails is searched again for the message.
-bool all_finite(const std::vector<float>& v) {
-  uint32_t bad = 0;
-  for (float f : v) bad |= uint32_t((std::bit_cast<uint32_t>(f) & 0x7F800000u) == 0x7F800000u);
-  return bad == 0;
+// Four lanes of GCC vector types: plain SSE2, which GCC does not reach from the scalar loops.
+using F32x4 = float __attribute__((vector_size(16)));
+using I32x4 = int32_t __attribute__((vector_size(16)));
+
+// Whether every quaternion's squared length, summed in double as normalize_rotations does, is
+// within 1.9e-6 of 1, screened in float four keys at a time: a float sum of four squares is within
+// 7 * 2^-24 * len^2 (below 1e-6 for len^2 < 2) of the exact one, so a float result within 0.9e-6
+// of 1 puts the double one within 1.9e-6. False means: ask the double loop.
+bool unit_in_float(const float* q, size_t keys) {
+  I32x4 off = {0, 0, 0, 0};
+  const F32x4 one = {1, 1, 1, 1}, tolerance = {0.9e-6f, 0.9e-6f, 0.9e-6f, 0.9e-6f};
+  size_t k = 0;
+  for (; k + 4 <= keys; k += 4, q += 16) {
+    F32x4 a, b, c, d;
+    std::memcpy(&a, q, 16), std::memcpy(&b, q + 4, 16), std::memcpy(&c, q + 8, 16), std::memcpy(&d, q + 12, 16);
+    a *= a, b *= b, c *= c, d *= d;
+    // Lane j of the sum: key j's (x^2 + z^2) + (y^2 + w^2).
+    const F32x4 ab = __builtin_shuffle(a, b, I32x4{0, 4, 1, 5}) + __builtin_shuffle(a, b, I32x4{2, 6, 3, 7});
+    const F32x4 cd = __builtin_shuffle(c, d, I32x4{0, 4, 1, 5}) + __builtin_shuffle(c, d, I32x4{2, 6, 3, 7});
+    const F32x4 len2 = __builtin_shuffle(ab, cd, I32x4{0, 1, 4, 5}) + __builtin_shuffle(ab, cd, I32x4{2, 3, 6, 7});
+    const F32x4 e = len2 - one;
+    off |= (e > tolerance) | (-e > tolerance);
+  }
+  for (; k < keys; ++k, q += 4) {
+    const float e = (q[0] * q[0] + q[2] * q[2]) + (q[1] * q[1] + q[3] * q[3]) - 1.0f;
+    off[0] |= -int32_t(e > 0.9e-6f || -e > 0.9e-6f);
+  }
+  return (off[0] | off[1] | off[2] | off[3]) == 0;
+}
+
+// An accessor's floats: in place when the file holds them as they are, else decoded. Either way
+// every range is checked and the floats count against the memory bound (io/document.h).
+Floats accessor_floats(const io::Document& doc, int accessor) {
+  const std::span<const float> in_place = io::view_accessor_floats(doc, accessor);
+  return in_place.empty() ? Floats(io::read_accessor_floats(doc, accessor)) : Floats::in_place(in_place);
 }
 
 struct Reader {
@@ -53,7 +84,7 @@ struct Reader {
     return &(*nodes)[index];
   }
 
-  bool check_times(const std::vector<float>& t) {
+  bool check_times(std::span<const float> t) {
     // One branch-free pass for the common, valid case; the loop below only runs to say what is wrong.
     bool ok = !t.empty() && t[0] >= 0 && t[0] <= FLT_MAX;
     for (size_t k = 1; k < t.size(); ++k) ok &= int(t[k] > t[k - 1]) & int(t[k] <= FLT_MAX);
@@ -212,13 +243,13 @@ struct Reader {
   // in-tangents, values and out-tangents. Decoding throws io::Error for malformed accessors: that
   // makes the whole file unreadable.
   // The input accessor's times into tr.times, checked; the timeline the channel before read, when
-  // it is the same accessor, as a copy (counted against the memory bound like a decode).
+  // it is the same accessor, shared (counted against the memory bound like a decode).
   bool read_times(Track& tr, int accessor, Targets& targets) {
     if (accessor == targets.times_accessor && io::spend(doc, targets.times.size() * sizeof(float))) {
       tr.times = targets.times;
       return true;
     }
-    tr.times = io::read_accessor_floats(doc, accessor);
+    tr.times = accessor_floats(doc, accessor);
     if (!check_times(tr.times)) return false;
     targets.times_accessor = accessor;
     targets.times = tr.times;
@@ -258,8 +289,8 @@ struct Reader {
                                (cubic ? " (3 per key for CUBICSPLINE)" : "") +
                                (tr.path == Path::Weights ? " (" + std::to_string(width) + " morph targets per key)" : "")),
              false;
-    std::vector<float> raw = io::read_accessor_floats(doc, ch.out_acc);
-    if (!all_finite(raw))
+    Floats raw = accessor_floats(doc, ch.out_acc);
+    if (!io::all_finite(raw))
       for (size_t i = 0; i < raw.size(); ++i)
         if (!std::isfinite(raw[i]))
           return problem(true, "output value " + std::to_string(i) + " of accessor " + std::to_string(ch.out_acc) +
@@ -272,15 +303,16 @@ struct Reader {
     }
     // glTF stores per key: in-tangent, value, out-tangent, each `width` floats.
     const size_t w = size_t(width);
-    tr.in_tangents.resize(n * w);
-    tr.values.resize(n * w);
-    tr.out_tangents.resize(n * w);
+    std::vector<float> in(n * w), values(n * w), out(n * w);
     for (size_t k = 0; k < n; ++k)
       for (size_t c = 0; c < w; ++c) {
-        tr.in_tangents[k * w + c] = raw[(3 * k + 0) * w + c];
-        tr.values[k * w + c] = raw[(3 * k + 1) * w + c];
-        tr.out_tangents[k * w + c] = raw[(3 * k + 2) * w + c];
+        in[k * w + c] = raw[(3 * k + 0) * w + c];
+        values[k * w + c] = raw[(3 * k + 1) * w + c];
+        out[k * w + c] = raw[(3 * k + 2) * w + c];
       }
+    tr.in_tangents = std::move(in);
+    tr.values = std::move(values);
+    tr.out_tangents = std::move(out);
     return true;
   }
 
@@ -320,8 +352,10 @@ struct Reader {
   // bit for bit (so a frame on a key reproduces it); further ones are normalized, with a warning
   // past the validator's threshold.
   void normalize_rotations(Track& tr) {
-    // Unit keys (the usual case) are left alone after one vectorizable pass over squared lengths:
-    // |len - 1| <= 1e-6 holds when |len^2 - 1| <= 2e-6 (to first order, and safely inside it here).
+    // Unit keys (the usual case) are left alone after a float screen or, where it doubts, one pass
+    // over squared lengths: |len - 1| <= 1e-6 holds when |len^2 - 1| <= 2e-6 (to first order, and
+    // safely inside it here).
+    if (unit_in_float(tr.values.data(), tr.key_count())) return;
     double worst_sq = 0;
     const float* v = tr.values.data();
     for (size_t k = 0; k < tr.key_count(); ++k, v += 4) {
@@ -331,8 +365,9 @@ struct Reader {
     if (worst_sq <= 1.9e-6) return;
     size_t worst = 0;
     double worst_dev = 0;
+    const std::span<float> keys = tr.values.edit();  // normalized ones are the track's own
     for (size_t k = 0; k < tr.key_count(); ++k) {
-      float* q = tr.values.data() + 4 * k;
+      float* q = keys.data() + 4 * k;
       double len = std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]);
       if (len < 1e-6) return problem(true, "rotation key " + std::to_string(k) + " has zero length");
       double dev = std::fabs(len - 1.0);
@@ -455,7 +490,7 @@ std::vector<ClipOutline> outline_animations(const io::Document& doc) {
         const int acc = in->get<int>();
         auto it = input_range.find(acc);
         if (it == input_range.end()) {
-          std::vector<float> t = io::read_accessor_floats(doc, acc);
+          const Floats t = accessor_floats(doc, acc);
           if (t.empty()) continue;
           it = input_range.emplace(acc, std::make_pair(t.front(), t.back())).first;
         }

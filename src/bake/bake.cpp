@@ -140,7 +140,7 @@ Placement place(const anim::Track& track, const interp::Curve& curve, const Choi
   if (c.step_as_is || s.keep_keys) {
     std::vector<float> key_times;
     if (c.step_as_is) {
-      key_times = track.times;
+      key_times.assign(track.times.begin(), track.times.end());
       p.output = Interpolation::Step;
     } else {
       for (double t : interp::key_times(curve)) key_times.push_back(float(t));
@@ -177,10 +177,11 @@ std::vector<float> resample(const interp::Curve& curve, const Placement& p,
   const size_t n = g.samples.size();
   const bool close_loop = looped && n > 1 && g.samples.front() == c_start && g.samples.back() == c_end;
   std::vector<float> values;
-  const std::vector<double> samples = anim::held_times(curve, g.samples);
+  // A looped curve's times held to its range; an open curve's as they are (no copy).
+  const std::vector<double> held = curve.loop ? anim::held_times(curve, g.samples) : std::vector<double>();
   ResampleJob job;
   job.curve = &curve;
-  job.times = samples;
+  job.times = curve.loop ? std::span<const double>(held) : std::span<const double>(g.samples);
   job.output = p.output;
   job.raw_rotation_tangents = true;
   job.close_loop = close_loop;
@@ -327,7 +328,7 @@ DeviationTask deviation_task(Prepared& b, const io::SamplerOut& so, const Plan& 
 
 // Quantize, align, report and hand the sampler to the writer; with --report the deviation goes
 // to `figures`. times and values are what is written (after reduction a subset of the
-// placement's; values already quantized when `rounded`).
+// placement's; values already quantized when `rounded`); times empty: the animation's frame grid.
 void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, bool rounded, const Plan& plan,
           const Settings& s, AnimationBake* ab, Result* r, FigureQueue* figures) {
   const anim::Track& track = b.track;
@@ -341,7 +342,7 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
   const bool closes_negated = track.path == anim::Path::Rotation && b.storage != io::Storage::QuatFilter &&
                               align_rotations(values, b.place.output);
 
-  const size_t w = size_t(track.width), n_out = times.size();
+  const size_t w = size_t(track.width), n_out = times.empty() ? plan.grid_times.size() : times.size();
   const bool cubic = b.place.output == Interpolation::CubicSpline;
   const float* first = cubic ? &values[w] : &values[0];
   const float* last = cubic ? &values[(3 * (n_out - 1) + 1) * w] : &values[(n_out - 1) * w];
@@ -356,7 +357,8 @@ void emit(Prepared& b, std::vector<float>&& times, std::vector<float>&& values, 
 
   io::SamplerOut so;
   so.interpolation = b.place.output;
-  if (times.size() == plan.grid_times.size() && std::equal(times.begin(), times.end(), plan.grid_times.begin())) {
+  if (times.empty() ||
+      (times.size() == plan.grid_times.size() && std::equal(times.begin(), times.end(), plan.grid_times.begin()))) {
     so.times = plan.grid_times;  // the animation's shared timeline, written once
   } else {
     r->storage.push_back(std::move(times));
@@ -410,24 +412,36 @@ bool read_channel(const io::Document& d, const anim::ClipOutline& clip, int c, c
   return true;
 }
 
+// A key rate found already: the rate of the `n` key times at `times` (bake_channels finds it once
+// per timeline, as an animation's channels usually share theirs).
+struct KnownRate {
+  const float* times = nullptr;
+  size_t n = 0;
+  int rate = 0;
+};
+
 // The plain bake of one read track: prepare, emit; its figures go to `figures`, the grid miss
 // only `with_miss` (not for a property baked inside a reduction, whose keys go where the curve
 // needs them).
 // Prepares the track; *miss: whether its grid miss is to be measured, then with its key rate.
 void prepare_track(anim::Track&& track, const Plan& plan, const Settings& s, const io::Document& d, const std::string& cplace,
-                   bool with_miss, Prepared* b, bool* miss) {
+                   bool with_miss, Prepared* b, bool* miss, const KnownRate& known = {}) {
   prepare(std::move(track), plan, s, d, cplace, b);
   // A LINEAR source played as LINEAR frames: the grid may cut its corners; the report says how far.
-  *miss = with_miss && b->track.interpolation == Interpolation::Linear && b->place.output == Interpolation::Linear &&
+  *miss = with_miss && s.grid_miss && b->track.interpolation == Interpolation::Linear && b->place.output == Interpolation::Linear &&
           !b->place.use_own && (b->choice.mode == interp::Mode::Linear || b->choice.mode == interp::Mode::Slerp) &&
           b->place.grid().times.size() > 1;
-  if (*miss) b->report.key_rate = key_rate(b->track.times);
+  if (*miss)
+    b->report.key_rate = known.times == b->track.times.data() && known.n == b->track.times.size() ? known.rate
+                                                                                                 : key_rate(b->track.times);
 }
 
 // The prepared track emitted, its grid miss queued.
 void finish_track(Prepared& b, bool miss, const Plan& plan, const Settings& s, AnimationBake* ab, Result* r,
                   FigureQueue* figures) {
-  std::vector<float> times = b.place.grid().times;
+  // On the animation's frame grid the times are its shared ones (emit: empty), else the track's.
+  const bool own_times = b.place.use_own || (s.max_error && b.track.is_property());
+  std::vector<float> times = own_times ? b.place.grid().times : std::vector<float>();
   std::vector<float> values = std::move(b.values);
   if (s.max_error && b.track.is_property()) {
     // No world-space bound for a colour or a field of view: the weights' absolute bound instead.
@@ -439,14 +453,17 @@ void finish_track(Prepared& b, bool miss, const Plan& plan, const Settings& s, A
                      : e <= s.max_error_weights ? "reduced within --max-error-weights"
                                                 : "--max-error-weights not held with every candidate (" + io::number(e, 3) + "): raise --fps");
   }
-  std::vector<float> frames = miss ? values : std::vector<float>();  // as resampled, before emit edits them
+  // The frames as resampled: emit quantizes and sign-aligns rotations in place, so those get a copy.
+  const bool edited = b.storage != io::Storage::Float || b.track.path == anim::Path::Rotation;
+  std::vector<float> frames = miss && edited ? values : std::vector<float>();
   emit(b, std::move(times), std::move(values), false, plan, s, ab, r, figures);
   if (miss)
     figures->add(figure_tag(ab->report.channels.size() - 1, false), std::move(b.track.times), std::move(b.track.values), b.track.width,
                 b.track.path == anim::Path::Rotation  ? Miss::Rotation
                 : b.track.path == anim::Path::Weights ? Miss::Largest
                                                        : Miss::Distance,
-                plan.shift, ab->out.samplers.back().times, std::move(frames));
+                plan.shift, ab->out.samplers.back().times,
+                edited ? anim::Floats(std::move(frames)) : anim::Floats::in_place(ab->out.samplers.back().values));
 }
 
 void bake_track(const io::Document& d, const anim::ClipOutline& clip, anim::Track&& track, const Plan& plan, const Settings& s,
@@ -463,6 +480,7 @@ struct InFlight {
   anim::Track track;  // until prepared
   Prepared b;
   bool miss = false;
+  KnownRate rate;            // its key times' rate, when its grid miss may be measured
   std::exception_ptr error;  // prepare's, rethrown when the channel's turn comes
   size_t number = 0;         // its task in the queue
 };
@@ -478,6 +496,8 @@ void bake_channels(const io::Document& d, const anim::ClipOutline& clip, const P
                    size_t total) {
   anim::Targets targets;
   std::deque<InFlight> flight;  // deque: the tasks point at their element
+  anim::Floats rate_times;      // the last timeline whose key rate was found, and that rate
+  int rate = 0;
   auto emit_oldest = [&] {
     InFlight& f = flight.front();
     figures->wait(f.number);
@@ -495,9 +515,15 @@ void bake_channels(const io::Document& d, const anim::ClipOutline& clip, const P
         const std::string cplace = anim::animation_place(clip.index, clip.name) + " channels[" + std::to_string(track.channel) + "]";
         InFlight& f = flight.emplace_back();
         f.track = std::move(track);
+        const anim::Floats& t = f.track.times;
+        if (s.grid_miss && f.track.interpolation == Interpolation::Linear && t.size() > 1) {
+          if (!(rate_times.size() == t.size() && (rate_times.data() == t.data() || rate_times == t)))
+            rate_times = t, rate = key_rate(t);
+          f.rate = {t.data(), t.size(), rate};
+        }
         f.number = figures->add(kNoFigure, ChannelTask{[&f, &plan, &s, &d, cplace] {
                                   try {
-                                    prepare_track(std::move(f.track), plan, s, d, cplace, true, &f.b, &f.miss);
+                                    prepare_track(std::move(f.track), plan, s, d, cplace, true, &f.b, &f.miss, f.rate);
                                   } catch (...) {
                                     f.error = std::current_exception();
                                   }
