@@ -168,6 +168,21 @@ inline void fitted_value(const double* piece, double x, Double4* r) {
   const double x2 = x * x;
   *r = (c.a[0] + c.a[1] * x) + x2 * (c.a[2] + x * Double4{t[0], t[1], t[2], t[3]});
 }
+// fitted_value's operations on 128-bit halves, for code built without AVX: there GCC keeps a
+// four-lane x used twice on the stack (two 8-byte stores read back as 16-byte loads, which store
+// forwarding cannot serve), a stall in every sample's chain.
+using Double2 = double __attribute__((vector_size(16)));
+inline void fitted_value_sse2(const double* piece, double x, Double2 r[2]) {
+  PieceCoefs c;
+  load_piece(piece, &c);
+  const float xf = float(x), x2f = xf * xf;
+  const Float4 t = (c.h[0] + c.h[1] * xf) + x2f * (c.h[2] + c.h[3] * xf);
+  const double x2 = x * x;
+  Double2 a[3][2];
+  for (int k = 0; k < 3; ++k)
+    for (int h = 0; h < 2; ++h) load(&a[k][h], piece + 2 + 4 * k + 2 * h);
+  for (int h = 0; h < 2; ++h) r[h] = (a[0][h] + a[1][h] * x) + x2 * (a[2][h] + x * Double2{t[2 * h], t[2 * h + 1]});
+}
 // p'(x) = (a1 + 2 a2 x) + x^2 (3 a3 + 4 a4 x + 5 a5 x^2 + 6 a6 x^3), in the same two groups.
 inline void fitted_derivative(const double* piece, double x, Double4* q) {
   PieceCoefs c;

@@ -11,6 +11,8 @@ namespace interp {
 
 namespace {
 
+constexpr double kInf = __builtin_inf();
+
 // Power basis, value r and derivative q in x of one component: Estrin's scheme, so the chains
 // of dependent multiplies stay short and consecutive samples overlap.
 template <int D>
@@ -55,13 +57,19 @@ struct Seg {
   double inv;
 };
 
-// A fitted bezier-sphere piece (fitted_value in build.h) at s of the segment, normalized: the
-// four components at a time, the sums of products in component order.
-template <bool Deriv>
-[[gnu::always_inline]] inline void fitted(const double* b, double s, double inv, float* v, float* d) {
-  const double x = (s - b[0]) * b[1] - kFitCenter;
+// A fitted bezier-sphere piece (fitted_value in build.h) at x = (s - s_lo) / (s_hi - s_lo) - 1/2,
+// normalized: the four components at a time, the sums of products in component order. Wide:
+// in AVX registers; else in SSE2 halves (fitted_value_sse2), the same operations.
+template <bool Deriv, bool Wide>
+[[gnu::always_inline]] inline void fitted_at(const double* b, double x, double inv, float* v, float* d) {
   Double4 r;
-  fitted_value(b, x, &r);
+  if constexpr (Wide) {
+    fitted_value(b, x, &r);
+  } else {
+    Double2 h[2];
+    fitted_value_sse2(b, x, h);
+    r = __builtin_shufflevector(h[0], h[1], 0, 1, 2, 3);
+  }
   const Double4 r2 = r * r;
   const double k = near_unit_scale(r2[0] + r2[1] + r2[2] + r2[3]);
   const Double4 u = r * k;
@@ -78,6 +86,8 @@ template <bool Deriv>
     std::memcpy(d, &df, sizeof df);
   }
 }
+
+inline double piece_x(const double* b, double s) { return (s - b[0]) * b[1] - kFitCenter; }
 
 // Value of the segment at s into v and, when Deriv, its per-second derivative into d. Bezier and
 // euler segments: the exact curve when not fitted, else the fitted piece that holds s.
@@ -125,7 +135,7 @@ template <Form F, int WT, bool Deriv>
     }
     const double* b = g.a + 1;
     for (int p = 1, pieces = int(g.a[0]); p < pieces && s >= b[kFitPiece]; ++p) b += kFitPiece;
-    fitted<Deriv>(b, s, g.inv, v, d);
+    fitted_at<Deriv, true>(b, piece_x(b, s), g.inv, v, d);
   }
 }
 
@@ -172,6 +182,68 @@ inline void put_key(const float* key, int W, float* v) {
   }
 }
 
+// The samples of fitted segment p (segment data a) from times[i] on, a cursor over its pieces;
+// returns the index of the first sample past the segment (or n). The run ends at the first time
+// at or past the segment's end, or at n when the batch ends inside the segment: which one is
+// known up front, so each sample tests one of them.
+template <Form F, bool Deriv, bool Wide, bool ToEnd>
+[[gnu::always_inline]] inline size_t fitted_segment(const Curve& c, const double* a, size_t p, const double* times,
+                                                   size_t i, size_t n, double shift, float* values, float* derivs) {
+  const double k0 = c.knots[p], k1 = c.knots[p + 1], inv = a[0];
+  const double* b = a + 2;
+  const double* last = b + kFitPiece * (size_t(a[1]) - 1);
+  double next = b == last ? kInf : b[kFitPiece];  // where the piece after b starts
+  float* v = values + 4 * i;
+  float* d = Deriv ? derivs + 4 * i : nullptr;
+  for (double u = times[i] - shift;;) {
+    const double s = (u - k0) * inv;
+    while (s >= next) {
+      b += kFitPiece;
+      next = b == last ? kInf : b[kFitPiece];
+    }
+    fitted_at<Deriv, Wide>(b, piece_x(b, s), inv, v, d);
+    if constexpr (Deriv) {  // (without, run_span wrote a sample on the key itself)
+      if (u == k0) put_key<F>(c.keys.data() + 4 * p, 4, v);
+      d += 4;
+    }
+    v += 4;
+    ++i;
+    if constexpr (ToEnd) {
+      if (i == n) return i;
+      u = times[i] - shift;
+    } else {
+      u = times[i] - shift;
+      if (!(u < k1)) return i;
+    }
+  }
+}
+
+// Fitted segments one after another from segment *p (data a), times[i] in it, while the next
+// sample falls in a later fitted segment inside the curve, not on a key unless derivatives are
+// asked; anything else is left to run_span from the returned index (*p: the last segment seen).
+template <Form F, bool Deriv, bool Wide>
+[[gnu::always_inline]] inline size_t run_fitted(const Curve& c, const double* a, size_t* p, const double* times, size_t i,
+                                               size_t n, double shift, float* values, float* derivs) {
+  const double* knots = c.knots.data();
+  const double hi = knots[c.knots.size() - 1], end = times[n - 1] - shift;
+  size_t j = *p;
+  for (;;) {
+    i = end < knots[j + 1] ? fitted_segment<F, Deriv, Wide, true>(c, a, j, times, i, n, shift, values, derivs)
+                           : fitted_segment<F, Deriv, Wide, false>(c, a, j, times, i, n, shift, values, derivs);
+    if (i == n) break;
+    const double u = times[i] - shift;
+    if (!(u < hi)) break;
+    do ++j;
+    while (u >= knots[j + 1]);
+    if (!Deriv && u == knots[j]) break;
+    if (c.cache_at[j] < 0) break;
+    a = c.cache.data() + c.cache_at[j];
+    if (a[1] == 0) break;
+  }
+  *p = j;
+  return i;
+}
+
 // Samples times[i], times[i + 1], ... (minus shift) while they fall in segment p, from u =
 // times[i] - shift on; returns the index of the first sample past the segment (or n). Only the
 // first sample (or repeats of its time) can sit on the segment's first key.
@@ -180,24 +252,6 @@ template <Form F, int WT, bool Deriv>
                                                 size_t n, double shift, int W, float* values, float* derivs) {
   const double k0 = c.knots[p], k1 = c.knots[p + 1];
   double u = times[i] - shift;
-  if constexpr (F == Form::Bezier || F == Form::Euler) {
-    if (g.a[0] != 0) {
-      // Fitted: a cursor over the segment's pieces, each piece's coefficients in registers.
-      const double* b = g.a + 1;
-      int left = int(g.a[0]);
-      do {
-        const double s = (u - k0) * g.inv;
-        while (left > 1 && s >= b[kFitPiece]) b += kFitPiece, --left;
-        float* v = values + i * W;
-        fitted<Deriv>(b, s, g.inv, v, Deriv ? derivs + i * W : nullptr);
-        if constexpr (Deriv)  // (without, run_span wrote a sample on the key itself)
-          if (u == k0) put_key<F>(g.key, W, v);
-        if (++i == n) break;
-        u = times[i] - shift;
-      } while (u < k1);
-      return i;
-    }
-  }
   do {
     float* v = values + i * W;
     eval_piece<F, WT, Deriv>(c, g, (u - k0) * g.inv, W, v, Deriv ? derivs + i * W : nullptr);
@@ -211,7 +265,7 @@ template <Form F, int WT, bool Deriv>
 using RunFn = void (*)(const Curve&, const double*, size_t, double, float*, float*);
 
 // Samples times[i] - shift for a sorted run of times.
-template <Form F, int WT, bool Deriv>
+template <Form F, int WT, bool Deriv, bool Wide = false>
 [[gnu::always_inline]] inline void run_span(const Curve& c, const double* times, size_t n, double shift, float* values,
                                            float* derivs) {
   const int W = WT > 0 ? WT : c.width;
@@ -247,6 +301,13 @@ template <Form F, int WT, bool Deriv>
           continue;
         }
       }
+      if constexpr (F == Form::Bezier || F == Form::Euler) {
+        const double* a = segment_data(c, p);
+        if (a[1] != 0) {
+          i = run_fitted<F, Deriv, Wide>(c, a, &p, times, i, n, shift, values, derivs);
+          continue;
+        }
+      }
       i = run_segment<F, WT, Deriv>(c, segment<F, WT>(c, p, W, scratch), p, times, i, n, shift, W, values, derivs);
       continue;
     }
@@ -279,7 +340,7 @@ void run_span_sse2(const Curve& c, const double* times, size_t n, double shift, 
 template <Form F, bool Deriv>
 [[gnu::target("avx2")]] void run_span_avx2(const Curve& c, const double* times, size_t n, double shift, float* values,
                                           float* derivs) {
-  run_span<F, 4, Deriv>(c, times, n, shift, values, derivs);
+  run_span<F, 4, Deriv, true>(c, times, n, shift, values, derivs);
 }
 
 bool has_avx2() {
