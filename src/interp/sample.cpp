@@ -218,6 +218,15 @@ template <Form F, bool Deriv, bool Wide, bool ToEnd>
   }
 }
 
+// Segment j's data on its way into the cache, when prepared: seven lines, two pieces. A dense
+// batch of a prepared curve streams that data from memory (100k segments: ~40 MB), and asking a
+// dozen segments ahead gains ~10 % on the fast curves when other processes share the memory.
+inline void prefetch_segment(const Curve& c, size_t j) {
+  if (j >= c.cache_at.size() || c.cache_at[j] < 0) return;
+  const char* q = reinterpret_cast<const char*>(c.cache.data() + c.cache_at[j]);
+  for (int line = 0; line < 7; ++line) __builtin_prefetch(q + 64 * line);
+}
+
 // Fitted segments one after another from segment *p (data a), times[i] in it, while the next
 // sample falls in a later fitted segment inside the curve, not on a key unless derivatives are
 // asked; anything else is left to run_span from the returned index (*p: the last segment seen).
@@ -239,6 +248,7 @@ template <Form F, bool Deriv, bool Wide>
     if (c.cache_at[j] < 0) break;
     a = c.cache.data() + c.cache_at[j];
     if (a[1] == 0) break;
+    prefetch_segment(c, j + 12);
   }
   *p = j;
   return i;
