@@ -27,10 +27,11 @@ Piece make_piece(const Coefs& a, double lo, double hi) {
   return p;
 }
 
+// (This file is built for SSE2: fitted_value_sse2, the same operations as sampling's.)
 glm::dvec4 eval(const Piece& p, double s) {
-  Double4 r;
-  fitted_value(p.data(), (s - p[0]) * p[1] - kFitCenter, &r);
-  return {r[0], r[1], r[2], r[3]};
+  Double2 r[2];
+  fitted_value_sse2(p.data(), (s - p[0]) * p[1] - kFitCenter, r);
+  return {r[0][0], r[0][1], r[1][0], r[1][1]};
 }
 
 glm::dvec4 near_unit(const glm::dvec4& r) { return r * near_unit_scale(glm::dot(r, r)); }
