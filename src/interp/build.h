@@ -49,6 +49,10 @@ constexpr int kSlerpStride = 9;
 // dense first pass), the same data as segment by segment; only for an empty cache.
 void prepare_all_segments(const Curve& c);
 
+// Sampling runs bezier-sphere and euler compiled for AVX2 where the CPU has it (sample.cpp);
+// false: the SSE2 build everywhere, which must give the same bits (tests compare the two).
+extern bool sample_avx2;
+
 // ---- Hermite modes (hermite.cpp) ----
 bool is_hermite(Mode m);
 // The coefficients of every segment of a Hermite-mode curve (not cubicspline), segment j's at

@@ -358,7 +358,7 @@ bool has_avx2() {
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx2") != 0;
   }();
-  return yes;
+  return yes && sample_avx2;
 }
 
 template <Form F>
@@ -414,6 +414,8 @@ long period_index(double t, double lo, double hi, double period) {
 }
 
 }  // namespace
+
+bool sample_avx2 = true;
 
 bool SampleJob::validate() const {
   if (!curve || !well_formed(*curve)) return false;
