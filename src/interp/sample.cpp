@@ -345,8 +345,9 @@ void run_span_sse2(const Curve& c, const double* times, size_t n, double shift, 
 
 // Bezier-sphere and euler once more for AVX2, whose fitted pieces are four-component vector
 // arithmetic (fitted_value): one AVX register per group and three-operand forms take a fitted
-// sample from 111 to 76 instructions. The same IEEE operations in the same order (the target adds
-// no fused multiply-add), so the same bits on every CPU.
+// sample from 102 to 65 instructions (callgrind, sample/quat/bezier-sphere). The same IEEE
+// operations in the same order (the target adds no fused multiply-add), so the same bits on every
+// CPU (tests/unit/interp_sample_paths.cpp).
 template <Form F, bool Deriv>
 [[gnu::target("avx2")]] void run_span_avx2(const Curve& c, const double* times, size_t n, double shift, float* values,
                                           float* derivs) {
