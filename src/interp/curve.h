@@ -156,7 +156,7 @@ struct Curve {
   // the end segments: pad_times[0] before the first key, pad_times[1] after the last.
   double pad_times[2] = {0, 0};
   std::vector<double> pads;       // 2 * eval width: values of the two virtual keys
-  std::vector<double> angles;     // euler: unwrapped angles of every key, 3 each
+  Cache angles;  // euler: unwrapped angles of every key, 3 each (exact on first use), then a state byte per key
   bool zero_first = false, zero_last = false;  // open ends with zero slope
 
   // Segments prepared so far: cache_at[j] is the offset of segment j's data in cache, or -1.

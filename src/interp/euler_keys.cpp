@@ -337,8 +337,10 @@ size_t triple(const math::EulerOrder& order) {
 
 void euler_unwrap(Curve* c) {
   const int n = key_count(*c);
-  c->angles.assign(size_t(n + 2) * 3 + (size_t(n) + 7) / 8, 0.0);
+  // Slots are written before they are read (as exact or decided keys); only the states start at 0.
+  c->angles.resize(size_t(n + 2) * 3 + (size_t(n) + 7) / 8);
   uint8_t* state = key_states(*c);
+  std::fill(state, state + n, uint8_t(0));
   // The first key as decomposed; a loop's closing key repeats it up to whole turns (below).
   put(key_slot(*c, 0), exact_euler(*c, 0));
   state[0] = kExact;
