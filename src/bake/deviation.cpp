@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 #include <memory>
 #include <vector>
 
@@ -137,9 +138,11 @@ void Measure::compare(std::span<const double> t, const float* sampled, double* e
   float* p = played.get(player_curve ? n * w : w);
   const float* kt = j.key_times.data();
   const double last = kt[keys - 1];
-  double next = kt[std::min<size_t>(1, keys - 1)];
+  // The interval of the first probe by search (a batch may start anywhere), then a cursor.
+  size_t k = n > 0 && keys > 1 ? size_t(std::upper_bound(kt, kt + keys - 1, t[0]) - kt) : 0;
+  k = k > 0 ? k - 1 : 0;
+  double next = kt[std::min<size_t>(k + 1, keys - 1)];
   double most = worst, most_sq = worst_sq, ratio2 = worst_ratio2;  // in registers
-  size_t k = 0;
   for (size_t i = 0; i < n; ++i) {
     if (player_curve) {
       p = played.data.get() + i * w;
@@ -308,6 +311,12 @@ struct Probes {
 // a second, finer look.
 constexpr double kFineShare = 0.9;
 
+// bezier-sphere's best-first look gives up for the general path after this share of the intervals.
+constexpr size_t kBestFirstShare = 8;
+// Bounds (as tan(angle / 2)) all below this: a curve within rounding of its player, left to the
+// general path (every bound would reach a worst of 0).
+constexpr double kBoundFloor = 1e-5;
+
 // Three probes of one interval, the middle one the best: where the next one goes.
 struct Bracket {
   double x[3], f[3];
@@ -355,6 +364,70 @@ void add_bracket(const Probes& p, const Probes::Span& sp, const double* e, std::
   if (m != sp.a && m != sp.b) out->push_back({{p.t[m - 1], p.t[m], p.t[m + 1]}, {e[m - 1], e[m], e[m + 1]}});
 }
 
+// bezier-sphere against a LINEAR player with every interval bounded: the intervals in the order
+// of their bounds, each given the most the general path gives one (its first probes, the fine
+// look, and parabolic steps from the best of each), until the next bound is below the worst
+// measured: no probe there can beat it. The general path's figure comes from an interval whose
+// bound is at least that figure, so that interval is probed here with all the probes the
+// general path gives it, and more: the figure is never lower.
+struct BestFirst {
+  const DeviationJob& j;
+  const std::vector<double>& inside;
+  const std::vector<double>& bound;
+  Measure& m;
+  double best = 0;
+  std::vector<double> e = {}, ef = {}, one = {0}, e1 = {0};
+
+  // Probes interval k; false when the curve refuses.
+  bool look(size_t k) {
+    const size_t from = size_t(std::lower_bound(inside.begin(), inside.end(), double(j.key_times[k])) - inside.begin());
+    Probes first, fine;
+    size_t s = from;
+    first.add(j, inside, &s, k, true, false);
+    s = from;
+    fine.add(j, inside, &s, k, true, true);
+    e.resize(first.t.size());
+    ef.resize(fine.t.size());
+    if (!m.run(first.t, e.data()) || !m.run(fine.t, ef.data())) return false;
+    for (double v : e) best = std::max(best, v);
+    for (double v : ef) best = std::max(best, v);
+    std::vector<Bracket> open;
+    add_bracket(first, first.spans[0], e.data(), &open);
+    if (!fine.spans.empty()) add_bracket(fine, fine.spans[0], ef.data(), &open);
+    for (Bracket& b : open)
+      for (int step = 0; step < j.refinements && b.fit(); ++step) {
+        one[0] = b.v;
+        if (!m.run(one, e1.data())) return false;
+        b.take(e1[0]);
+        best = std::max(best, e1[0]);
+      }
+    return true;
+  }
+
+  // False when the curve refuses; *done false when too many intervals came near the worst for
+  // this to pay (the general path then probes the channel, its figure the larger of the two).
+  bool run(bool* done) {
+    const size_t intervals = bound.size();
+    std::vector<uint32_t> order(intervals);
+    std::iota(order.begin(), order.end(), 0u);
+    auto higher = [&](uint32_t a, uint32_t b) { return bound[a] > bound[b] || (bound[a] == bound[b] && a < b); };
+    size_t sorted = std::min<size_t>(intervals, 64);
+    std::partial_sort(order.begin(), order.begin() + long(sorted), order.end(), higher);
+    *done = true;
+    for (size_t i = 0; i < intervals; ++i) {
+      if (i == sorted) {
+        std::sort(order.begin() + long(sorted), order.end(), higher);
+        sorted = intervals;
+      }
+      if (bound[order[i]] < best) return true;
+      if (i > 16 + intervals / kBestFirstShare) break;
+      if (!look(order[i])) return false;
+    }
+    *done = false;
+    return true;
+  }
+};
+
 }  // namespace
 
 bool DeviationJob::run() const {
@@ -369,9 +442,24 @@ bool DeviationJob::run() const {
   const std::vector<double> inside = source_times(*this, linear_pair, curve_jumps);
   const bool fill = !linear_pair && probes > 0;
   Measure m(*this, output == Interpolation::CubicSpline ? &cubic : nullptr);
+  const size_t n = key_times.size();
+  if (fill && n > 1 && refinements > 0 && output == Interpolation::Linear && curve->mode == interp::Mode::BezierSphere) {
+    std::vector<double> bound(n - 1);
+    interp::slerp_player_bounds(*curve, key_times, values, shift, bound);
+    double top = 0;
+    for (double b : bound) top = std::max(top, b);  // +inf and NaN stay out of a finite top
+    if (std::isfinite(top) && top > kBoundFloor && std::all_of(bound.begin(), bound.end(), [](double b) { return std::isfinite(b); })) {
+      BestFirst bf{*this, inside, bound, m};
+      bool done = false;
+      if (!bf.run(&done)) return false;
+      if (done) {
+        *result = m.figure();
+        return true;
+      }
+    }
+  }
   // First probes everywhere.
   Probes first;
-  const size_t n = key_times.size();
   first.t.reserve(n * (fill ? size_t(probes) + 1 : 1) + inside.size() + (output == Interpolation::Step ? n : 0));
   first.spans.reserve(n);
   size_t s = 0;

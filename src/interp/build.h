@@ -78,6 +78,8 @@ inline void cubicspline_segment(const Curve& c, size_t j, int w, double* a) {
 glm::dvec4 slerp_arc(const glm::dvec4& a, const glm::dvec4& b, double u);  // along the arc as given
 glm::dvec4 double_arc(const glm::dvec4& p, const glm::dvec4& q);           // p reflected through q
 void slerp_segment(const Curve& c, size_t j, double* out);                 // kSlerpStride doubles
+// Control point A of key q from its neighbours (B is A mirrored through q, double_arc(A, q)).
+glm::dvec4 control_a(const glm::dvec4& prev, const glm::dvec4& q, const glm::dvec4& next, double handle);
 // Control points of segment j of the seed's Bezier on the sphere: Q_j, A_j, B_{j+1}, Q_{j+1}.
 void bezier_controls(const Curve& c, size_t j, glm::dvec4 out[4]);
 glm::dvec4 spherical_bezier(const glm::dvec4& q0, const glm::dvec4& a, const glm::dvec4& b,

@@ -184,6 +184,13 @@ std::vector<double> key_times(const Curve& curve);
 // tangents. False when none does (bezier-sphere and euler curves are not glTF pieces).
 bool exact_gltf_mode(const Curve& curve, Mode* out);
 
+// bezier-sphere: for each interval of a glTF LINEAR player of written rotation keys (times,
+// values as the player decodes them; source time = time + shift), an upper bound on the angle
+// between the curve and the player anywhere in it, from the control polygons alone (bound.cpp),
+// as tan(angle / 2); +inf where none is known (other modes, wide polygons, past the curve's keys).
+void slerp_player_bounds(const Curve& curve, std::span<const float> times, std::span<const float> values,
+                         double shift, std::span<double> out);
+
 // For curves whose pieces are cubic polynomials on the components (Hermite modes and cubicspline,
 // rotations before normalizing): the one-sided per-second derivatives of that polynomial at the
 // key time t, width floats each (an end's missing side copies the other). glTF's CUBICSPLINE

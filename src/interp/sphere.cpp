@@ -47,7 +47,7 @@ void slerp_segment(const Curve& c, size_t j, double* a) {
 }
 
 // Control point A of a key q from the keys before and after it; B is A mirrored through the key.
-static glm::dvec4 control_a(const glm::dvec4& prev, const glm::dvec4& q, const glm::dvec4& next, double handle) {
+glm::dvec4 control_a(const glm::dvec4& prev, const glm::dvec4& q, const glm::dvec4& next, double handle) {
   // seed: L_j = DoubleArc(Q_{j-1}, Q_j), A_j = BisectArc(L_j, Q_{j+1}) = (L_j + Q_{j+1}) / |..|
   const glm::dvec4 sum = double_arc(prev, q) + next;
   const double len = glm::length(sum);
