@@ -16,6 +16,7 @@
 // largest of its coefficients (the Bernstein hull).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "interp/build.h"
@@ -43,58 +44,93 @@ constexpr double kRounding = 1e-6;
 
 // The largest |f| on [lo, hi] of the cubic with Bernstein coefficients b on [0, 1]: at an end or
 // where f' = 0.
-double cubic_max_abs(const double b[4], double lo, double hi) {
-  const double a0 = b[0], a1 = 3 * (b[1] - b[0]), a2 = 3 * (b[2] - 2 * b[1] + b[0]), a3 = b[3] - 3 * b[2] + 3 * b[1] - b[0];
-  auto f = [&](double s) { return std::fabs(a0 + s * (a1 + s * (a2 + s * a3))); };
-  double m = std::max(f(lo), f(hi));
-  auto at = [&](double s) {
-    if (s > lo && s < hi) m = std::max(m, f(s));
-  };
+[[gnu::always_inline]] inline double cubic_at(const double a[4], double s) {
+  return std::fabs(a[0] + s * (a[1] + s * (a[2] + s * a[3])));
+}
+[[gnu::always_inline]] inline double cubic_max_abs(const double b[4], double lo, double hi) {
+  const double a[4] = {b[0], 3 * (b[1] - b[0]), 3 * (b[2] - 2 * b[1] + b[0]), b[3] - 3 * b[2] + 3 * b[1] - b[0]};
+  double m = std::max(cubic_at(a, lo), cubic_at(a, hi));
   // f' = a1 + 2 a2 s + 3 a3 s^2
-  const double qa = 3 * a3, qb = 2 * a2, qc = a1;
+  const double qa = 3 * a[3], qb = 2 * a[2], qc = a[1];
+  double r[2] = {-1, -1};
   if (qa == 0) {
-    if (qb != 0) at(-qc / qb);
+    if (qb != 0) r[0] = -qc / qb;
   } else {
     const double disc = qb * qb - 4 * qa * qc;
     if (disc >= 0) {
       const double q = -0.5 * (qb + std::copysign(std::sqrt(disc), qb));  // no cancellation
-      at(q / qa);
-      if (q != 0) at(qc / q);
+      r[0] = q / qa;
+      if (q != 0) r[1] = qc / q;
     }
   }
+  for (double x : r)
+    if (x > lo && x < hi) m = std::max(m, cubic_at(a, x));
+  const double a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3];
   // A root off by rounding reads the peak low by far less than this.
   return m + 1e-12 * (std::fabs(a0) + std::fabs(a1) + std::fabs(a2) + std::fabs(a3));
 }
 
-glm::dvec4 unit(const float* q) { return glm::normalize(glm::dvec4(q[0], q[1], q[2], q[3])); }
+// Four components at a time (GCC vector types, as sample.cpp's fitted pieces).
+using V = Double4;
+[[gnu::always_inline]] inline double dot(const V& a, const V& b) {
+  const V r = a * b;
+  return (r[0] + r[1]) + (r[2] + r[3]);
+}
+[[gnu::always_inline]] inline void unit(const float* q, V* out) {
+  const V v{q[0], q[1], q[2], q[3]};
+  *out = v / std::sqrt(dot(v, v));
+}
 
 // The control points of one segment at a time, walking forward: each key normalized and each
-// control A computed once, shared by the two segments that use them (bezier_controls' points).
+// control A computed once, shared by the two segments that use them. The seed's construction as
+// bezier_controls does it, in vector form (to rounding, which kRounding covers); other handles
+// through control_a.
 struct Walk {
   const Curve& c;
   int n;
   size_t at = SIZE_MAX;  // the segment k holds
-  glm::dvec4 q[4];       // padded keys at, at + 1, at + 2, at + 3
-  glm::dvec4 a_next;     // A of padded key at + 2
-  glm::dvec4 k[4];       // Q_j, A_j, B_{j+1}, Q_{j+1}
+  V q[4];                // padded keys at, at + 1, at + 2, at + 3
+  V a_next;              // A of padded key at + 2
+  V k[4];                // Q_j, A_j, B_{j+1}, Q_{j+1}
 
   explicit Walk(const Curve& curve) : c(curve), n(key_count(curve)) {}
-  const glm::dvec4* segment(size_t j) {
+  // Padded key i (padded_quat): a virtual key, or the key normalized with the curve's sign.
+  [[gnu::always_inline]] void key(int i, V* out) const {
+    if (i <= 0 || i > n) {
+      load(out, &c.pads[i <= 0 ? 0 : 4]);
+      return;
+    }
+    unit(&c.keys[size_t(i - 1) * 4], out);
+  }
+  [[gnu::always_inline]] void control(const V& prev, const V& key, const V& next, V* out) const {
+    if (c.options.handle != 1.0) {
+      glm::dvec4 p, k, x;
+      std::memcpy(&p, &prev, sizeof p), std::memcpy(&k, &key, sizeof k), std::memcpy(&x, &next, sizeof x);
+      const glm::dvec4 a = control_a(p, k, x, c.options.handle);
+      load(out, &a);
+      return;
+    }
+    // seed: L_j = DoubleArc(Q_{j-1}, Q_j), A_j = BisectArc(L_j, Q_{j+1})
+    const V sum = (2 * dot(prev, key)) * key - prev + next;
+    const double len = std::sqrt(dot(sum, sum));
+    *out = len > 1e-12 ? sum / len : key;
+  }
+  [[gnu::always_inline]] const V* segment(size_t j) {
     if (j == at) return k;
     if (at != SIZE_MAX && j == at + 1) {
       for (int i = 0; i < 3; ++i) q[i] = q[i + 1];
-      q[3] = padded_quat(c, int(j) + 3);
+      key(int(j) + 3, &q[3]);
       k[1] = a_next;
     } else {
-      for (int i = 0; i < 4; ++i) q[i] = padded_quat(c, int(j) + i);
-      k[1] = control_a(q[0], q[1], q[2], c.options.handle);
+      for (int i = 0; i < 4; ++i) key(int(j) + i, &q[i]);
+      control(q[0], q[1], q[2], &k[1]);
     }
     at = j;
-    a_next = control_a(q[1], q[2], q[3], c.options.handle);
+    control(q[1], q[2], q[3], &a_next);
     k[0] = q[1], k[3] = q[2];
-    k[2] = double_arc(a_next, q[2]);  // seed: B_j = DoubleArc(A_j, Q_j)
-    if (c.zero_first && j == 0) k[1] = q[1];
-    if (c.zero_last && int(j) + 2 == n) k[2] = q[2];
+    if (c.zero_first && j == 0) k[1] = k[0];
+    // seed: B_j = DoubleArc(A_j, Q_j)
+    k[2] = c.zero_last && int(j) + 2 == n ? k[3] : (2 * dot(a_next, q[2])) * q[2] - a_next;
     return k;
   }
 };
@@ -105,47 +141,36 @@ struct Stray {
   double chord2 = 0;  // the widest chord of the polygon, squared
 };
 
-inline double dot4(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]; }
-
 // Segment with control points k over s in [lo, hi], the player's lerp from l0 (s = 0) to l3 (s = 1).
-Stray segment_stray(const glm::dvec4 k[4], const glm::dvec4& l0, const glm::dvec4& l3, double lo, double hi) {
-  double d[4][4], u[4], w[3][4];
-  for (int c = 0; c < 4; ++c) {
-    const double step = (l3[c] - l0[c]) / 3;
-    d[0][c] = k[0][c] - l0[c];
-    d[1][c] = k[1][c] - (l0[c] + step);
-    d[2][c] = k[2][c] - (l3[c] - step);
-    d[3][c] = k[3][c] - l3[c];
-    u[c] = k[3][c] - k[0][c];
-    for (int i = 0; i < 3; ++i) w[i][c] = k[i + 1][c] - k[i][c];
-  }
-  const double u2 = dot4(u, u), inv = u2 > 0 ? 1 / std::sqrt(u2) : 0.0;
+[[gnu::always_inline]] inline Stray segment_stray(const V k[4], const V& l0, const V& l3, double lo, double hi) {
+  const V third = (l3 - l0) * (1.0 / 3);
+  const V d[4] = {k[0] - l0, k[1] - (l0 + third), k[2] - (l3 - third), k[3] - l3};
+  const V u = k[3] - k[0], w0 = k[1] - k[0], w1 = k[2] - k[1], w2 = k[3] - k[2];
+  const double u2 = dot(u, u), inv = u2 > 0 ? 1 / std::sqrt(u2) : 0.0;
   double along[4], across = 0;
   for (int i = 0; i < 4; ++i) {
-    along[i] = dot4(u, d[i]) * inv;
-    across = std::max(across, dot4(d[i], d[i]) - along[i] * along[i]);
+    along[i] = dot(u, d[i]) * inv;
+    across = std::max(across, dot(d[i], d[i]) - along[i] * along[i]);
   }
   const double peak = cubic_max_abs(along, lo, hi);
-  return {peak * peak + across * (1 + 1e-12), std::max({dot4(w[0], w[0]), dot4(w[1], w[1]), dot4(w[2], w[2])})};
+  return {peak * peak + across * (1 + 1e-12), std::max(std::max(dot(w0, w0), dot(w1, w1)), dot(w2, w2))};
 }
 
 // tan(asin(x) + tau), +inf when that is not below a quarter turn.
-double tan_of_sum(double x, double tau) {
+[[gnu::always_inline]] inline double tan_of_sum(double x, double tau) {
   if (!(x < 0.99) || !(tau < 0.5)) return INFINITY;
   const double t1 = x / std::sqrt(1 - x * x), t2 = tau + tau * tau * tau;  // tan(tau) <= tau + tau^3 below 0.5
   const double den = 1 - t1 * t2;
   return den > 0 ? (t1 + t2) / den : INFINITY;
 }
 
-}  // namespace
-
-void slerp_player_bounds(const Curve& c, std::span<const float> times, std::span<const float> values, double shift,
-                         std::span<double> out) {
-  std::fill(out.begin(), out.end(), INFINITY);
+// The bounds of every interval (out already +inf), for plain SSE2 or (Avx) once more for AVX2:
+// one register per four-component group instead of two, the same IEEE operations in the same
+// order (no fused multiply-add), so the same bits.
+template <bool Avx>
+[[gnu::always_inline]] inline void bounds(const Curve& c, std::span<const float> times, std::span<const float> values,
+                                          double shift, std::span<double> out) {
   const size_t segments = c.knots.size() - 1;
-  if (c.mode != Mode::BezierSphere || c.form != Form::Bezier || c.knots.size() < 2 || times.size() < 2 ||
-      out.size() + 1 != times.size() || values.size() != times.size() * 4)
-    return;
   Walk walk(c);
   const double* knot = c.knots.data();
   size_t j = 0;
@@ -153,20 +178,23 @@ void slerp_player_bounds(const Curve& c, std::span<const float> times, std::span
     const double t0 = times[k] + shift, t1 = times[k + 1] + shift;
     if (!(t0 >= knot[0] && t1 <= knot[segments] && t1 > t0)) continue;
     // The player: slerp from key k along the shorter arc (glTF Appendix C).
-    glm::dvec4 p0 = unit(&values[k * 4]), p1 = unit(&values[(k + 1) * 4]);
-    if (glm::dot(p0, p1) < 0) p1 = -p1;
-    const double dp = glm::length(p0 - p1);
-    if (!(dp <= kWidestChord)) continue;
-    const double wp = kArcPerChord * dp, lmin = std::sqrt(1 - dp * dp / 4);  // |L| >= cos(W_p / 2)
+    V p0, p1;
+    unit(&values[k * 4], &p0);
+    unit(&values[(k + 1) * 4], &p1);
+    if (dot(p0, p1) < 0) p1 = -p1;
+    const V dp = p1 - p0;
+    const double chord = std::sqrt(dot(dp, dp));
+    if (!(chord <= kWidestChord)) continue;
+    const double wp = kArcPerChord * chord, lmin = std::sqrt(1 - chord * chord / 4);  // |L| >= cos(W_p / 2)
     const double inv = 1 / (t1 - t0);
     while (j + 1 < segments && knot[j + 1] <= t0) ++j;
     double d2 = 0, chord2 = 0;
     for (size_t g = j; g < segments && knot[g] < t1; ++g) {
       const double a = knot[g], h = knot[g + 1] - a;
-      const glm::dvec4* q = walk.segment(g);
-      const double sign = glm::dot(q[0] + q[3], p0 + p1) < 0 ? -1.0 : 1.0;  // the curve's hemisphere
-      const glm::dvec4 l0 = sign * (p0 + ((a - t0) * inv) * (p1 - p0)), l3 = sign * (p0 + ((a + h - t0) * inv) * (p1 - p0));
-      const Stray st = segment_stray(q, l0, l3, std::max(0.0, (t0 - a) / h), std::min(1.0, (t1 - a) / h));
+      const V* q = walk.segment(g);
+      const bool flip = dot(q[0] + q[3], p0 + p1) < 0;  // the curve's hemisphere
+      const V l0 = p0 + ((a - t0) * inv) * dp, l3 = p0 + ((a + h - t0) * inv) * dp;
+      const Stray st = segment_stray(q, flip ? -l0 : l0, flip ? -l3 : l3, std::max(0.0, (t0 - a) / h), std::min(1.0, (t1 - a) / h));
       d2 = std::max(d2, st.d2);
       chord2 = std::max(chord2, st.chord2);
     }
@@ -175,6 +203,36 @@ void slerp_player_bounds(const Curve& c, std::span<const float> times, std::span
     const double e = tan_of_sum(std::sqrt(d2) / lmin, kNlerp * wp * wp * wp + kCasteljau * arc * arc * arc);
     out[k] = e * (1 + kRounding) + kRounding;
   }
+}
+
+void bounds_sse2(const Curve& c, std::span<const float> times, std::span<const float> values, double shift,
+                 std::span<double> out) {
+  bounds<false>(c, times, values, shift, out);
+}
+
+[[gnu::target("avx2")]] void bounds_avx2(const Curve& c, std::span<const float> times, std::span<const float> values,
+                                         double shift, std::span<double> out) {
+  bounds<true>(c, times, values, shift, out);
+}
+
+bool avx2() {
+  static const bool yes = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") != 0;
+  }();
+  return yes;
+}
+
+}  // namespace
+
+void slerp_player_bounds(const Curve& c, std::span<const float> times, std::span<const float> values, double shift,
+                         std::span<double> out) {
+  std::fill(out.begin(), out.end(), INFINITY);
+  if (c.mode != Mode::BezierSphere || c.form != Form::Bezier || c.knots.size() < 2 || times.size() < 2 ||
+      out.size() + 1 != times.size() || values.size() != times.size() * 4)
+    return;
+  if (avx2()) bounds_avx2(c, times, values, shift, out);
+  else bounds_sse2(c, times, values, shift, out);
 }
 
 }  // namespace interp
