@@ -376,7 +376,8 @@ struct BestFirst {
   const std::vector<double>& bound;
   Measure& m;
   double best = 0;
-  std::vector<double> e = {}, ef = {}, one = {0}, e1 = {0};
+  std::vector<double> e = {}, ef = {};
+  double two[2] = {}, e2[2] = {};
 
   // Probes interval k; false when the curve refuses.
   bool look(size_t k) {
@@ -394,13 +395,21 @@ struct BestFirst {
     std::vector<Bracket> open;
     add_bracket(first, first.spans[0], e.data(), &open);
     if (!fine.spans.empty()) add_bracket(fine, fine.spans[0], ef.data(), &open);
-    for (Bracket& b : open)
-      for (int step = 0; step < j.refinements && b.fit(); ++step) {
-        one[0] = b.v;
-        if (!m.run(one, e1.data())) return false;
-        b.take(e1[0]);
-        best = std::max(best, e1[0]);
+    // Both brackets' steps side by side, each batch ascending.
+    for (int step = 0; step < j.refinements; ++step) {
+      size_t kept = 0;
+      for (Bracket& b : open)
+        if (b.fit()) open[kept++] = b;
+      open.resize(kept);
+      if (open.empty()) break;
+      const bool swap = open.size() == 2 && open[1].v < open[0].v;
+      for (size_t b = 0; b < open.size(); ++b) two[b] = open[swap ? 1 - b : b].v;
+      if (!m.run(std::span<const double>(two, open.size()), e2)) return false;
+      for (size_t b = 0; b < open.size(); ++b) {
+        open[swap ? 1 - b : b].take(e2[b]);
+        best = std::max(best, e2[b]);
       }
+    }
     return true;
   }
 
