@@ -6,6 +6,8 @@
 #include <cmath>
 #include <vector>
 
+#include <glm/gtc/quaternion.hpp>
+
 #include "bake/deviation.h"
 #include "math/quat.h"
 
@@ -189,6 +191,48 @@ TEST(Deviation, SmoothVectorCurveAgainstADenseProbe) {
   EXPECT_GE(dev, comb * (1 - 1e-6));
   EXPECT_LE(dev, dense * (1 + 1e-5) + 1e-7);
   EXPECT_EQ(dev, deviation(c, times, written, bake::Interpolation::Linear, extra)) << "same bits";
+}
+
+
+TEST(Deviation, BezierSphereSmoothTurnsBestFirstAgainstADenseProbe) {
+  // A smooth turn (sums of sines, as the benchmark's) keyed at 120/s on bezier-sphere, written as
+  // LINEAR keys at 30/s on the source keys and at 25/s off them: probed best-first under
+  // interp::slerp_player_bounds, the figure is within 1e-3 of what 200 uniform probes an interval
+  // find (the probing of every interval alike read 9 % low at 25/s: 1.0725 against 1.1756), and
+  // above it by no more than that comb's miss; the same bits on a second run and from a fresh
+  // copy of the curve.
+  std::vector<float> kt, kv;
+  for (int i = 0; i <= 480; ++i) {
+    const double x = i / 120.0;
+    const double a[3] = {0.9 * std::sin(2 * kPi * 0.7 * x + 0.3), 0.6 * std::sin(2 * kPi * 1.1 * x + 2.0),
+                         1.1 * std::sin(2 * kPi * 0.4 * x + 4.1)};
+    glm::dquat q(1, 0, 0, 0);
+    for (int axis = 0; axis < 3; ++axis) {
+      glm::dvec3 v(0.0);
+      v[axis] = 1;
+      q = glm::angleAxis(a[axis], v) * q;
+    }
+    kt.push_back(float(x));
+    kv.insert(kv.end(), {float(q.x), float(q.y), float(q.z), float(q.w)});
+  }
+  interp::Keys k;
+  k.times = kt, k.values = kv, k.width = 4, k.kind = interp::Kind::Rotation;
+  const interp::Curve c = build(k, interp::Mode::BezierSphere);
+  const std::vector<double> extra(kt.begin(), kt.end());
+  for (double fps : {30.0, 25.0}) {
+    std::vector<float> times;
+    for (int f = 0; f / fps <= 4.0; ++f) times.push_back(float(f / fps));
+    const std::vector<double> at(times.begin(), times.end());
+    const std::vector<float> written = sample(c, at);
+    const double dev = deviation(c, times, written, bake::Interpolation::Linear, extra);
+    const double dense = probe_rotation(c, times, written, 200);
+    EXPECT_GT(dense, 0.05) << fps;
+    EXPECT_GE(dev, dense * (1 - 1e-3)) << fps;
+    EXPECT_LE(dev, dense * (1 + 1e-3)) << fps;
+    const interp::Curve fresh = build(k, interp::Mode::BezierSphere);
+    EXPECT_EQ(dev, deviation(c, times, written, bake::Interpolation::Linear, extra)) << "same bits";
+    EXPECT_EQ(dev, deviation(fresh, times, written, bake::Interpolation::Linear, extra)) << "same bits";
+  }
 }
 
 }  // namespace
