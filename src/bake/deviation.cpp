@@ -226,20 +226,23 @@ bool Measure::run(std::span<const double> t, double* e) {
 // slerp curve) part most at a key of one of them, so their keys alone give the exact figure (for
 // rotations to slerp's curvature, as grid_miss): for them, the curve's knots.
 std::vector<double> source_times(const DeviationJob& j, bool linear_pair, bool curve_jumps) {
-  const double first = j.key_times.front(), last = j.key_times.back();
-  std::vector<double> inside;
+  const double first = j.key_times.front(), last = j.key_times.back(), shift = j.shift;
+  // Written in place, no capacity check per time (this runs over every source key of a channel).
+  std::vector<double> inside(linear_pair ? j.curve->knots.size() : j.extra.size() * (curve_jumps ? 2 : 1));
+  double* out = inside.data();
+  size_t m = 0;
   auto keep = [&](double x) {
-    if (x >= first && x <= last) inside.push_back(x);
+    out[m] = x;
+    m += x >= first && x <= last;
   };
   if (linear_pair) {
-    for (double k : j.curve->knots) keep(k - j.shift);
-    return inside;
+    for (double k : j.curve->knots) keep(k - shift);
+  } else if (curve_jumps) {
+    for (double e : j.extra) keep(std::nextafter(e - shift, -INFINITY)), keep(e - shift);
+  } else {
+    for (double e : j.extra) keep(e - shift);
   }
-  inside.reserve(j.extra.size() * (curve_jumps ? 2 : 1));
-  for (double e : j.extra) {
-    if (curve_jumps) keep(std::nextafter(e - j.shift, -INFINITY));
-    keep(e - j.shift);
-  }
+  inside.resize(m);
   return inside;
 }
 
@@ -437,6 +440,23 @@ struct BestFirst {
   }
 };
 
+// bezier-sphere's best-first figure into m; *done false when the general path is to probe (an
+// interval without a bound, a curve within rounding of its player, or too many near the worst).
+// Apart from run, so the general path's code stays as it was.
+[[gnu::noinline]] bool best_first(const DeviationJob& j, const std::vector<double>& inside, Measure& m, bool* done) {
+  *done = false;
+  std::vector<double> bound(j.key_times.size() - 1);
+  interp::slerp_player_bounds(*j.curve, j.key_times, j.values, j.shift, bound);
+  double top = 0;
+  for (double b : bound) {
+    if (!std::isfinite(b)) return true;  // +inf (no bound) or NaN
+    top = std::max(top, b);
+  }
+  if (!(top > kBoundFloor)) return true;
+  BestFirst bf{j, inside, bound, m};
+  return bf.run(done);
+}
+
 }  // namespace
 
 bool DeviationJob::run() const {
@@ -451,24 +471,17 @@ bool DeviationJob::run() const {
   const std::vector<double> inside = source_times(*this, linear_pair, curve_jumps);
   const bool fill = !linear_pair && probes > 0;
   Measure m(*this, output == Interpolation::CubicSpline ? &cubic : nullptr);
-  const size_t n = key_times.size();
-  if (fill && n > 1 && refinements > 0 && output == Interpolation::Linear && curve->mode == interp::Mode::BezierSphere) {
-    std::vector<double> bound(n - 1);
-    interp::slerp_player_bounds(*curve, key_times, values, shift, bound);
-    double top = 0;
-    for (double b : bound) top = std::max(top, b);  // +inf and NaN stay out of a finite top
-    if (std::isfinite(top) && top > kBoundFloor && std::all_of(bound.begin(), bound.end(), [](double b) { return std::isfinite(b); })) {
-      BestFirst bf{*this, inside, bound, m};
-      bool done = false;
-      if (!bf.run(&done)) return false;
-      if (done) {
-        *result = m.figure();
-        return true;
-      }
+  if (fill && key_times.size() > 1 && refinements > 0 && output == Interpolation::Linear && curve->mode == interp::Mode::BezierSphere) {
+    bool done = false;
+    if (!best_first(*this, inside, m, &done)) return false;
+    if (done) {
+      *result = m.figure();
+      return true;
     }
   }
   // First probes everywhere.
   Probes first;
+  const size_t n = key_times.size();
   first.t.reserve(n * (fill ? size_t(probes) + 1 : 1) + inside.size() + (output == Interpolation::Step ? n : 0));
   first.spans.reserve(n);
   size_t s = 0;
