@@ -5,15 +5,15 @@
 // Angles here are on the unit sphere of quaternions (S^3, radians); a rotation's angle is twice
 // the angle between its quaternion and the other's on the nearer hemisphere. For times in one
 // source segment (s in [0, 1]) and one written interval, with c(s) the curve, E(s) the Euclidean
-// cubic Bezier of the same control points, L(s) the lerp of the player's keys and p(s) its slerp:
+// cubic Bezier of the same control points, L(s) the lerp of the player's keys lifted towards the
+// sphere by a quadratic factor (lifted_lerp; the lerp's direction) and p(s) the player's slerp:
 //   angle(c, p) <= angle(c, E) + angle(E, L) + angle(L, p)      (the sphere's metric)
 //   angle(E, L) <= asin(|E - L| / |L|)                          (E within |E - L| of L)
 //   angle(L, p) <= kNlerp W_p^3                                 (nlerp against slerp, arc W_p)
 //   angle(c, E) <= kCasteljau W^3                               (W: the polygon's widest arc)
-// and E - L is a cubic with Bernstein coefficients ctrl_i - L(i / 3): along the chord's
-// direction u a scalar cubic whose largest magnitude on the range is found exactly (the swing of
-// the construction ahead of and behind a steady pace lies along it), across it within the
-// largest of its coefficients (the Bernstein hull).
+// and E - L is a cubic: along the chord's direction u a scalar cubic whose largest magnitude on
+// the range is found exactly (the swing of the construction ahead of and behind a steady pace
+// lies along it), across it within the largest of its Bernstein coefficients (the hull).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -141,10 +141,10 @@ struct Stray {
   double chord2 = 0;  // the widest chord of the polygon, squared
 };
 
-// Segment with control points k over s in [lo, hi], the player's lerp from l0 (s = 0) to l3 (s = 1).
-[[gnu::always_inline]] inline Stray segment_stray(const V k[4], const V& l0, const V& l3, double lo, double hi) {
-  const V third = (l3 - l0) * (1.0 / 3);
-  const V d[4] = {k[0] - l0, k[1] - (l0 + third), k[2] - (l3 - third), k[3] - l3};
+// Segment with control points k over s in [lo, hi] against the player's direction as the cubic
+// with Bernstein coefficients l (see lifted_lerp).
+[[gnu::always_inline]] inline Stray segment_stray(const V k[4], const V l[4], double lo, double hi) {
+  const V d[4] = {k[0] - l[0], k[1] - l[1], k[2] - l[2], k[3] - l[3]};
   const V u = k[3] - k[0], w0 = k[1] - k[0], w1 = k[2] - k[1], w2 = k[3] - k[2];
   const double u2 = dot(u, u), inv = u2 > 0 ? 1 / std::sqrt(u2) : 0.0;
   double along[4], across = 0;
@@ -154,6 +154,22 @@ struct Stray {
   }
   const double peak = cubic_max_abs(along, lo, hi);
   return {peak * peak + across * (1 + 1e-12), std::max(std::max(dot(w0, w0), dot(w1, w1)), dot(w2, w2))};
+}
+
+// The player's lerp (1 - sigma) p0 + sigma p1 lifted towards the sphere, L (1 + sigma (1 - sigma)
+// c^2 / 2) with c = |p1 - p0|: the same direction, a cubic in s (sigma = sigma0 + (sigma1 -
+// sigma0) s over the segment), its Bernstein coefficients into l. |L|^2 = 1 - x for x = sigma (1 -
+// sigma) c^2, so the lifted length is sqrt((1 - x)) (1 + x / 2), within 3 x^2 / 8 of 1 where the
+// lerp is within x / 2: E - L then holds little but the curve's own stray.
+[[gnu::always_inline]] inline void lifted_lerp(const V& p0, const V& dp, double c2, double sigma0, double sigma1, V l[4]) {
+  const double delta = sigma1 - sigma0, k = c2 / 2;
+  const double q0 = 1 + k * sigma0 * (1 - sigma0), q1 = k * (1 - 2 * sigma0) * delta, q2 = -k * delta * delta;
+  const V a = p0 + sigma0 * dp, b = delta * dp;  // L = a + b s
+  const V a0 = a * q0, a1 = a * q1 + b * q0, a2 = a * q2 + b * q1, a3 = b * q2;  // powers of s
+  l[0] = a0;
+  l[1] = a0 + a1 * (1.0 / 3);
+  l[2] = a0 + (2 * a1 + a2) * (1.0 / 3);
+  l[3] = a0 + a1 + a2 + a3;
 }
 
 // tan(asin(x) + tau), +inf when that is not below a quarter turn.
@@ -185,7 +201,9 @@ template <bool Avx>
     const V dp = p1 - p0;
     const double chord = std::sqrt(dot(dp, dp));
     if (!(chord <= kWidestChord)) continue;
-    const double wp = kArcPerChord * chord, lmin = std::sqrt(1 - chord * chord / 4);  // |L| >= cos(W_p / 2)
+    // |lifted L| = sqrt(1 - x) (1 + x / 2), decreasing in x <= c^2 / 4 (sigma in [0, 1])
+    const double xm = chord * chord / 4, lmin = std::sqrt(1 - xm) * (1 + xm / 2);
+    const double wp = kArcPerChord * chord;
     const double inv = 1 / (t1 - t0);
     while (j + 1 < segments && knot[j + 1] <= t0) ++j;
     double d2 = 0, chord2 = 0;
@@ -193,8 +211,9 @@ template <bool Avx>
       const double a = knot[g], h = knot[g + 1] - a;
       const V* q = walk.segment(g);
       const bool flip = dot(q[0] + q[3], p0 + p1) < 0;  // the curve's hemisphere
-      const V l0 = p0 + ((a - t0) * inv) * dp, l3 = p0 + ((a + h - t0) * inv) * dp;
-      const Stray st = segment_stray(q, flip ? -l0 : l0, flip ? -l3 : l3, std::max(0.0, (t0 - a) / h), std::min(1.0, (t1 - a) / h));
+      V l[4];
+      lifted_lerp(flip ? -p0 : p0, flip ? -dp : dp, chord * chord, (a - t0) * inv, (a + h - t0) * inv, l);
+      const Stray st = segment_stray(q, l, std::max(0.0, (t0 - a) / h), std::min(1.0, (t1 - a) / h));
       d2 = std::max(d2, st.d2);
       chord2 = std::max(chord2, st.chord2);
     }
