@@ -120,9 +120,15 @@ struct Measure {
 
   // e[i]: the deviation at t[i] or a stand-in that grows with it like a distance (rotations:
   // tan of half the angle), which a parabola through three probes follows near a peak.
+  // e may be null: only the figure is kept.
   bool run(std::span<const double> t, double* e);
-  template <int W, Metric M>
+  template <int W, Metric M, bool Each>
   void compare(std::span<const double> t, const float* sampled, double* e);
+  template <int W, Metric M>
+  void compare_into(std::span<const double> t, const float* sampled, double* e) {
+    if (e) compare<W, M, true>(t, sampled, e);
+    else compare<W, M, false>(t, sampled, e);
+  }
   double figure() const {
     return j.curve->kind != interp::Kind::Rotation && !j.weights ? std::sqrt(worst_sq) : worst;
   }
@@ -130,7 +136,7 @@ struct Measure {
 
 // The player (W floats a probe; W = 0: the curve's width) against the curve, whose value at probe
 // i is its key at[i] >= 0 or sampled[-1 - at[i]].
-template <int W, Metric M>
+template <int W, Metric M, bool Each>
 void Measure::compare(std::span<const double> t, const float* sampled, double* e) {
   const size_t n = t.size(), w = W > 0 ? size_t(W) : size_t(j.curve->width), keys = j.key_times.size();
   const float* knot_values = j.curve->keys.data();
@@ -159,19 +165,19 @@ void Measure::compare(std::span<const double> t, const float* sampled, double* e
       // cannot be the largest (past 1e3, near 180 degrees, every probe is measured).
       const glm::dquat d = glm::conjugate(math::dquat_from_gltf(p)) * math::dquat_from_gltf(x);
       const double v2 = d.x * d.x + d.y * d.y + d.z * d.z, w2 = d.w * d.w;
-      e[i] = w2 > 0 ? std::sqrt(v2 / w2) : INFINITY;
+      if constexpr (Each) e[i] = w2 > 0 ? std::sqrt(v2 / w2) : INFINITY;
       if (v2 < ratio2 * (1 - 2e-6) * w2 && v2 < 1e6 * w2) continue;
       ratio2 = std::max(ratio2, v2 / w2);
       most = std::max(most, math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(x)));
     } else if constexpr (M == Metric::Largest) {
       double m = 0;
       for (size_t c = 0; c < w; ++c) m = std::max(m, std::fabs(double(p[c]) - x[c]));
-      e[i] = m;
+      if constexpr (Each) e[i] = m;
       most = std::max(most, m);
     } else {
       double sq = 0;
       for (size_t c = 0; c < w; ++c) sq += (double(p[c]) - x[c]) * (double(p[c]) - x[c]);
-      e[i] = std::sqrt(sq);
+      if constexpr (Each) e[i] = std::sqrt(sq);
       most_sq = std::max(most_sq, sq);  // sqrt is monotone and correctly rounded: sqrt of the largest
     }
   }
@@ -212,11 +218,11 @@ bool Measure::run(std::span<const double> t, double* e) {
   float* values = expected.get(std::max<size_t>(sampled, 1) * w);
   if (!interp::SampleJob{&c, std::span<const double>(src, sampled), std::span(values, sampled * w), {}}.run())
     return false;
-  if (c.kind == interp::Kind::Rotation) compare<4, Metric::Angle>(t, values, e);
-  else if (j.weights) compare<0, Metric::Largest>(t, values, e);
-  else if (w == 3) compare<3, Metric::Distance>(t, values, e);
-  else if (w == 1) compare<1, Metric::Distance>(t, values, e);
-  else compare<0, Metric::Distance>(t, values, e);
+  if (c.kind == interp::Kind::Rotation) compare_into<4, Metric::Angle>(t, values, e);
+  else if (j.weights) compare_into<0, Metric::Largest>(t, values, e);
+  else if (w == 3) compare_into<3, Metric::Distance>(t, values, e);
+  else if (w == 1) compare_into<1, Metric::Distance>(t, values, e);
+  else compare_into<0, Metric::Distance>(t, values, e);
   return true;
 }
 
@@ -479,9 +485,28 @@ bool DeviationJob::run() const {
       return true;
     }
   }
+  const size_t n = key_times.size();
+  if (linear_pair) {
+    // The written keys and the curve's knots between them, ascending, each once (what Probes
+    // gives without fill), measured for the figure alone.
+    std::vector<double> t;
+    t.reserve(n + inside.size());
+    size_t s = 0;
+    for (size_t k = 0; k + 1 < n; ++k) {
+      const double a = key_times[k], b = key_times[k + 1];
+      if (t.empty() || t.back() != a) t.push_back(a);
+      while (s < inside.size() && inside[s] <= a) ++s;
+      for (; s < inside.size() && inside[s] < b; ++s)
+        if (inside[s] > t.back()) t.push_back(inside[s]);
+      t.push_back(b);
+    }
+    if (n == 1) t.push_back(key_times[0]);
+    if (!m.run(t, nullptr)) return false;
+    *result = m.figure();
+    return true;
+  }
   // First probes everywhere.
   Probes first;
-  const size_t n = key_times.size();
   first.t.reserve(n * (fill ? size_t(probes) + 1 : 1) + inside.size() + (output == Interpolation::Step ? n : 0));
   first.spans.reserve(n);
   size_t s = 0;
@@ -490,10 +515,6 @@ bool DeviationJob::run() const {
   Buffer<double> errors;  // every element read is written first
   double* e = errors.get(first.t.size());
   if (!m.run(first.t, e)) return false;
-  if (linear_pair) {
-    *result = m.figure();
-    return true;
-  }
   double best = 0;
   for (size_t i = 0; i < first.t.size(); ++i) best = std::max(best, e[i]);
   // Fine probes where the first ones come near the worst.
