@@ -226,15 +226,18 @@ bool Measure::run(std::span<const double> t, double* e) {
   return true;
 }
 
+// Times that grow without being zeroed first (every element kept is written).
+using Times = interp::Cache;
+
 // The source's own times on the written timeline, inside the written keys' range: the extra
 // times and, where the curve itself jumps (a step curve), the instant before each (its left
 // limit there). Two curves that are both linear between their keys (a LINEAR player of a lerp or
 // slerp curve) part most at a key of one of them, so their keys alone give the exact figure (for
 // rotations to slerp's curvature, as grid_miss): for them, the curve's knots.
-std::vector<double> source_times(const DeviationJob& j, bool linear_pair, bool curve_jumps) {
+Times source_times(const DeviationJob& j, bool linear_pair, bool curve_jumps) {
   const double first = j.key_times.front(), last = j.key_times.back(), shift = j.shift;
   // Written in place, no capacity check per time (this runs over every source key of a channel).
-  std::vector<double> inside(linear_pair ? j.curve->knots.size() : j.extra.size() * (curve_jumps ? 2 : 1));
+  Times inside(linear_pair ? j.curve->knots.size() : j.extra.size() * (curve_jumps ? 2 : 1));
   double* out = inside.data();
   size_t m = 0;
   auto keep = [&](double x) {
@@ -266,7 +269,7 @@ struct Probes {
 
   // Appends interval k; fill: the uniform points too; fine: bezier-sphere's second look, only
   // when that adds points.
-  void add(const DeviationJob& j, const std::vector<double>& inside, size_t* s, size_t k, bool fill, bool fine) {
+  void add(const DeviationJob& j, const Times& inside, size_t* s, size_t k, bool fill, bool fine) {
     const double a = j.key_times[k], b = j.key_times[k + 1], widest = (b - a) / (j.probes + 1);
     // bezier-sphere's construction (the seed's A_j, a quarter of the way along the neighbours'
     // arc) leaves each key faster than the chord: between two keys it runs ahead of a steady
@@ -381,7 +384,7 @@ void add_bracket(const Probes& p, const Probes::Span& sp, const double* e, std::
 // general path gives it, and more: the figure is never lower.
 struct BestFirst {
   const DeviationJob& j;
-  const std::vector<double>& inside;
+  const Times& inside;
   const std::vector<double>& bound;
   Measure& m;
   double best = 0;
@@ -449,7 +452,7 @@ struct BestFirst {
 // bezier-sphere's best-first figure into m; *done false when the general path is to probe (an
 // interval without a bound, a curve within rounding of its player, or too many near the worst).
 // Apart from run, so the general path's code stays as it was.
-[[gnu::noinline]] bool best_first(const DeviationJob& j, const std::vector<double>& inside, Measure& m, bool* done) {
+[[gnu::noinline]] bool best_first(const DeviationJob& j, const Times& inside, Measure& m, bool* done) {
   *done = false;
   std::vector<double> bound(j.key_times.size() - 1);
   interp::slerp_player_bounds(*j.curve, j.key_times, j.values, j.shift, bound);
@@ -474,7 +477,7 @@ bool DeviationJob::run() const {
   const bool glTF_piece = interp::exact_gltf_mode(*curve, &exact);
   const bool linear_pair = glTF_piece && exact == interp::Mode::Linear && output == Interpolation::Linear;
   const bool curve_jumps = glTF_piece && exact == interp::Mode::Step;
-  const std::vector<double> inside = source_times(*this, linear_pair, curve_jumps);
+  const Times inside = source_times(*this, linear_pair, curve_jumps);
   const bool fill = !linear_pair && probes > 0;
   Measure m(*this, output == Interpolation::CubicSpline ? &cubic : nullptr);
   if (fill && key_times.size() > 1 && refinements > 0 && output == Interpolation::Linear && curve->mode == interp::Mode::BezierSphere) {
