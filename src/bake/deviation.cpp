@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <numeric>
 #include <memory>
+#include <numeric>
 #include <vector>
 
 #include "bake/resample.h"

@@ -21,7 +21,12 @@ using io::Interpolation;  // what a written sampler plays: STEP, LINEAR or CUBIC
 // Hermite fit's residual has two humps an interval, or is float noise). Then each interval whose best probe is inside it and whose parabola
 // through that probe and its neighbours peaks near the worst is probed at the vertex, and again
 // (successive parabolic interpolation): for a smooth error closer to its peak than a dense
-// uniform comb. The player is glTF's (Appendix C) of the written keys and interpolation.
+// uniform comb. bezier-sphere against LINEAR output, where interp::slerp_player_bounds bounds
+// every interval, is probed best-first instead: the intervals in the order of their bounds, each
+// with all of the above and parabolic steps from both its first and its fine probes, until the
+// next bound is below the worst measured (the figure is never below what probing every interval
+// alike gives, since that one's interval is reached and probed with more). The player is glTF's
+// (Appendix C) of the written keys and interpolation.
 // Rotations: angle in degrees; others: Euclidean distance (weights: the largest difference of one
 // weight), in scene units. The same inputs give the same bits whatever ran before.
 struct DeviationJob {
