@@ -76,13 +76,13 @@ using V = Double4;
   const V r = a * b;
   return (r[0] + r[1]) + (r[2] + r[3]);
 }
-// Four dot products at once: a0 . b0, a1 . b1, a2 . b2, a3 . b3.
-[[gnu::always_inline]] inline V dots(const V& a0, const V& b0, const V& a1, const V& b1, const V& a2, const V& b2,
-                                     const V& a3, const V& b3) {
+// Four dot products at once into out: a0 . b0, a1 . b1, a2 . b2, a3 . b3.
+[[gnu::always_inline]] inline void dots(const V& a0, const V& b0, const V& a1, const V& b1, const V& a2, const V& b2,
+                                        const V& a3, const V& b3, V* out) {
   const V m0 = a0 * b0, m1 = a1 * b1, m2 = a2 * b2, m3 = a3 * b3;
   const V t0 = __builtin_shufflevector(m0, m1, 0, 4, 2, 6) + __builtin_shufflevector(m0, m1, 1, 5, 3, 7);
   const V t1 = __builtin_shufflevector(m2, m3, 0, 4, 2, 6) + __builtin_shufflevector(m2, m3, 1, 5, 3, 7);
-  return __builtin_shufflevector(t0, t1, 0, 1, 4, 5) + __builtin_shufflevector(t0, t1, 2, 3, 6, 7);
+  *out = __builtin_shufflevector(t0, t1, 0, 1, 4, 5) + __builtin_shufflevector(t0, t1, 2, 3, 6, 7);
 }
 [[gnu::always_inline]] inline void unit(const float* q, V* out) {
   const V v{q[0], q[1], q[2], q[3]};
@@ -154,10 +154,13 @@ struct Stray {
 [[gnu::always_inline]] inline Stray segment_stray(const V k[4], const V l[4], double lo, double hi) {
   const V d[4] = {k[0] - l[0], k[1] - l[1], k[2] - l[2], k[3] - l[3]};
   const V u = k[3] - k[0];
-  const V w2 = dots(u, u, k[1] - k[0], k[1] - k[0], k[2] - k[1], k[2] - k[1], k[3] - k[2], k[3] - k[2]);
+  V w2, along, across;
+  dots(u, u, k[1] - k[0], k[1] - k[0], k[2] - k[1], k[2] - k[1], k[3] - k[2], k[3] - k[2], &w2);
   const double u2 = w2[0], inv = u2 > 0 ? 1 / std::sqrt(u2) : 0.0;
-  const V along = dots(u, d[0], u, d[1], u, d[2], u, d[3]) * inv;
-  const V across = dots(d[0], d[0], d[1], d[1], d[2], d[2], d[3], d[3]) - along * along;
+  dots(u, d[0], u, d[1], u, d[2], u, d[3], &along);
+  along *= inv;
+  dots(d[0], d[0], d[1], d[1], d[2], d[2], d[3], d[3], &across);
+  across -= along * along;
   const double a[4] = {along[0], along[1], along[2], along[3]};
   const double peak = cubic_max_abs(a, lo, hi);
   return {peak * peak + std::max(std::max(across[0], across[1]), std::max(across[2], across[3])) * (1 + 1e-12),
