@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <numeric>
 #include <vector>
 
 #include "bake/resample.h"
@@ -119,9 +120,15 @@ struct Measure {
 
   // e[i]: the deviation at t[i] or a stand-in that grows with it like a distance (rotations:
   // tan of half the angle), which a parabola through three probes follows near a peak.
+  // e may be null: only the figure is kept.
   bool run(std::span<const double> t, double* e);
-  template <int W, Metric M>
+  template <int W, Metric M, bool Each>
   void compare(std::span<const double> t, const float* sampled, double* e);
+  template <int W, Metric M>
+  void compare_into(std::span<const double> t, const float* sampled, double* e) {
+    if (e) compare<W, M, true>(t, sampled, e);
+    else compare<W, M, false>(t, sampled, e);
+  }
   double figure() const {
     return j.curve->kind != interp::Kind::Rotation && !j.weights ? std::sqrt(worst_sq) : worst;
   }
@@ -129,7 +136,7 @@ struct Measure {
 
 // The player (W floats a probe; W = 0: the curve's width) against the curve, whose value at probe
 // i is its key at[i] >= 0 or sampled[-1 - at[i]].
-template <int W, Metric M>
+template <int W, Metric M, bool Each>
 void Measure::compare(std::span<const double> t, const float* sampled, double* e) {
   const size_t n = t.size(), w = W > 0 ? size_t(W) : size_t(j.curve->width), keys = j.key_times.size();
   const float* knot_values = j.curve->keys.data();
@@ -137,9 +144,11 @@ void Measure::compare(std::span<const double> t, const float* sampled, double* e
   float* p = played.get(player_curve ? n * w : w);
   const float* kt = j.key_times.data();
   const double last = kt[keys - 1];
-  double next = kt[std::min<size_t>(1, keys - 1)];
+  // The interval of the first probe by search (a batch may start anywhere), then a cursor.
+  size_t k = n > 0 && keys > 1 ? size_t(std::upper_bound(kt, kt + keys - 1, t[0]) - kt) : 0;
+  k = k > 0 ? k - 1 : 0;
+  double next = kt[std::min<size_t>(k + 1, keys - 1)];
   double most = worst, most_sq = worst_sq, ratio2 = worst_ratio2;  // in registers
-  size_t k = 0;
   for (size_t i = 0; i < n; ++i) {
     if (player_curve) {
       p = played.data.get() + i * w;
@@ -156,19 +165,19 @@ void Measure::compare(std::span<const double> t, const float* sampled, double* e
       // cannot be the largest (past 1e3, near 180 degrees, every probe is measured).
       const glm::dquat d = glm::conjugate(math::dquat_from_gltf(p)) * math::dquat_from_gltf(x);
       const double v2 = d.x * d.x + d.y * d.y + d.z * d.z, w2 = d.w * d.w;
-      e[i] = w2 > 0 ? std::sqrt(v2 / w2) : INFINITY;
+      if constexpr (Each) e[i] = w2 > 0 ? std::sqrt(v2 / w2) : INFINITY;
       if (v2 < ratio2 * (1 - 2e-6) * w2 && v2 < 1e6 * w2) continue;
       ratio2 = std::max(ratio2, v2 / w2);
       most = std::max(most, math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(x)));
     } else if constexpr (M == Metric::Largest) {
       double m = 0;
       for (size_t c = 0; c < w; ++c) m = std::max(m, std::fabs(double(p[c]) - x[c]));
-      e[i] = m;
+      if constexpr (Each) e[i] = m;
       most = std::max(most, m);
     } else {
       double sq = 0;
       for (size_t c = 0; c < w; ++c) sq += (double(p[c]) - x[c]) * (double(p[c]) - x[c]);
-      e[i] = std::sqrt(sq);
+      if constexpr (Each) e[i] = std::sqrt(sq);
       most_sq = std::max(most_sq, sq);  // sqrt is monotone and correctly rounded: sqrt of the largest
     }
   }
@@ -209,34 +218,40 @@ bool Measure::run(std::span<const double> t, double* e) {
   float* values = expected.get(std::max<size_t>(sampled, 1) * w);
   if (!interp::SampleJob{&c, std::span<const double>(src, sampled), std::span(values, sampled * w), {}}.run())
     return false;
-  if (c.kind == interp::Kind::Rotation) compare<4, Metric::Angle>(t, values, e);
-  else if (j.weights) compare<0, Metric::Largest>(t, values, e);
-  else if (w == 3) compare<3, Metric::Distance>(t, values, e);
-  else if (w == 1) compare<1, Metric::Distance>(t, values, e);
-  else compare<0, Metric::Distance>(t, values, e);
+  if (c.kind == interp::Kind::Rotation) compare_into<4, Metric::Angle>(t, values, e);
+  else if (j.weights) compare_into<0, Metric::Largest>(t, values, e);
+  else if (w == 3) compare_into<3, Metric::Distance>(t, values, e);
+  else if (w == 1) compare_into<1, Metric::Distance>(t, values, e);
+  else compare_into<0, Metric::Distance>(t, values, e);
   return true;
 }
+
+// Times that grow without being zeroed first (every element kept is written).
+using Times = interp::Cache;
 
 // The source's own times on the written timeline, inside the written keys' range: the extra
 // times and, where the curve itself jumps (a step curve), the instant before each (its left
 // limit there). Two curves that are both linear between their keys (a LINEAR player of a lerp or
 // slerp curve) part most at a key of one of them, so their keys alone give the exact figure (for
 // rotations to slerp's curvature, as grid_miss): for them, the curve's knots.
-std::vector<double> source_times(const DeviationJob& j, bool linear_pair, bool curve_jumps) {
-  const double first = j.key_times.front(), last = j.key_times.back();
-  std::vector<double> inside;
+Times source_times(const DeviationJob& j, bool linear_pair, bool curve_jumps) {
+  const double first = j.key_times.front(), last = j.key_times.back(), shift = j.shift;
+  // Written in place, no capacity check per time (this runs over every source key of a channel).
+  Times inside(linear_pair ? j.curve->knots.size() : j.extra.size() * (curve_jumps ? 2 : 1));
+  double* out = inside.data();
+  size_t m = 0;
   auto keep = [&](double x) {
-    if (x >= first && x <= last) inside.push_back(x);
+    out[m] = x;
+    m += x >= first && x <= last;
   };
   if (linear_pair) {
-    for (double k : j.curve->knots) keep(k - j.shift);
-    return inside;
+    for (double k : j.curve->knots) keep(k - shift);
+  } else if (curve_jumps) {
+    for (double e : j.extra) keep(std::nextafter(e - shift, -INFINITY)), keep(e - shift);
+  } else {
+    for (double e : j.extra) keep(e - shift);
   }
-  inside.reserve(j.extra.size() * (curve_jumps ? 2 : 1));
-  for (double e : j.extra) {
-    if (curve_jumps) keep(std::nextafter(e - j.shift, -INFINITY));
-    keep(e - j.shift);
-  }
+  inside.resize(m);
   return inside;
 }
 
@@ -254,7 +269,7 @@ struct Probes {
 
   // Appends interval k; fill: the uniform points too; fine: bezier-sphere's second look, only
   // when that adds points.
-  void add(const DeviationJob& j, const std::vector<double>& inside, size_t* s, size_t k, bool fill, bool fine) {
+  void add(const DeviationJob& j, const Times& inside, size_t* s, size_t k, bool fill, bool fine) {
     const double a = j.key_times[k], b = j.key_times[k + 1], widest = (b - a) / (j.probes + 1);
     // bezier-sphere's construction (the seed's A_j, a quarter of the way along the neighbours'
     // arc) leaves each key faster than the chord: between two keys it runs ahead of a steady
@@ -308,6 +323,12 @@ struct Probes {
 // a second, finer look.
 constexpr double kFineShare = 0.9;
 
+// bezier-sphere's best-first look gives up for the general path after this share of the intervals.
+constexpr size_t kBestFirstShare = 8;
+// Bounds (as tan(angle / 2)) all below this: a curve within rounding of its player, left to the
+// general path (every bound would reach a worst of 0).
+constexpr double kBoundFloor = 1e-5;
+
 // Three probes of one interval, the middle one the best: where the next one goes.
 struct Bracket {
   double x[3], f[3];
@@ -355,6 +376,96 @@ void add_bracket(const Probes& p, const Probes::Span& sp, const double* e, std::
   if (m != sp.a && m != sp.b) out->push_back({{p.t[m - 1], p.t[m], p.t[m + 1]}, {e[m - 1], e[m], e[m + 1]}});
 }
 
+// bezier-sphere against a LINEAR player with every interval bounded: the intervals in the order
+// of their bounds, each given the most the general path gives one (its first probes, the fine
+// look, and parabolic steps from the best of each), until the next bound is below the worst
+// measured: no probe there can beat it. The general path's figure comes from an interval whose
+// bound is at least that figure, so that interval is probed here with all the probes the
+// general path gives it, and more: the figure is never lower.
+struct BestFirst {
+  const DeviationJob& j;
+  const Times& inside;
+  const std::vector<double>& bound;
+  Measure& m;
+  double best = 0;
+  std::vector<double> e = {}, ef = {};
+  double two[2] = {}, e2[2] = {};
+
+  // Probes interval k; false when the curve refuses.
+  bool look(size_t k) {
+    const size_t from = size_t(std::lower_bound(inside.begin(), inside.end(), double(j.key_times[k])) - inside.begin());
+    Probes first, fine;
+    size_t s = from;
+    first.add(j, inside, &s, k, true, false);
+    s = from;
+    fine.add(j, inside, &s, k, true, true);
+    e.resize(first.t.size());
+    ef.resize(fine.t.size());
+    if (!m.run(first.t, e.data()) || !m.run(fine.t, ef.data())) return false;
+    for (double v : e) best = std::max(best, v);
+    for (double v : ef) best = std::max(best, v);
+    std::vector<Bracket> open;
+    add_bracket(first, first.spans[0], e.data(), &open);
+    if (!fine.spans.empty()) add_bracket(fine, fine.spans[0], ef.data(), &open);
+    // Both brackets' steps side by side, each batch ascending.
+    for (int step = 0; step < j.refinements; ++step) {
+      size_t kept = 0;
+      for (Bracket& b : open)
+        if (b.fit()) open[kept++] = b;
+      open.resize(kept);
+      if (open.empty()) break;
+      const bool swap = open.size() == 2 && open[1].v < open[0].v;
+      for (size_t b = 0; b < open.size(); ++b) two[b] = open[swap ? 1 - b : b].v;
+      if (!m.run(std::span<const double>(two, open.size()), e2)) return false;
+      for (size_t b = 0; b < open.size(); ++b) {
+        open[swap ? 1 - b : b].take(e2[b]);
+        best = std::max(best, e2[b]);
+      }
+    }
+    return true;
+  }
+
+  // False when the curve refuses; *done false when too many intervals came near the worst for
+  // this to pay (the general path then probes the channel, its figure the larger of the two).
+  bool run(bool* done) {
+    const size_t intervals = bound.size();
+    std::vector<uint32_t> order(intervals);
+    std::iota(order.begin(), order.end(), 0u);
+    auto higher = [&](uint32_t a, uint32_t b) { return bound[a] > bound[b] || (bound[a] == bound[b] && a < b); };
+    size_t sorted = std::min<size_t>(intervals, 64);
+    std::partial_sort(order.begin(), order.begin() + long(sorted), order.end(), higher);
+    *done = true;
+    for (size_t i = 0; i < intervals; ++i) {
+      if (i == sorted) {
+        std::sort(order.begin() + long(sorted), order.end(), higher);
+        sorted = intervals;
+      }
+      if (bound[order[i]] < best) return true;
+      if (i > 16 + intervals / kBestFirstShare) break;
+      if (!look(order[i])) return false;
+    }
+    *done = false;
+    return true;
+  }
+};
+
+// bezier-sphere's best-first figure into m; *done false when the general path is to probe (an
+// interval without a bound, a curve within rounding of its player, or too many near the worst).
+// Apart from run, so the general path's code stays as it was.
+[[gnu::noinline]] bool best_first(const DeviationJob& j, const Times& inside, Measure& m, bool* done) {
+  *done = false;
+  std::vector<double> bound(j.key_times.size() - 1);
+  interp::slerp_player_bounds(*j.curve, j.key_times, j.values, j.shift, bound);
+  double top = 0;
+  for (double b : bound) {
+    if (!std::isfinite(b)) return true;  // +inf (no bound) or NaN
+    top = std::max(top, b);
+  }
+  if (!(top > kBoundFloor)) return true;
+  BestFirst bf{j, inside, bound, m};
+  return bf.run(done);
+}
+
 }  // namespace
 
 bool DeviationJob::run() const {
@@ -366,12 +477,39 @@ bool DeviationJob::run() const {
   const bool glTF_piece = interp::exact_gltf_mode(*curve, &exact);
   const bool linear_pair = glTF_piece && exact == interp::Mode::Linear && output == Interpolation::Linear;
   const bool curve_jumps = glTF_piece && exact == interp::Mode::Step;
-  const std::vector<double> inside = source_times(*this, linear_pair, curve_jumps);
+  const Times inside = source_times(*this, linear_pair, curve_jumps);
   const bool fill = !linear_pair && probes > 0;
   Measure m(*this, output == Interpolation::CubicSpline ? &cubic : nullptr);
+  if (fill && key_times.size() > 1 && refinements > 0 && output == Interpolation::Linear && curve->mode == interp::Mode::BezierSphere) {
+    bool done = false;
+    if (!best_first(*this, inside, m, &done)) return false;
+    if (done) {
+      *result = m.figure();
+      return true;
+    }
+  }
+  const size_t n = key_times.size();
+  if (linear_pair) {
+    // The written keys and the curve's knots between them, ascending, each once (what Probes
+    // gives without fill), measured for the figure alone.
+    std::vector<double> t;
+    t.reserve(n + inside.size());
+    size_t s = 0;
+    for (size_t k = 0; k + 1 < n; ++k) {
+      const double a = key_times[k], b = key_times[k + 1];
+      if (t.empty() || t.back() != a) t.push_back(a);
+      while (s < inside.size() && inside[s] <= a) ++s;
+      for (; s < inside.size() && inside[s] < b; ++s)
+        if (inside[s] > t.back()) t.push_back(inside[s]);
+      t.push_back(b);
+    }
+    if (n == 1) t.push_back(key_times[0]);
+    if (!m.run(t, nullptr)) return false;
+    *result = m.figure();
+    return true;
+  }
   // First probes everywhere.
   Probes first;
-  const size_t n = key_times.size();
   first.t.reserve(n * (fill ? size_t(probes) + 1 : 1) + inside.size() + (output == Interpolation::Step ? n : 0));
   first.spans.reserve(n);
   size_t s = 0;
@@ -380,10 +518,6 @@ bool DeviationJob::run() const {
   Buffer<double> errors;  // every element read is written first
   double* e = errors.get(first.t.size());
   if (!m.run(first.t, e)) return false;
-  if (linear_pair) {
-    *result = m.figure();
-    return true;
-  }
   double best = 0;
   for (size_t i = 0; i < first.t.size(); ++i) best = std::max(best, e[i]);
   // Fine probes where the first ones come near the worst.
