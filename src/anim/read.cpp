@@ -43,9 +43,9 @@ bool unit_in_float(const float* q, size_t keys) {
     std::memcpy(&a, q, 16), std::memcpy(&b, q + 4, 16), std::memcpy(&c, q + 8, 16), std::memcpy(&d, q + 12, 16);
     a *= a, b *= b, c *= c, d *= d;
     // Lane j of the sum: key j's (x^2 + z^2) + (y^2 + w^2).
-    const F32x4 ab = __builtin_shuffle(a, b, I32x4{0, 4, 1, 5}) + __builtin_shuffle(a, b, I32x4{2, 6, 3, 7});
-    const F32x4 cd = __builtin_shuffle(c, d, I32x4{0, 4, 1, 5}) + __builtin_shuffle(c, d, I32x4{2, 6, 3, 7});
-    const F32x4 len2 = __builtin_shuffle(ab, cd, I32x4{0, 1, 4, 5}) + __builtin_shuffle(ab, cd, I32x4{2, 3, 6, 7});
+    const F32x4 ab = __builtin_shufflevector(a, b, 0, 4, 1, 5) + __builtin_shufflevector(a, b, 2, 6, 3, 7);
+    const F32x4 cd = __builtin_shufflevector(c, d, 0, 4, 1, 5) + __builtin_shufflevector(c, d, 2, 6, 3, 7);
+    const F32x4 len2 = __builtin_shufflevector(ab, cd, 0, 1, 4, 5) + __builtin_shufflevector(ab, cd, 2, 3, 6, 7);
     const F32x4 e = len2 - one;
     off |= (e > tolerance) | (-e > tolerance);
   }

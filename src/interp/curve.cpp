@@ -80,22 +80,25 @@ std::string first_bad_key(const Keys& k) {
 using U32x4 = uint32_t __attribute__((vector_size(16)));
 using F32x4 = float __attribute__((vector_size(16)));
 using I32x4 = int32_t __attribute__((vector_size(16)));
-// An unaligned load of four floats' bits (may_alias: the floats are read as what they are too).
-using U32x4u = uint32_t __attribute__((vector_size(16), aligned(4), may_alias));
-
 // Whether every float is finite (the exponent of inf and NaN is all ones), with no early exit,
-// sixteen at a time.
+// sixteen at a time (memcpy: unaligned loads of the floats' bits).
 bool all_finite(const float* v, size_t n) {
+  constexpr uint32_t kExponent = 0x7F800000u;
   U32x4 bad = {0, 0, 0, 0};
   size_t i = 0;
   for (; i + 16 <= n; i += 16) {
-    const U32x4u* x = reinterpret_cast<const U32x4u*>(v + i);
-    bad |= U32x4((x[0] & 0x7F800000u) == 0x7F800000u) | U32x4((x[1] & 0x7F800000u) == 0x7F800000u) |
-           U32x4((x[2] & 0x7F800000u) == 0x7F800000u) | U32x4((x[3] & 0x7F800000u) == 0x7F800000u);
+    U32x4 a, b, c, d;
+    std::memcpy(&a, v + i, 16), std::memcpy(&b, v + i + 4, 16), std::memcpy(&c, v + i + 8, 16), std::memcpy(&d, v + i + 12, 16);
+    bad |= U32x4((a & kExponent) == kExponent) | U32x4((b & kExponent) == kExponent) |
+           U32x4((c & kExponent) == kExponent) | U32x4((d & kExponent) == kExponent);
   }
-  for (; i + 4 <= n; i += 4) bad |= U32x4((*reinterpret_cast<const U32x4u*>(v + i) & 0x7F800000u) == 0x7F800000u);
+  for (; i + 4 <= n; i += 4) {
+    U32x4 a;
+    std::memcpy(&a, v + i, 16);
+    bad |= U32x4((a & kExponent) == kExponent);
+  }
   uint32_t tail = bad[0] | bad[1] | bad[2] | bad[3];
-  for (; i < n; ++i) tail |= (std::bit_cast<uint32_t>(v[i]) & 0x7F800000u) == 0x7F800000u;
+  for (; i < n; ++i) tail |= (std::bit_cast<uint32_t>(v[i]) & kExponent) == kExponent;
   return !tail;
 }
 
@@ -133,7 +136,7 @@ bool copy_finite(std::span<const float> src, std::vector<float>* dst, size_t ext
 bool copy_times(std::span<const float> t, std::vector<double>* knots) {
   knots->reserve(t.size() + 1);
   knots->assign(t.begin(), t.end());
-  return all_finite(t.data(), t.size()) & increasing(t.data(), t.size());
+  return all_finite(t.data(), t.size()) && increasing(t.data(), t.size());
 }
 
 // No key is (+-0, +-0, +-0, +-0): four keys at a time, each one's components' bits but the sign
@@ -146,9 +149,9 @@ bool no_zero_quaternion(std::span<const float> v) {
   for (; k + 4 <= keys; k += 4, q += 16) {
     U32x4 a, b, c, d;
     std::memcpy(&a, q, 16), std::memcpy(&b, q + 4, 16), std::memcpy(&c, q + 8, 16), std::memcpy(&d, q + 12, 16);
-    const U32x4 ab = __builtin_shuffle(a, b, U32x4{0, 4, 1, 5}) | __builtin_shuffle(a, b, U32x4{2, 6, 3, 7});
-    const U32x4 cd = __builtin_shuffle(c, d, U32x4{0, 4, 1, 5}) | __builtin_shuffle(c, d, U32x4{2, 6, 3, 7});
-    const U32x4 any = (__builtin_shuffle(ab, cd, U32x4{0, 1, 4, 5}) | __builtin_shuffle(ab, cd, U32x4{2, 3, 6, 7})) & 0x7FFFFFFFu;
+    const U32x4 ab = __builtin_shufflevector(a, b, 0, 4, 1, 5) | __builtin_shufflevector(a, b, 2, 6, 3, 7);
+    const U32x4 cd = __builtin_shufflevector(c, d, 0, 4, 1, 5) | __builtin_shufflevector(c, d, 2, 6, 3, 7);
+    const U32x4 any = (__builtin_shufflevector(ab, cd, 0, 1, 4, 5) | __builtin_shufflevector(ab, cd, 2, 3, 6, 7)) & 0x7FFFFFFFu;
     zero |= I32x4(any == 0u);
   }
   int32_t bad = zero[0] | zero[1] | zero[2] | zero[3];
