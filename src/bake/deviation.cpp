@@ -16,11 +16,11 @@ bool DeviationJob::validate() const {
   if (!curve || !result || probes < 0 || refinements < 0 || key_times.empty()) return false;
   const size_t per = size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
   if (values.size() != key_times.size() * per) return false;
-  for (size_t i = 1; i < key_times.size(); ++i)
-    if (!(key_times[i] > key_times[i - 1])) return false;
-  for (size_t i = 1; i < extra.size(); ++i)
-    if (!(extra[i] >= extra[i - 1])) return false;
-  return true;
+  // Whole passes without an exit per element (they vectorize; a rejected job is rare).
+  bool ordered = true;
+  for (size_t i = 1; i < key_times.size(); ++i) ordered &= key_times[i] > key_times[i - 1];
+  for (size_t i = 1; i < extra.size(); ++i) ordered &= extra[i] >= extra[i - 1];
+  return ordered;
 }
 
 namespace {
@@ -101,6 +101,37 @@ struct Player {
 // pointers), or the rotation angle.
 enum class Metric { Distance, Largest, Angle };
 
+// One probe: the player's p against the curve's x into the running figures (and *e, Each).
+template <int W, Metric M, bool Each>
+[[gnu::always_inline]] inline void one(const float* p, const float* x, size_t w, double* most_, double* most_sq_,
+                                       double* ratio2_, double* e) {
+  if constexpr (W > 0) w = W;
+  double& most = *most_;
+  double& most_sq = *most_sq_;
+  double& ratio2 = *ratio2_;
+  if constexpr (M == Metric::Angle) {
+    // The angle is 2 atan2(|d.xyz|, |d.w|) of d = conj(p) x, increasing with their ratio; a
+    // probe whose squared ratio is short of the largest by far more than atan2's rounding
+    // cannot be the largest (past 1e3, near 180 degrees, every probe is measured).
+    const glm::dquat d = glm::conjugate(math::dquat_from_gltf(p)) * math::dquat_from_gltf(x);
+    const double v2 = d.x * d.x + d.y * d.y + d.z * d.z, w2 = d.w * d.w;
+    if constexpr (Each) *e = w2 > 0 ? std::sqrt(v2 / w2) : INFINITY;
+    if (v2 < ratio2 * (1 - 2e-6) * w2 && v2 < 1e6 * w2) return;
+    ratio2 = std::max(ratio2, v2 / w2);
+    most = std::max(most, math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(x)));
+  } else if constexpr (M == Metric::Largest) {
+    double m = 0;
+    for (size_t c = 0; c < w; ++c) m = std::max(m, std::fabs(double(p[c]) - x[c]));
+    if constexpr (Each) *e = m;
+    most = std::max(most, m);
+  } else {
+    double sq = 0;
+    for (size_t c = 0; c < w; ++c) sq += (double(p[c]) - x[c]) * (double(p[c]) - x[c]);
+    if constexpr (Each) *e = std::sqrt(sq);
+    most_sq = std::max(most_sq, sq);  // sqrt is monotone and correctly rounded: sqrt of the largest
+  }
+}
+
 // Plays the written keys and the chosen curve at batches of written times, and keeps their
 // largest difference. The figure is found on cheap monotone stand-ins (squared distance, squared
 // ratio of the angle's atan2), so it is the same bits as measuring every probe fully.
@@ -128,6 +159,18 @@ struct Measure {
   void compare_into(std::span<const double> t, const float* sampled, double* e) {
     if (e) compare<W, M, true>(t, sampled, e);
     else compare<W, M, false>(t, sampled, e);
+  }
+  // The linear pair's probes strictly inside the written intervals, the curve's knots there, at
+  // which the curve is its key: straight from the knots, no list of times. False (figures kept,
+  // all from probes the list has too) when a knot is not hit exactly on the source timeline.
+  template <int W, Metric M>
+  bool inner_knots();
+  bool inner_knots() {
+    if (j.curve->kind == interp::Kind::Rotation) return inner_knots<4, Metric::Angle>();
+    if (j.weights) return inner_knots<0, Metric::Largest>();
+    if (j.curve->width == 3) return inner_knots<3, Metric::Distance>();
+    if (j.curve->width == 1) return inner_knots<1, Metric::Distance>();
+    return inner_knots<0, Metric::Distance>();
   }
   double figure() const {
     return j.curve->kind != interp::Kind::Rotation && !j.weights ? std::sqrt(worst_sq) : worst;
@@ -159,29 +202,41 @@ void Measure::compare(std::span<const double> t, const float* sampled, double* e
       player.value<W, M == Metric::Angle>(k, t[i], w, p);
     }
     const float* x = where[i] >= 0 ? knot_values + size_t(where[i]) * w : sampled + size_t(-1 - where[i]) * w;
-    if constexpr (M == Metric::Angle) {
-      // The angle is 2 atan2(|d.xyz|, |d.w|) of d = conj(p) x, increasing with their ratio; a
-      // probe whose squared ratio is short of the largest by far more than atan2's rounding
-      // cannot be the largest (past 1e3, near 180 degrees, every probe is measured).
-      const glm::dquat d = glm::conjugate(math::dquat_from_gltf(p)) * math::dquat_from_gltf(x);
-      const double v2 = d.x * d.x + d.y * d.y + d.z * d.z, w2 = d.w * d.w;
-      if constexpr (Each) e[i] = w2 > 0 ? std::sqrt(v2 / w2) : INFINITY;
-      if (v2 < ratio2 * (1 - 2e-6) * w2 && v2 < 1e6 * w2) continue;
-      ratio2 = std::max(ratio2, v2 / w2);
-      most = std::max(most, math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(x)));
-    } else if constexpr (M == Metric::Largest) {
-      double m = 0;
-      for (size_t c = 0; c < w; ++c) m = std::max(m, std::fabs(double(p[c]) - x[c]));
-      if constexpr (Each) e[i] = m;
-      most = std::max(most, m);
-    } else {
-      double sq = 0;
-      for (size_t c = 0; c < w; ++c) sq += (double(p[c]) - x[c]) * (double(p[c]) - x[c]);
-      if constexpr (Each) e[i] = std::sqrt(sq);
-      most_sq = std::max(most_sq, sq);  // sqrt is monotone and correctly rounded: sqrt of the largest
+    one<W, M, Each>(p, x, w, &most, &most_sq, &ratio2, Each ? &e[i] : nullptr);
+  }
+  worst = most, worst_sq = most_sq, worst_ratio2 = ratio2;
+}
+
+template <int W, Metric M>
+bool Measure::inner_knots() {
+  const interp::Curve& c = *j.curve;
+  const size_t w = W > 0 ? size_t(W) : size_t(c.width), keys = j.key_times.size(), knots = c.knots.size();
+  const double* knot = c.knots.data();
+  const float* knot_values = c.keys.data();
+  const float* kt = j.key_times.data();
+  const double shift = j.shift, lo = interp::curve_start(c), hi = interp::curve_end(c);
+  const bool loop = c.loop;
+  float* p = played.get(w);
+  double most = worst, most_sq = worst_sq, ratio2 = worst_ratio2;
+  bool exact = true;
+  size_t g = 0;
+  for (size_t k = 0; k + 1 < keys && exact; ++k) {
+    const double a = kt[k], b = kt[k + 1];
+    while (g < knots && knot[g] - shift <= a) ++g;
+    for (; g < knots && knot[g] - shift < b; ++g) {
+      const double t = knot[g] - shift;
+      double s = t + shift;  // as run maps it
+      if (loop) s = std::clamp(s, lo, hi);
+      if (s != knot[g] || (g > 0 && knot[g - 1] == s)) {
+        exact = false;
+        break;
+      }
+      player.value<W, M == Metric::Angle>(k, t, w, p);
+      one<W, M, false>(p, knot_values + g * w, w, &most, &most_sq, &ratio2, nullptr);
     }
   }
   worst = most, worst_sq = most_sq, worst_ratio2 = ratio2;
+  return exact;
 }
 
 bool Measure::run(std::span<const double> t, double* e) {
@@ -477,7 +532,7 @@ bool DeviationJob::run() const {
   const bool glTF_piece = interp::exact_gltf_mode(*curve, &exact);
   const bool linear_pair = glTF_piece && exact == interp::Mode::Linear && output == Interpolation::Linear;
   const bool curve_jumps = glTF_piece && exact == interp::Mode::Step;
-  const Times inside = source_times(*this, linear_pair, curve_jumps);
+  const Times inside = linear_pair ? Times() : source_times(*this, linear_pair, curve_jumps);
   const bool fill = !linear_pair && probes > 0;
   Measure m(*this, output == Interpolation::CubicSpline ? &cubic : nullptr);
   if (fill && key_times.size() > 1 && refinements > 0 && output == Interpolation::Linear && curve->mode == interp::Mode::BezierSphere) {
@@ -490,21 +545,26 @@ bool DeviationJob::run() const {
   }
   const size_t n = key_times.size();
   if (linear_pair) {
-    // The written keys and the curve's knots between them, ascending, each once (what Probes
-    // gives without fill), measured for the figure alone.
-    std::vector<double> t;
-    t.reserve(n + inside.size());
-    size_t s = 0;
-    for (size_t k = 0; k + 1 < n; ++k) {
-      const double a = key_times[k], b = key_times[k + 1];
-      if (t.empty() || t.back() != a) t.push_back(a);
-      while (s < inside.size() && inside[s] <= a) ++s;
-      for (; s < inside.size() && inside[s] < b; ++s)
-        if (inside[s] > t.back()) t.push_back(inside[s]);
-      t.push_back(b);
-    }
-    if (n == 1) t.push_back(key_times[0]);
+    // The written keys, then the curve's knots between them (each once in what Probes gives
+    // without fill), measured for the figure alone; the knots by inner_knots when it can.
+    std::vector<double> t(key_times.begin(), key_times.end());
     if (!m.run(t, nullptr)) return false;
+    if (!m.inner_knots()) {
+      const Times inside = source_times(*this, linear_pair, curve_jumps);
+      t.clear();
+      t.reserve(n + inside.size());
+      size_t s = 0;
+      for (size_t k = 0; k + 1 < n; ++k) {
+        const double a = key_times[k], b = key_times[k + 1];
+        if (t.empty() || t.back() != a) t.push_back(a);
+        while (s < inside.size() && inside[s] <= a) ++s;
+        for (; s < inside.size() && inside[s] < b; ++s)
+          if (inside[s] > t.back()) t.push_back(inside[s]);
+        t.push_back(b);
+      }
+      if (n == 1) t.push_back(key_times[0]);
+      if (!m.run(t, nullptr)) return false;
+    }
     *result = m.figure();
     return true;
   }
