@@ -163,14 +163,15 @@ struct Measure {
   // The linear pair's probes strictly inside the written intervals, the curve's knots there, at
   // which the curve is its key: straight from the knots, no list of times. False (figures kept,
   // all from probes the list has too) when a knot is not hit exactly on the source timeline.
+  // The written keys are measured here too where they are knots; the others into *missed, for run.
   template <int W, Metric M>
-  bool inner_knots();
-  bool inner_knots() {
-    if (j.curve->kind == interp::Kind::Rotation) return inner_knots<4, Metric::Angle>();
-    if (j.weights) return inner_knots<0, Metric::Largest>();
-    if (j.curve->width == 3) return inner_knots<3, Metric::Distance>();
-    if (j.curve->width == 1) return inner_knots<1, Metric::Distance>();
-    return inner_knots<0, Metric::Distance>();
+  bool inner_knots(std::vector<double>* missed);
+  bool inner_knots(std::vector<double>* missed) {
+    if (j.curve->kind == interp::Kind::Rotation) return inner_knots<4, Metric::Angle>(missed);
+    if (j.weights) return inner_knots<0, Metric::Largest>(missed);
+    if (j.curve->width == 3) return inner_knots<3, Metric::Distance>(missed);
+    if (j.curve->width == 1) return inner_knots<1, Metric::Distance>(missed);
+    return inner_knots<0, Metric::Distance>(missed);
   }
   double figure() const {
     return j.curve->kind != interp::Kind::Rotation && !j.weights ? std::sqrt(worst_sq) : worst;
@@ -208,24 +209,33 @@ void Measure::compare(std::span<const double> t, const float* sampled, double* e
 }
 
 template <int W, Metric M>
-bool Measure::inner_knots() {
+bool Measure::inner_knots(std::vector<double>* missed) {
   const interp::Curve& c = *j.curve;
   const size_t w = W > 0 ? size_t(W) : size_t(c.width), keys = j.key_times.size(), knots = c.knots.size();
   const double* knot = c.knots.data();
   const float* knot_values = c.keys.data();
   const float* kt = j.key_times.data();
+  const float* kv = j.values.data();
   const double shift = j.shift, lo = interp::curve_start(c), hi = interp::curve_end(c);
   const bool loop = c.loop;
   float* p = played.get(w);
   double most = worst, most_sq = worst_sq, ratio2 = worst_ratio2;
   bool exact = true;
-  size_t g = 0;
-  for (size_t k = 0; k + 1 < keys && exact; ++k) {
-    const double a = kt[k], b = kt[k + 1];
+  size_t g = 0, h = 0;
+  for (size_t k = 0; k < keys && exact; ++k) {
+    // Written key k: the player is the key; the curve its knot there, or sampled by run.
+    const double a = kt[k];
+    double s = a + shift;
+    if (loop) s = std::clamp(s, lo, hi);
+    while (h < knots && knot[h] < s) ++h;
+    if (h < knots && knot[h] == s) one<W, M, false>(kv + k * w, knot_values + h * w, w, &most, &most_sq, &ratio2, nullptr);
+    else missed->push_back(a);
+    if (k + 1 == keys) break;
+    const double b = kt[k + 1];
     while (g < knots && knot[g] - shift <= a) ++g;
     for (; g < knots && knot[g] - shift < b; ++g) {
       const double t = knot[g] - shift;
-      double s = t + shift;  // as run maps it
+      s = t + shift;  // as run maps it
       if (loop) s = std::clamp(s, lo, hi);
       if (s != knot[g] || (g > 0 && knot[g - 1] == s)) {
         exact = false;
@@ -545,11 +555,12 @@ bool DeviationJob::run() const {
   }
   const size_t n = key_times.size();
   if (linear_pair) {
-    // The written keys, then the curve's knots between them (each once in what Probes gives
-    // without fill), measured for the figure alone; the knots by inner_knots when it can.
-    std::vector<double> t(key_times.begin(), key_times.end());
-    if (!m.run(t, nullptr)) return false;
-    if (!m.inner_knots()) {
+    // The written keys and the curve's knots between them (each once in what Probes gives
+    // without fill), measured for the figure alone: by inner_knots when every knot is hit.
+    std::vector<double> t;
+    if (m.inner_knots(&t)) {
+      if (!m.run(t, nullptr)) return false;
+    } else {
       const Times inside = source_times(*this, linear_pair, curve_jumps);
       t.clear();
       t.reserve(n + inside.size());
