@@ -268,7 +268,9 @@ bool Measure::run(std::span<const double> t, double* e) {
   for (size_t i = 0; i < n; ++i) {
     double s = t[i] + shift;
     if (loop) s = std::clamp(s, lo, hi);
-    if (k < knots && knot[k] < s) {  // galloping: a few steps for the next knot, log steps for a far one
+    // The first knot at or after s: most often the next one (probes a knot apart), else galloping
+    // (a few steps for a near knot, log steps for a far one).
+    if (k < knots && knot[k] < s && ++k < knots && knot[k] < s) {
       size_t step = 1;
       while (k + step < knots && knot[k + step] < s) k += step, step *= 2;
       k = size_t(std::lower_bound(knot + k, knot + std::min(knots, k + step + 1), s) - knot);
