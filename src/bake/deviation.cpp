@@ -17,10 +17,12 @@ bool DeviationJob::validate() const {
   const size_t per = size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
   if (values.size() != key_times.size() * per) return false;
   // Whole passes without an exit per element (they vectorize; a rejected job is rare).
-  bool ordered = true;
-  for (size_t i = 1; i < key_times.size(); ++i) ordered &= key_times[i] > key_times[i - 1];
-  for (size_t i = 1; i < extra.size(); ++i) ordered &= extra[i] >= extra[i - 1];
-  return ordered;
+  size_t unordered = 0;
+  const float* kt = key_times.data();
+  const double* ex = extra.data();
+  for (size_t i = 1; i < key_times.size(); ++i) unordered += !(kt[i] > kt[i - 1]);
+  for (size_t i = 1; i < extra.size(); ++i) unordered += !(ex[i] >= ex[i - 1]);
+  return unordered == 0;
 }
 
 namespace {
