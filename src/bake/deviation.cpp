@@ -336,6 +336,26 @@ struct Probes {
   std::vector<double> t;
   std::vector<Span> spans;
 
+  // The loop of add for a first look without swings or comb, in fewer steps: uniform points only
+  // in the gaps wider than the limit (the same points).
+  void fill_plain(const Times& inside, size_t* s, double a, double b, double widest) {
+    const double* in = inside.data();
+    const size_t size = inside.size();
+    size_t i = *s;
+    for (double prev = a;; ++i) {
+      const double x = i < size && in[i] < b ? in[i] : b;
+      const double gap = x - prev, parts = gap / widest;
+      if (parts > 1 + 1e-2) {
+        const int m = int(std::ceil(parts - 1e-2)) - 1;
+        for (int c = 1; c <= m; ++c) t.push_back(std::clamp(prev + gap * c / (m + 1), prev, x));
+      }
+      if (x == b) break;
+      if (x > t.back()) t.push_back(x);
+      prev = x;
+    }
+    *s = i;
+  }
+
   // Appends interval k; fill: the uniform points too; fine: bezier-sphere's second look, only
   // when that adds points.
   void add(const DeviationJob& j, const Times& inside, size_t* s, size_t k, bool fill, bool fine) {
@@ -356,7 +376,8 @@ struct Probes {
     while (*s < inside.size() && inside[*s] <= a) ++*s;
     bool more = false;
     int p = 1;  // the comb's next point
-    for (double prev = a;; ++*s) {
+    if (fill && !fine && !swings && comb == 0) fill_plain(inside, s, a, b, widest);
+    else for (double prev = a;; ++*s) {
       const double x = *s < inside.size() && inside[*s] < b ? inside[*s] : b;
       if (!fill) {  // the keys and the source's times only
         if (x == b) break;
