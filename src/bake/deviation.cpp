@@ -635,6 +635,9 @@ bool DeviationJob::run() const {
     for (size_t i = 0, f = 0; i < first.spans.size(); ++i) {
       if (f < fine.spans.size() && fine.spans[f].k == first.spans[i].k) add_bracket(fine, fine.spans[f++], ef.data(), &open);
       else add_bracket(first, first.spans[i], e, &open);
+      // What the first step's keep_promising drops, dropped at once (the same test, so the
+      // same brackets kept): the list stays short.
+      if (!open.empty() && !(open.back().fit() && open.back().peak >= (1 - kRefineMargin) * best)) open.pop_back();
     }
     std::vector<double> t;
     for (int step = 0; step < refinements; ++step) {
