@@ -3,6 +3,7 @@
 // a comb of 9 uniform probes per interval.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -118,6 +119,55 @@ TEST(Deviation, LinearPairIsExactAtTheCurvesOwnKnots) {
   std::vector<float> written = quat(0), last = quat(90);
   written.insert(written.end(), last.begin(), last.end());
   EXPECT_NEAR(deviation(c, {0, 1}, written, bake::Interpolation::Linear, {0, 0.5, 1}), 15.0, 1e-4);
+}
+
+// Two piecewise-linear functions part most at a corner of one of them: the figure of a LINEAR
+// vector player of a lerp curve is the largest distance at the curve's knots and the written
+// keys, here by an independent lerp of both. Written keys off the knots (the curve sampled
+// there), unshifted and shifted.
+TEST(Deviation, LinearVectorPairIsItsLargestCornerGapWithKeysOffTheKnotsAndAShift) {
+  const std::vector<float> knots{0, 0.3f, 0.7f, 1.1f, 1.6f, 2.0f};
+  std::vector<float> kv;
+  for (size_t i = 0; i < knots.size(); ++i)
+    kv.insert(kv.end(), {float(std::sin(3.0 * i)), float(0.5 * i), float(std::cos(2.0 * i))});
+  interp::Keys k;
+  k.times = knots, k.values = kv, k.width = 3, k.kind = interp::Kind::Vector;
+  const interp::Curve c = build(k, interp::Mode::Linear);
+  auto lerp = [](const std::vector<float>& t, const std::vector<float>& v, double x, double out[3]) {
+    size_t i = 0;
+    while (i + 2 < t.size() && x >= t[i + 1]) ++i;
+    const double s = std::clamp((x - t[i]) / (double(t[i + 1]) - t[i]), 0.0, 1.0);
+    for (int d = 0; d < 3; ++d) out[d] = v[i * 3 + d] + (double(v[(i + 1) * 3 + d]) - v[i * 3 + d]) * s;
+  };
+  for (const double shift : {0.0, 0.1}) {
+    const std::vector<float> written{float(0.05 - shift), float(0.5 - shift), float(0.9 - shift), float(1.5 - shift),
+                                     float(1.95 - shift)};
+    std::vector<float> wv;
+    for (size_t i = 0; i < written.size(); ++i) wv.insert(wv.end(), {float(0.1 * i), float(std::sin(1.0 * i)), 0.25f});
+    std::vector<double> probes(written.begin(), written.end());
+    for (float x : knots)
+      if (x - shift > written.front() && x - shift < written.back()) probes.push_back(x - shift);
+    double expected = 0;
+    for (double t : probes) {
+      double p[3], q[3];
+      lerp(written, wv, t, p);
+      lerp(knots, kv, t + shift, q);
+      expected = std::max(expected, std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                                              (p[2] - q[2]) * (p[2] - q[2])));
+    }
+    double dev = -1;
+    bake::DeviationJob d;
+    d.curve = &c;
+    d.key_times = written;
+    d.values = wv;
+    d.shift = shift;
+    std::vector<double> extra(knots.begin(), knots.end());
+    d.extra = extra;
+    d.result = &dev;
+    ASSERT_TRUE(d.run());
+    EXPECT_GT(expected, 0.1);
+    EXPECT_NEAR(dev, expected, 1e-5) << "shift " << shift;
+  }
 }
 
 TEST(Deviation, BezierSphereSwingBetweenKeysIsMeasuredNearItsPeak) {
