@@ -357,7 +357,7 @@ struct Probes {
 
   // The loop of add for a first look without swings or comb, in fewer steps: uniform points only
   // in the gaps wider than the limit (the same points).
-  void fill_plain(const Times& inside, size_t* s, double a, double b, double widest) {
+  void fill_plain(std::span<const double> inside, size_t* s, double a, double b, double widest) {
     const double* in = inside.data();
     const size_t size = inside.size();
     size_t i = *s;
@@ -377,7 +377,7 @@ struct Probes {
 
   // Appends interval k; fill: the uniform points too; fine: bezier-sphere's second look, only
   // when that adds points.
-  void add(const DeviationJob& j, const Times& inside, size_t* s, size_t k, bool fill, bool fine) {
+  void add(const DeviationJob& j, std::span<const double> inside, size_t* s, size_t k, bool fill, bool fine) {
     const double a = j.key_times[k], b = j.key_times[k + 1], widest = (b - a) / (j.probes + 1);
     // bezier-sphere's construction (the seed's A_j, a quarter of the way along the neighbours'
     // arc) leaves each key faster than the chord: between two keys it runs ahead of a steady
@@ -493,7 +493,7 @@ void add_bracket(const Probes& p, const Probes::Span& sp, const double* e, std::
 // general path gives it, and more: the figure is never lower.
 struct BestFirst {
   const DeviationJob& j;
-  const Times& inside;
+  std::span<const double> inside;
   const std::vector<double>& bound;
   Measure& m;
   double best = 0;
@@ -561,7 +561,7 @@ struct BestFirst {
 // bezier-sphere's best-first figure into m; *done false when the general path is to probe (an
 // interval without a bound, a curve within rounding of its player, or too many near the worst).
 // Apart from run, so the general path's code stays as it was.
-[[gnu::noinline]] bool best_first(const DeviationJob& j, const Times& inside, Measure& m, bool* done) {
+[[gnu::noinline]] bool best_first(const DeviationJob& j, std::span<const double> inside, Measure& m, bool* done) {
   *done = false;
   std::vector<double> bound(j.key_times.size() - 1);
   interp::slerp_player_bounds(*j.curve, j.key_times, j.values, j.shift, bound);
@@ -586,7 +586,17 @@ bool DeviationJob::run() const {
   const bool glTF_piece = interp::exact_gltf_mode(*curve, &exact);
   const bool linear_pair = glTF_piece && exact == interp::Mode::Linear && output == Interpolation::Linear;
   const bool curve_jumps = glTF_piece && exact == interp::Mode::Step;
-  const Times inside = linear_pair ? Times() : source_times(*this, linear_pair, curve_jumps);
+  // Unshifted source times without a step curve's left limits are the extra times in the
+  // written range as they are: a view, no copy.
+  Times owned;
+  std::span<const double> inside;
+  if (!linear_pair && !curve_jumps && shift == 0) {
+    const auto from = std::lower_bound(extra.begin(), extra.end(), double(key_times.front()));
+    inside = std::span<const double>(from, std::upper_bound(from, extra.end(), double(key_times.back())));
+  } else if (!linear_pair) {
+    owned = source_times(*this, linear_pair, curve_jumps);
+    inside = owned;
+  }
   const bool fill = !linear_pair && probes > 0;
   Measure m(*this, output == Interpolation::CubicSpline ? &cubic : nullptr);
   if (fill && key_times.size() > 1 && refinements > 0 && output == Interpolation::Linear && curve->mode == interp::Mode::BezierSphere) {
