@@ -16,11 +16,13 @@ bool DeviationJob::validate() const {
   if (!curve || !result || probes < 0 || refinements < 0 || key_times.empty()) return false;
   const size_t per = size_t(curve->width) * (output == Interpolation::CubicSpline ? 3 : 1);
   if (values.size() != key_times.size() * per) return false;
-  for (size_t i = 1; i < key_times.size(); ++i)
-    if (!(key_times[i] > key_times[i - 1])) return false;
-  for (size_t i = 1; i < extra.size(); ++i)
-    if (!(extra[i] >= extra[i - 1])) return false;
-  return true;
+  // Whole passes without an exit per element (they vectorize; a rejected job is rare).
+  size_t unordered = 0;
+  const float* kt = key_times.data();
+  const double* ex = extra.data();
+  for (size_t i = 1; i < key_times.size(); ++i) unordered += !(kt[i] > kt[i - 1]);
+  for (size_t i = 1; i < extra.size(); ++i) unordered += !(ex[i] >= ex[i - 1]);
+  return unordered == 0;
 }
 
 namespace {
@@ -101,6 +103,37 @@ struct Player {
 // pointers), or the rotation angle.
 enum class Metric { Distance, Largest, Angle };
 
+// One probe: the player's p against the curve's x into the running figures (and *e, Each).
+template <int W, Metric M, bool Each>
+[[gnu::always_inline]] inline void one(const float* p, const float* x, size_t w, double* most_, double* most_sq_,
+                                       double* ratio2_, double* e) {
+  if constexpr (W > 0) w = W;
+  double& most = *most_;
+  double& most_sq = *most_sq_;
+  double& ratio2 = *ratio2_;
+  if constexpr (M == Metric::Angle) {
+    // The angle is 2 atan2(|d.xyz|, |d.w|) of d = conj(p) x, increasing with their ratio; a
+    // probe whose squared ratio is short of the largest by far more than atan2's rounding
+    // cannot be the largest (past 1e3, near 180 degrees, every probe is measured).
+    const glm::dquat d = glm::conjugate(math::dquat_from_gltf(p)) * math::dquat_from_gltf(x);
+    const double v2 = d.x * d.x + d.y * d.y + d.z * d.z, w2 = d.w * d.w;
+    if constexpr (Each) *e = w2 > 0 ? std::sqrt(v2 / w2) : INFINITY;
+    if (v2 < ratio2 * (1 - 2e-6) * w2 && v2 < 1e6 * w2) return;
+    ratio2 = std::max(ratio2, v2 / w2);
+    most = std::max(most, math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(x)));
+  } else if constexpr (M == Metric::Largest) {
+    double m = 0;
+    for (size_t c = 0; c < w; ++c) m = std::max(m, std::fabs(double(p[c]) - x[c]));
+    if constexpr (Each) *e = m;
+    most = std::max(most, m);
+  } else {
+    double sq = 0;
+    for (size_t c = 0; c < w; ++c) sq += (double(p[c]) - x[c]) * (double(p[c]) - x[c]);
+    if constexpr (Each) *e = std::sqrt(sq);
+    most_sq = std::max(most_sq, sq);  // sqrt is monotone and correctly rounded: sqrt of the largest
+  }
+}
+
 // Plays the written keys and the chosen curve at batches of written times, and keeps their
 // largest difference. The figure is found on cheap monotone stand-ins (squared distance, squared
 // ratio of the angle's atan2), so it is the same bits as measuring every probe fully.
@@ -128,6 +161,19 @@ struct Measure {
   void compare_into(std::span<const double> t, const float* sampled, double* e) {
     if (e) compare<W, M, true>(t, sampled, e);
     else compare<W, M, false>(t, sampled, e);
+  }
+  // The linear pair's probes strictly inside the written intervals, the curve's knots there, at
+  // which the curve is its key: straight from the knots, no list of times. False (figures kept,
+  // all from probes the list has too) when a knot is not hit exactly on the source timeline.
+  // The written keys are measured here too where they are knots; the others into *missed, for run.
+  template <int W, Metric M>
+  bool inner_knots(std::vector<double>* missed);
+  bool inner_knots(std::vector<double>* missed) {
+    if (j.curve->kind == interp::Kind::Rotation) return inner_knots<4, Metric::Angle>(missed);
+    if (j.weights) return inner_knots<0, Metric::Largest>(missed);
+    if (j.curve->width == 3) return inner_knots<3, Metric::Distance>(missed);
+    if (j.curve->width == 1) return inner_knots<1, Metric::Distance>(missed);
+    return inner_knots<0, Metric::Distance>(missed);
   }
   double figure() const {
     return j.curve->kind != interp::Kind::Rotation && !j.weights ? std::sqrt(worst_sq) : worst;
@@ -159,29 +205,69 @@ void Measure::compare(std::span<const double> t, const float* sampled, double* e
       player.value<W, M == Metric::Angle>(k, t[i], w, p);
     }
     const float* x = where[i] >= 0 ? knot_values + size_t(where[i]) * w : sampled + size_t(-1 - where[i]) * w;
-    if constexpr (M == Metric::Angle) {
-      // The angle is 2 atan2(|d.xyz|, |d.w|) of d = conj(p) x, increasing with their ratio; a
-      // probe whose squared ratio is short of the largest by far more than atan2's rounding
-      // cannot be the largest (past 1e3, near 180 degrees, every probe is measured).
-      const glm::dquat d = glm::conjugate(math::dquat_from_gltf(p)) * math::dquat_from_gltf(x);
-      const double v2 = d.x * d.x + d.y * d.y + d.z * d.z, w2 = d.w * d.w;
-      if constexpr (Each) e[i] = w2 > 0 ? std::sqrt(v2 / w2) : INFINITY;
-      if (v2 < ratio2 * (1 - 2e-6) * w2 && v2 < 1e6 * w2) continue;
-      ratio2 = std::max(ratio2, v2 / w2);
-      most = std::max(most, math::rotation_angle_degrees(math::dquat_from_gltf(p), math::dquat_from_gltf(x)));
-    } else if constexpr (M == Metric::Largest) {
-      double m = 0;
-      for (size_t c = 0; c < w; ++c) m = std::max(m, std::fabs(double(p[c]) - x[c]));
-      if constexpr (Each) e[i] = m;
-      most = std::max(most, m);
-    } else {
-      double sq = 0;
-      for (size_t c = 0; c < w; ++c) sq += (double(p[c]) - x[c]) * (double(p[c]) - x[c]);
-      if constexpr (Each) e[i] = std::sqrt(sq);
-      most_sq = std::max(most_sq, sq);  // sqrt is monotone and correctly rounded: sqrt of the largest
+    one<W, M, Each>(p, x, w, &most, &most_sq, &ratio2, Each ? &e[i] : nullptr);
+  }
+  worst = most, worst_sq = most_sq, worst_ratio2 = ratio2;
+}
+
+template <int W, Metric M>
+bool Measure::inner_knots(std::vector<double>* missed) {
+  const interp::Curve& c = *j.curve;
+  const size_t w = W > 0 ? size_t(W) : size_t(c.width), keys = j.key_times.size(), knots = c.knots.size();
+  const double* knot = c.knots.data();
+  const float* knot_values = c.keys.data();
+  const float* kt = j.key_times.data();
+  const float* kv = j.values.data();
+  const double shift = j.shift, lo = interp::curve_start(c), hi = interp::curve_end(c);
+  const bool loop = c.loop;
+  float* p = played.get(w);
+  double* base = source.get(2 * w);
+  double* step = base + w;
+  double most = worst, most_sq = worst_sq, ratio2 = worst_ratio2;
+  bool exact = true;
+  size_t g = 0, h = 0;
+  for (size_t k = 0; k < keys && exact; ++k) {
+    // Written key k: the player is the key; the curve its knot there, or sampled by run.
+    const double a = kt[k];
+    double s = a + shift;
+    if (loop) s = std::clamp(s, lo, hi);
+    while (h < knots && knot[h] < s) ++h;
+    if (h < knots && knot[h] == s) one<W, M, false>(kv + k * w, knot_values + h * w, w, &most, &most_sq, &ratio2, nullptr);
+    else missed->push_back(a);
+    if (k + 1 == keys) break;
+    const double b = kt[k + 1];
+    while (g < knots && knot[g] - shift <= a) ++g;
+    if constexpr (M != Metric::Angle) {  // the lerp of Player::value, its terms in double once an interval
+      const double inv = 1.0 / (b - a);
+      for (size_t i = 0; i < w; ++i) base[i] = kv[k * w + i], step[i] = double(kv[(k + 1) * w + i]) - kv[k * w + i];
+      for (; g < knots && knot[g] - shift < b; ++g) {
+        const double t = knot[g] - shift;
+        s = t + shift;  // as run maps it
+        if (loop) s = std::clamp(s, lo, hi);
+        if (s != knot[g] || (g > 0 && knot[g - 1] == s)) {
+          exact = false;
+          break;
+        }
+        const double u = (t - a) * inv;
+        for (size_t i = 0; i < w; ++i) p[i] = float(base[i] + step[i] * u);
+        one<W, M, false>(p, knot_values + g * w, w, &most, &most_sq, &ratio2, nullptr);
+      }
+      continue;
+    }
+    for (; g < knots && knot[g] - shift < b; ++g) {
+      const double t = knot[g] - shift;
+      s = t + shift;  // as run maps it
+      if (loop) s = std::clamp(s, lo, hi);
+      if (s != knot[g] || (g > 0 && knot[g - 1] == s)) {
+        exact = false;
+        break;
+      }
+      player.value<W, M == Metric::Angle>(k, t, w, p);
+      one<W, M, false>(p, knot_values + g * w, w, &most, &most_sq, &ratio2, nullptr);
     }
   }
   worst = most, worst_sq = most_sq, worst_ratio2 = ratio2;
+  return exact;
 }
 
 bool Measure::run(std::span<const double> t, double* e) {
@@ -203,7 +289,9 @@ bool Measure::run(std::span<const double> t, double* e) {
   for (size_t i = 0; i < n; ++i) {
     double s = t[i] + shift;
     if (loop) s = std::clamp(s, lo, hi);
-    if (k < knots && knot[k] < s) {  // galloping: a few steps for the next knot, log steps for a far one
+    // The first knot at or after s: most often the next one (probes a knot apart), else galloping
+    // (a few steps for a near knot, log steps for a far one).
+    if (k < knots && knot[k] < s && ++k < knots && knot[k] < s) {
       size_t step = 1;
       while (k + step < knots && knot[k + step] < s) k += step, step *= 2;
       k = size_t(std::lower_bound(knot + k, knot + std::min(knots, k + step + 1), s) - knot);
@@ -267,9 +355,29 @@ struct Probes {
   std::vector<double> t;
   std::vector<Span> spans;
 
+  // The loop of add for a first look without swings or comb, in fewer steps: uniform points only
+  // in the gaps wider than the limit (the same points).
+  void fill_plain(std::span<const double> inside, size_t* s, double a, double b, double widest) {
+    const double* in = inside.data();
+    const size_t size = inside.size();
+    size_t i = *s;
+    for (double prev = a;; ++i) {
+      const double x = i < size && in[i] < b ? in[i] : b;
+      const double gap = x - prev, parts = gap / widest;
+      if (parts > 1 + 1e-2) {
+        const int m = int(std::ceil(parts - 1e-2)) - 1;
+        for (int c = 1; c <= m; ++c) t.push_back(std::clamp(prev + gap * c / (m + 1), prev, x));
+      }
+      if (x == b) break;
+      if (x > t.back()) t.push_back(x);
+      prev = x;
+    }
+    *s = i;
+  }
+
   // Appends interval k; fill: the uniform points too; fine: bezier-sphere's second look, only
   // when that adds points.
-  void add(const DeviationJob& j, const Times& inside, size_t* s, size_t k, bool fill, bool fine) {
+  void add(const DeviationJob& j, std::span<const double> inside, size_t* s, size_t k, bool fill, bool fine) {
     const double a = j.key_times[k], b = j.key_times[k + 1], widest = (b - a) / (j.probes + 1);
     // bezier-sphere's construction (the seed's A_j, a quarter of the way along the neighbours'
     // arc) leaves each key faster than the chord: between two keys it runs ahead of a steady
@@ -287,7 +395,8 @@ struct Probes {
     while (*s < inside.size() && inside[*s] <= a) ++*s;
     bool more = false;
     int p = 1;  // the comb's next point
-    for (double prev = a;; ++*s) {
+    if (fill && !fine && !swings && comb == 0) fill_plain(inside, s, a, b, widest);
+    else for (double prev = a;; ++*s) {
       const double x = *s < inside.size() && inside[*s] < b ? inside[*s] : b;
       if (!fill) {  // the keys and the source's times only
         if (x == b) break;
@@ -384,7 +493,7 @@ void add_bracket(const Probes& p, const Probes::Span& sp, const double* e, std::
 // general path gives it, and more: the figure is never lower.
 struct BestFirst {
   const DeviationJob& j;
-  const Times& inside;
+  std::span<const double> inside;
   const std::vector<double>& bound;
   Measure& m;
   double best = 0;
@@ -452,7 +561,7 @@ struct BestFirst {
 // bezier-sphere's best-first figure into m; *done false when the general path is to probe (an
 // interval without a bound, a curve within rounding of its player, or too many near the worst).
 // Apart from run, so the general path's code stays as it was.
-[[gnu::noinline]] bool best_first(const DeviationJob& j, const Times& inside, Measure& m, bool* done) {
+[[gnu::noinline]] bool best_first(const DeviationJob& j, std::span<const double> inside, Measure& m, bool* done) {
   *done = false;
   std::vector<double> bound(j.key_times.size() - 1);
   interp::slerp_player_bounds(*j.curve, j.key_times, j.values, j.shift, bound);
@@ -477,7 +586,17 @@ bool DeviationJob::run() const {
   const bool glTF_piece = interp::exact_gltf_mode(*curve, &exact);
   const bool linear_pair = glTF_piece && exact == interp::Mode::Linear && output == Interpolation::Linear;
   const bool curve_jumps = glTF_piece && exact == interp::Mode::Step;
-  const Times inside = source_times(*this, linear_pair, curve_jumps);
+  // Unshifted source times without a step curve's left limits are the extra times in the
+  // written range as they are: a view, no copy.
+  Times owned;
+  std::span<const double> inside;
+  if (!linear_pair && !curve_jumps && shift == 0) {
+    const auto from = std::lower_bound(extra.begin(), extra.end(), double(key_times.front()));
+    inside = std::span<const double>(from, std::upper_bound(from, extra.end(), double(key_times.back())));
+  } else if (!linear_pair) {
+    owned = source_times(*this, linear_pair, curve_jumps);
+    inside = owned;
+  }
   const bool fill = !linear_pair && probes > 0;
   Measure m(*this, output == Interpolation::CubicSpline ? &cubic : nullptr);
   if (fill && key_times.size() > 1 && refinements > 0 && output == Interpolation::Linear && curve->mode == interp::Mode::BezierSphere) {
@@ -490,21 +609,27 @@ bool DeviationJob::run() const {
   }
   const size_t n = key_times.size();
   if (linear_pair) {
-    // The written keys and the curve's knots between them, ascending, each once (what Probes
-    // gives without fill), measured for the figure alone.
+    // The written keys and the curve's knots between them (each once in what Probes gives
+    // without fill), measured for the figure alone: by inner_knots when every knot is hit.
     std::vector<double> t;
-    t.reserve(n + inside.size());
-    size_t s = 0;
-    for (size_t k = 0; k + 1 < n; ++k) {
-      const double a = key_times[k], b = key_times[k + 1];
-      if (t.empty() || t.back() != a) t.push_back(a);
-      while (s < inside.size() && inside[s] <= a) ++s;
-      for (; s < inside.size() && inside[s] < b; ++s)
-        if (inside[s] > t.back()) t.push_back(inside[s]);
-      t.push_back(b);
+    if (m.inner_knots(&t)) {
+      if (!m.run(t, nullptr)) return false;
+    } else {
+      const Times inside = source_times(*this, linear_pair, curve_jumps);
+      t.clear();
+      t.reserve(n + inside.size());
+      size_t s = 0;
+      for (size_t k = 0; k + 1 < n; ++k) {
+        const double a = key_times[k], b = key_times[k + 1];
+        if (t.empty() || t.back() != a) t.push_back(a);
+        while (s < inside.size() && inside[s] <= a) ++s;
+        for (; s < inside.size() && inside[s] < b; ++s)
+          if (inside[s] > t.back()) t.push_back(inside[s]);
+        t.push_back(b);
+      }
+      if (n == 1) t.push_back(key_times[0]);
+      if (!m.run(t, nullptr)) return false;
     }
-    if (n == 1) t.push_back(key_times[0]);
-    if (!m.run(t, nullptr)) return false;
     *result = m.figure();
     return true;
   }
@@ -539,6 +664,9 @@ bool DeviationJob::run() const {
     for (size_t i = 0, f = 0; i < first.spans.size(); ++i) {
       if (f < fine.spans.size() && fine.spans[f].k == first.spans[i].k) add_bracket(fine, fine.spans[f++], ef.data(), &open);
       else add_bracket(first, first.spans[i], e, &open);
+      // What the first step's keep_promising drops, dropped at once (the same test, so the
+      // same brackets kept): the list stays short.
+      if (!open.empty() && !(open.back().fit() && open.back().peak >= (1 - kRefineMargin) * best)) open.pop_back();
     }
     std::vector<double> t;
     for (int step = 0; step < refinements; ++step) {
