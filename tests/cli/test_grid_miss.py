@@ -73,6 +73,23 @@ class GridMiss(unittest.TestCase):
             self.assertLess(c.get("grid_miss", 0), 1e-5)
         self.assertNotIn("grid cuts", err)
 
+    def test_whether_the_miss_is_measured_changes_no_byte_of_out(self):
+        # -q without --report skips the figure (nothing reads it); the warning, -v and --report
+        # measure it. OUT is the same bytes either way, and only the quiet bake says nothing.
+        outs, errs = [], {}
+        for flags in (["-q"], [], ["-v"], ["-q", "--report", os.path.join(self.dir.name, "r.json")]):
+            out = os.path.join(self.dir.name, "o%d.glb" % len(outs))
+            p = subprocess.run([gbtest.BIN, "bake", FEATURES, "-o", out, "--animation", "corners24", "--fps", "30", *flags],
+                               capture_output=True, text=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            errs[" ".join(flags[:2])] = p.stderr
+            with open(out, "rb") as f:
+                outs.append(f.read())
+        self.assertTrue(all(o == outs[0] for o in outs))
+        self.assertEqual(errs["-q"], "")
+        self.assertIn("grid cuts", errs[""])
+        self.assertIn("grid cuts", errs["-v"])
+
 
 if __name__ == "__main__":
     unittest.main()
