@@ -12,10 +12,10 @@
 
 #include "anim/pointer.h"
 #include "io/error.h"
-#include "io/floats.h"
 #include "io/gltf.h"
 #include "io/json_util.h"
 #include "io/text.h"
+#include "math/floats.h"
 
 namespace anim {
 
@@ -290,7 +290,7 @@ struct Reader {
                                (tr.path == Path::Weights ? " (" + std::to_string(width) + " morph targets per key)" : "")),
              false;
     Floats raw = accessor_floats(doc, ch.out_acc);
-    if (!io::all_finite(raw))
+    if (!math::all_finite(raw))
       for (size_t i = 0; i < raw.size(); ++i)
         if (!std::isfinite(raw[i]))
           return problem(true, "output value " + std::to_string(i) + " of accessor " + std::to_string(ch.out_acc) +

@@ -237,22 +237,10 @@ bool Measure::inner_knots(std::vector<double>* missed) {
     if (k + 1 == keys) break;
     const double b = kt[k + 1];
     while (g < knots && knot[g] - shift <= a) ++g;
+    double inv = 0;
     if constexpr (M != Metric::Angle) {  // the lerp of Player::value, its terms in double once an interval
-      const double inv = 1.0 / (b - a);
+      inv = 1.0 / (b - a);
       for (size_t i = 0; i < w; ++i) base[i] = kv[k * w + i], step[i] = double(kv[(k + 1) * w + i]) - kv[k * w + i];
-      for (; g < knots && knot[g] - shift < b; ++g) {
-        const double t = knot[g] - shift;
-        s = t + shift;  // as run maps it
-        if (loop) s = std::clamp(s, lo, hi);
-        if (s != knot[g] || (g > 0 && knot[g - 1] == s)) {
-          exact = false;
-          break;
-        }
-        const double u = (t - a) * inv;
-        for (size_t i = 0; i < w; ++i) p[i] = float(base[i] + step[i] * u);
-        one<W, M, false>(p, knot_values + g * w, w, &most, &most_sq, &ratio2, nullptr);
-      }
-      continue;
     }
     for (; g < knots && knot[g] - shift < b; ++g) {
       const double t = knot[g] - shift;
@@ -262,7 +250,12 @@ bool Measure::inner_knots(std::vector<double>* missed) {
         exact = false;
         break;
       }
-      player.value<W, M == Metric::Angle>(k, t, w, p);
+      if constexpr (M != Metric::Angle) {
+        const double u = (t - a) * inv;
+        for (size_t i = 0; i < w; ++i) p[i] = float(base[i] + step[i] * u);
+      } else {
+        player.value<W, true>(k, t, w, p);
+      }
       one<W, M, false>(p, knot_values + g * w, w, &most, &most_sq, &ratio2, nullptr);
     }
   }

@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "interp/build.h"
+#include "math/floats.h"
 
 namespace interp {
 
@@ -80,28 +81,6 @@ std::string first_bad_key(const Keys& k) {
 using U32x4 = uint32_t __attribute__((vector_size(16)));
 using F32x4 = float __attribute__((vector_size(16)));
 using I32x4 = int32_t __attribute__((vector_size(16)));
-// Whether every float is finite (the exponent of inf and NaN is all ones), with no early exit,
-// sixteen at a time (memcpy: unaligned loads of the floats' bits).
-bool all_finite(const float* v, size_t n) {
-  constexpr uint32_t kExponent = 0x7F800000u;
-  U32x4 bad = {0, 0, 0, 0};
-  size_t i = 0;
-  for (; i + 16 <= n; i += 16) {
-    U32x4 a, b, c, d;
-    std::memcpy(&a, v + i, 16), std::memcpy(&b, v + i + 4, 16), std::memcpy(&c, v + i + 8, 16), std::memcpy(&d, v + i + 12, 16);
-    bad |= U32x4((a & kExponent) == kExponent) | U32x4((b & kExponent) == kExponent) |
-           U32x4((c & kExponent) == kExponent) | U32x4((d & kExponent) == kExponent);
-  }
-  for (; i + 4 <= n; i += 4) {
-    U32x4 a;
-    std::memcpy(&a, v + i, 16);
-    bad |= U32x4((a & kExponent) == kExponent);
-  }
-  uint32_t tail = bad[0] | bad[1] | bad[2] | bad[3];
-  for (; i < n; ++i) tail |= (std::bit_cast<uint32_t>(v[i]) & kExponent) == kExponent;
-  return !tail;
-}
-
 // Whether t[i] > t[i - 1] for every i (false for NaN), four at a time.
 bool increasing(const float* t, size_t n) {
   I32x4 ok = {-1, -1, -1, -1};
@@ -120,14 +99,14 @@ bool increasing(const float* t, size_t n) {
 // Appends src to *dst (capacity reserved for `extra` more) and checks it, block by block so each
 // block is checked while it sits in the cache; dst null: check only.
 bool copy_finite(std::span<const float> src, std::vector<float>* dst, size_t extra) {
-  if (!dst) return all_finite(src.data(), src.size());
+  if (!dst) return math::all_finite(src);
   constexpr size_t kBlock = 2048;
   dst->reserve(src.size() + extra);
   bool ok = true;
   for (size_t i = 0; i < src.size(); i += kBlock) {
     const size_t n = std::min(kBlock, src.size() - i);
     dst->insert(dst->end(), src.begin() + i, src.begin() + i + n);
-    ok &= all_finite(dst->data() + i, n);
+    ok &= math::all_finite({dst->data() + i, n});
   }
   return ok;
 }
@@ -136,7 +115,7 @@ bool copy_finite(std::span<const float> src, std::vector<float>* dst, size_t ext
 bool copy_times(std::span<const float> t, std::vector<double>* knots) {
   knots->reserve(t.size() + 1);
   knots->assign(t.begin(), t.end());
-  return all_finite(t.data(), t.size()) && increasing(t.data(), t.size());
+  return math::all_finite(t) && increasing(t.data(), t.size());
 }
 
 // No key is (+-0, +-0, +-0, +-0): four keys at a time, each one's components' bits but the sign

@@ -12,11 +12,11 @@
 #include <set>
 
 #include "io/error.h"
-#include "io/floats.h"
 #include "io/json_util.h"
 #include "io/meshopt.h"
 #include "io/output.h"
 #include "io/uri.h"
+#include "math/floats.h"
 
 namespace fs = std::filesystem;
 
@@ -309,7 +309,7 @@ std::string validate(const Document& doc, std::span<const AnimationOut> animatio
       checked_times = smp.times;
       size_t per_key = size_t(smp.width) * (cubic ? 3 : 1);
       if (smp.values.size() % (smp.times.size() * per_key) != 0) return sp + ": output count does not match the keys";
-      if (!all_finite(smp.values)) return sp + ": output value is not finite";
+      if (!math::all_finite(smp.values)) return sp + ": output value is not finite";
       if (smp.storage == Storage::Bool) {
         if (smp.interpolation != Interpolation::Step) return sp + ": bool output needs STEP keys";
         for (float v : smp.values)

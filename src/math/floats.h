@@ -1,14 +1,14 @@
 #pragma once
-// Whether every float of a long array is finite: the check every decoded key and every written
-// value goes through, so it runs sixteen floats a loop in GCC vector types (plain SSE2, which GCC
-// does not reach from the scalar loop) with no early exit.
+// Whether every float of a long array is finite: the check every decoded key, every curve's keys
+// and every written value go through, so it runs sixteen floats a loop in GCC vector types (plain
+// SSE2, which GCC does not reach from the scalar loop) with no early exit.
 #include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <span>
 
-namespace io {
+namespace math {
 
 inline bool all_finite(std::span<const float> v) {
   using U32x4 = uint32_t __attribute__((vector_size(16)));
@@ -34,4 +34,4 @@ inline bool all_finite(std::span<const float> v) {
   return tail == 0;
 }
 
-}  // namespace io
+}  // namespace math
