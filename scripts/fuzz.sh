@@ -27,6 +27,8 @@ cmake --build build-fuzz -j2 --target fuzz_all gltf-bake-gen
 # -rss_limit_mb: an input of 20000 nodes (regressions/sample/deep_chain, 16 MiB in the normal build)
 # churned past the limit on one run in two. 64 MiB still catches a use after free of recent memory.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-quarantine_size_mb=64}
+# UBSan prints only the line of a finding unless asked: CI's log is all there is of a run elsewhere.
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
 
 seeds=build-fuzz/fuzz-seeds
 rm -rf "$seeds" build-fuzz/fuzz-gen

@@ -22,6 +22,7 @@
 
 #include "io/document.h"
 #include "io/error.h"
+#include "io/gltf.h"
 #include "io/json_util.h"
 #include "io/meshopt.h"
 #include "io/uri.h"
@@ -520,6 +521,21 @@ struct Loader {
     }
   }
 
+  // An accessor a Draco primitive decodes into: tinygltf indexes the accessors with it and sizes
+  // the decoded buffer by its component type, neither checked (an index past the array, or a type
+  // of size -1, is undefined behaviour inside it).
+  void check_draco_accessor(const Json& index, const std::string& place, bool indices) {
+    const Json* accessors = member(doc.json, "accessors");
+    if (!index.is_number_unsigned() || !accessors || !accessors->is_array() || index.get<uint64_t>() >= accessors->size())
+      fail(file, place, "accessor index out of range");
+    const Json& a = (*accessors)[index.get<size_t>()];
+    const Json* type = a.is_object() ? member(a, "componentType") : nullptr;
+    const int t = type && type->is_number_unsigned() && type->get<uint64_t>() < 65536 ? type->get<int>() : 0;
+    if (indices ? t != kUnsignedByte && t != kUnsignedShort && t != kUnsignedInt : component_size(t) == 0)
+      fail(file, "accessors[" + std::to_string(index.get<uint64_t>()) + "].componentType",
+           indices ? "must be UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT for indices" : "is not a glTF component type");
+  }
+
   // tinygltf dereferences Draco attribute ids without checking them; decode once here so a
   // broken primitive is reported instead of crashing inside it.
   void check_draco() {
@@ -547,11 +563,15 @@ struct Loader {
         const Json* attrs = member(*draco_ext, "attributes");
         const Json* prim_attrs = member((*prims)[p], "attributes");
         if (!attrs || !attrs->is_object()) fail(file, place + ".attributes", "missing or not an object");
+        const std::string prim_place = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(p) + "]";
+        // tinygltf sizes the decoded indices by the indices accessor's component type, unchecked.
+        if (const Json* ind = member((*prims)[p], "indices")) check_draco_accessor(*ind, prim_place + ".indices", true);
         for (auto it = attrs->begin(); it != attrs->end(); ++it) {
           if (!it.value().is_number_unsigned() || !result.value()->GetAttributeByUniqueId(it.value().get<uint32_t>()))
             fail(file, place + ".attributes." + it.key(), "no such attribute id in the Draco data");
-          if (!prim_attrs || !member(*prim_attrs, it.key().c_str()))
-            fail(file, place + ".attributes." + it.key(), "the primitive has no attribute of that name");
+          const Json* target = prim_attrs ? member(*prim_attrs, it.key().c_str()) : nullptr;
+          if (!target) fail(file, place + ".attributes." + it.key(), "the primitive has no attribute of that name");
+          check_draco_accessor(*target, prim_place + ".attributes." + it.key(), false);
         }
       }
     }

@@ -72,8 +72,8 @@ std::vector<float> read_floats(const tinygltf::Model& m, const std::string& file
     read_view(m, file, place + ".sparse.values", acc.sparse.values.bufferView, acc.sparse.values.byteOffset,
               acc.componentType, acc.normalized, n, comps, 0, val.data());
     for (size_t i = 0; i < n; ++i) {
+      if (!(idx[i] >= 0 && idx[i] < float(acc.count))) io::fail(file, place + ".sparse.indices", "index out of range");
       const size_t at = size_t(idx[i]);
-      if (at >= acc.count) io::fail(file, place + ".sparse.indices", "index out of range");
       std::copy_n(val.data() + i * comps, comps, out.data() + at * comps);
     }
   }
@@ -113,7 +113,8 @@ UvTransform read_transform(const tinygltf::TextureInfo& info) {
   auto ext = info.extensions.find("KHR_texture_transform");
   if (ext == info.extensions.end()) return t;
   const tinygltf::Value& tt = ext->second;
-  t.tex_coord = int(value_number(tt, "texCoord", t.tex_coord));
+  // Clamped before the conversion: a double past int's range converts to nothing defined.
+  t.tex_coord = int(std::clamp(value_number(tt, "texCoord", t.tex_coord), -1.0, 1e6));
   t.rotation = float(value_number(tt, "rotation", 0));
   auto pair = [&](const char* key, glm::vec2* out) {
     if (tt.Has(key) && tt.Get(key).ArrayLen() == 2)
@@ -270,6 +271,9 @@ void read_uv(const tinygltf::Model& m, const std::string& file, const tinygltf::
   p.emissive_uv_source = p.emissive_uv.empty() ? Primitive::EmissiveUv::None : Primitive::EmissiveUv::Own;
 }
 
+// A joint index as read (a float); NaN, negative and huge ones become one past any joint, skipped.
+uint32_t joint_index(float f) { return f >= 0 && f < 16777216.0f ? uint32_t(f) : UINT32_MAX; }
+
 // Skin influences: JOINTS_0/WEIGHTS_0, and JOINTS_1/WEIGHTS_1 for 8 per vertex.
 void read_skin(const tinygltf::Model& m, const std::string& file, const tinygltf::Primitive& src, Primitive& p) {
   const int j0 = find_attr(src.attributes, "JOINTS_0"), w0 = find_attr(src.attributes, "WEIGHTS_0");
@@ -287,7 +291,7 @@ void read_skin(const tinygltf::Model& m, const std::string& file, const tinygltf
   p.weights.resize(size_t(p.vertex_count) * p.influences);
   for (int v = 0; v < p.vertex_count; ++v)
     for (int k = 0; k < p.influences; ++k) {
-      p.joints[v * p.influences + k] = uint32_t(std::max(0.0f, js[k / 4][v * 4 + k % 4]));
+      p.joints[v * p.influences + k] = joint_index(js[k / 4][v * 4 + k % 4]);
       p.weights[v * p.influences + k] = ws[k / 4][v * 4 + k % 4];
     }
 }
@@ -323,7 +327,8 @@ void read_indices(const tinygltf::Model& m, const std::string& file, const tinyg
     idx.resize(f.size());
     for (size_t i = 0; i < f.size(); ++i) {
       // Float holds every index below 2^24 exactly; larger meshes are out of scope.
-      if (f[i] < 0 || f[i] >= float(p.vertex_count)) io::fail(file, accessor_place(src.indices), "index out of range");
+      // Written as a negation so that NaN (indices of FLOAT, against the spec) fails it too.
+      if (!(f[i] >= 0 && f[i] < float(p.vertex_count))) io::fail(file, accessor_place(src.indices), "index out of range");
       idx[i] = uint32_t(f[i]);
     }
   } else {
