@@ -45,6 +45,9 @@ std::string build_track_curve(const Track& track, const CurveSettings& settings,
   interp::Keys keys;
   keys.times = track.times;
   keys.values = track.values;
+  // In place: the loaded file's floats, which outlive every curve of its bake; owned keys go with
+  // their track, which a curve may outlive (a --report figure measures it after the track is gone).
+  keys.borrow = !track.values.owns();
   keys.in_tangents = track.in_tangents;
   keys.out_tangents = track.out_tangents;
   keys.width = track.width;

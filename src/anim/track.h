@@ -11,6 +11,7 @@
 
 #include "anim/pointer.h"
 #include "io/gltf.h"
+#include "math/floats.h"
 
 namespace anim {
 
@@ -23,62 +24,8 @@ using io::Interpolation;  // the sampler's glTF interpolation
 
 // One key array of a track: the file's own floats read in place (then the io::Document they come
 // from must outlive the track), or floats it owns (decoded from integers or from a sparse or
-// strided accessor, split from CUBICSPLINE, normalized, made by a clip tool or a test). A bake
-// reads tens of MiB of keys: in place they are neither copied nor given fresh pages. Reads as a
-// const std::vector<float> does; writes go through edit().
-struct Floats {
-  Floats() = default;
-  Floats(std::vector<float> v) : owned(std::move(v)), view(owned) {}  // NOLINT: owned floats convert
-  Floats(std::initializer_list<float> v) : Floats(std::vector<float>(v)) {}
-  static Floats in_place(std::span<const float> file) {
-    Floats f;
-    f.view = file;
-    return f;
-  }
-  // A copy owns what the original owns and views what it views; a move keeps the buffer.
-  Floats(const Floats& o) : owned(o.owned), view(o.owns() ? std::span<const float>(owned) : o.view) {}
-  Floats(Floats&& o) noexcept : owned(std::move(o.owned)), view(o.view) { o.view = {}; }
-  Floats& operator=(Floats o) noexcept {
-    owned.swap(o.owned);
-    std::swap(view, o.view);
-    return *this;
-  }
-  Floats& operator=(std::initializer_list<float> v) { return *this = Floats(v); }
-
-  const float* data() const { return view.data(); }
-  size_t size() const { return view.size(); }
-  bool empty() const { return view.empty(); }
-  const float& operator[](size_t i) const { return view[i]; }
-  const float* begin() const { return view.data(); }
-  const float* end() const { return view.data() + view.size(); }
-  const float& front() const { return view.front(); }
-  const float& back() const { return view.back(); }
-  operator std::span<const float>() const { return view; }  // NOLINT: every reader takes a span
-  using value_type = float;  // a container to tests' printers
-  using const_iterator = const float*;
-  using iterator = const float*;
-  friend bool operator==(const Floats& a, std::span<const float> b) { return std::equal(a.begin(), a.end(), b.begin(), b.end()); }
-  friend bool operator==(const Floats& a, const Floats& b) { return a == b.view; }
-  friend bool operator==(const Floats& a, const std::vector<float>& b) { return a == std::span<const float>(b); }
-
-  bool owns() const { return !owned.empty() && view.data() == owned.data(); }
-  // The floats to change in place (copied out of the file first when they are its own).
-  std::span<float> edit() {
-    if (!owns() && !view.empty()) *this = Floats(std::vector<float>(view.begin(), view.end()));
-    return owned;
-  }
-  // vector's insert, for code that builds a track key by key.
-  void insert(const float* at, std::initializer_list<float> v) {
-    const size_t i = size_t(at - begin());
-    std::vector<float> all(view.begin(), view.end());
-    all.insert(all.begin() + long(i), v);
-    *this = Floats(std::move(all));
-  }
-
- private:
-  std::vector<float> owned;
-  std::span<const float> view;  // owned, the file's floats, or empty
-};
+// strided accessor, split from CUBICSPLINE, normalized, made by a clip tool or a test).
+using Floats = math::Floats;
 
 struct Track {
   int animation = -1;  // index into gltf.animations

@@ -227,7 +227,14 @@ bool copy_keys(const Keys& keys, Mode mode, Curve* c) {
   const size_t w = size_t(keys.width);
   const bool cubic = mode == Mode::CubicSpline;
   bool ok = copy_times(keys.times, &c->knots);
-  ok &= copy_finite(keys.values, &c->keys, w);
+  if (keys.borrow) {
+    c->keys = math::Floats::in_place(keys.values);
+    ok &= math::all_finite(keys.values);
+  } else {
+    std::vector<float> values;
+    ok &= copy_finite(keys.values, &values, w);
+    c->keys = std::move(values);
+  }
   ok &= copy_finite(keys.in_tangents, cubic ? &c->in_tangents : nullptr, w);
   ok &= copy_finite(keys.out_tangents, cubic ? &c->out_tangents : nullptr, w);
   if (keys.kind == Kind::Rotation) ok &= no_zero_quaternion(keys.values);
@@ -238,7 +245,7 @@ bool copy_keys(const Keys& keys, Mode mode, Curve* c) {
 void append_closing_key(double period, Curve* c) {
   const size_t w = size_t(c->width);
   c->knots.push_back(c->knots[0] + period);
-  c->keys.insert(c->keys.end(), c->keys.begin(), c->keys.begin() + w);
+  c->keys.append({c->keys.data(), w});
   if (!c->in_tangents.empty()) {
     c->in_tangents.insert(c->in_tangents.end(), c->in_tangents.begin(), c->in_tangents.begin() + w);
     c->out_tangents.insert(c->out_tangents.end(), c->out_tangents.begin(), c->out_tangents.begin() + w);
@@ -251,9 +258,9 @@ void append_closing_key(double period, Curve* c) {
 // that rounding could (then the normalized keys decide, as they are evaluated).
 void align_hemispheres(Curve* c) {
   const int m = key_count(*c);
-  float* key = c->keys.data();
   for (int k = 1; k < m; ++k) {
-    float* q = key + size_t(k) * 4;
+    // data() again each key: the first flip gives a borrowed curve its own copy.
+    const float* q = c->keys.data() + size_t(k) * 4;
     const float* p = q - 4;
     const double dot = double(q[0]) * p[0] + double(q[1]) * p[1] + double(q[2]) * p[2] + double(q[3]) * p[3];
     const double scale = (double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]) +
@@ -262,7 +269,8 @@ void align_hemispheres(Curve* c) {
     if (flip) {
       if (c->flipped.empty()) c->flipped.assign(size_t(m), 0);
       c->flipped[size_t(k)] = 1;
-      for (int i = 0; i < 4; ++i) q[i] = -q[i];
+      float* own = c->keys.edit().data() + size_t(k) * 4;
+      for (int i = 0; i < 4; ++i) own[i] = -own[i];
     }
   }
 }

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "math/euler.h"
+#include "math/floats.h"
 
 namespace interp {
 
@@ -95,6 +96,9 @@ struct Keys {
   std::span<const float> out_tangents;
   int width = 0;
   Kind kind = Kind::Vector;
+  // values outlive the curve (a loaded file's floats): the curve reads them in place, and copies
+  // them only where it changes a key (a rotation's sign, a loop's closing key).
+  bool borrow = false;
 };
 
 // How a segment (the span between two keys) is evaluated, chosen by build_curve. s = (t - t_j) /
@@ -148,7 +152,7 @@ struct Curve {
   Form form = Form::Step;
   Options options;                // as given to build_curve (tangent and handle parameters)
   std::vector<double> knots;      // key times (a loop's closing key included); back() = curve_end
-  std::vector<float> keys;        // per key: width floats output exactly at its time
+  math::Floats keys;              // per key: width floats output exactly at its time (Keys::borrow: in place)
   std::vector<uint8_t> flipped;   // rotations: 1 where keys holds the authored key negated
   std::vector<float> in_tangents, out_tangents;  // cubicspline: per key, as authored
   // The keys as evaluated (width doubles each; rotations normalized) come from `keys`; a virtual

@@ -74,8 +74,10 @@ void build_euler(Curve* c) {
   for (int k : {0, n - 1}) {
     const double* e = a + (k + 1) * 3;
     const glm::dvec4 qe = to_xyzw(math::euler_to_quat(glm::dvec3(e[0], e[1], e[2]), order));
-    if (glm::dot(qe, unit_key(*c, k)) < 0)
-      for (int i = 0; i < 4; ++i) c->keys[size_t(k) * 4 + i] = -c->keys[size_t(k) * 4 + i];
+    if (glm::dot(qe, unit_key(*c, k)) < 0) {
+      float* key = c->keys.edit().data() + size_t(k) * 4;
+      for (int i = 0; i < 4; ++i) key[i] = -key[i];
+    }
   }
 }
 

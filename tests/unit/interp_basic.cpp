@@ -176,6 +176,50 @@ TEST(InterpKeys, LoopedAndZeroSlopeCurvesKeepKeysToo) {
   }
 }
 
+// Keys::borrow: the curve reads the caller's floats in place and copies them only to change a key
+// (a rotation's sign, a loop's closing key), so it plays exactly as a curve of copied keys and
+// never writes the caller's floats.
+TEST(InterpKeys, BorrowedKeysPlayAsCopiedOnesAndAreNeverWritten) {
+  Track flips = rotation_track(40, 21);  // 30% of its keys on the other hemisphere
+  Track smooth = flips;                   // the same rotations, each on its predecessor's hemisphere
+  for (size_t k = 1; k < smooth.count(); ++k) {
+    float* q = &smooth.values[k * 4];
+    const float* p = q - 4;
+    if (q[0] * p[0] + q[1] * p[1] + q[2] * p[2] + q[3] * p[3] < 0)
+      for (int c = 0; c < 4; ++c) q[c] = -q[c];
+  }
+  const Track v = vector_track(30, 3, 22);
+  Options loop;
+  loop.loop = true;
+  loop.period = double(v.times.back()) - v.times.front() + 0.25;
+  struct Case {
+    const Track* track;
+    std::vector<Mode> modes;
+    Options options;
+    bool copies;  // whether the curve must own its keys
+  };
+  const Case cases[] = {{&flips, {Mode::Linear, Mode::CatmullRom, Mode::BezierSphere}, {}, true},
+                        {&smooth, {Mode::Linear, Mode::CatmullRom, Mode::BezierSphere}, {}, false},
+                        {&v, vector_modes(), {}, false},
+                        {&v, {Mode::Linear, Mode::CatmullRom}, loop, true}};
+  for (const Case& k : cases) {
+    const Track& t = *k.track;
+    const std::vector<float> before = t.values;
+    std::vector<double> times;
+    for (double u = t.times.front() - 0.1; u < t.times.back() + 0.1; u += 0.0137) times.push_back(u);
+    for (Mode m : k.modes) {
+      interp::Keys keys = t.keys();
+      keys.borrow = true;
+      interp::Curve borrowed;
+      ASSERT_EQ(interp::build_curve(keys, m, k.options, &borrowed), "") << interp::mode_name(m);
+      const interp::Curve copied = build(t, m, k.options);
+      EXPECT_EQ(sample(borrowed, times), sample(copied, times)) << interp::mode_name(m);
+      EXPECT_EQ(borrowed.keys.data() != t.values.data(), k.copies) << interp::mode_name(m);
+      EXPECT_EQ(t.values, before) << interp::mode_name(m);
+    }
+  }
+}
+
 TEST(InterpKeys, SingleKeyIsConstant) {
   Track t = vector_track(1, 3, 4);
   Options loop, loop_period;
