@@ -792,8 +792,10 @@ void BakeJob::run() const {
   if (std::string p = validate(); !p.empty()) throw io::UsageError(p);
   // With two processors the plain bake prepares a few channels ahead (bake_channels). Should it
   // fail, the serial bake runs again from the same memory budget (the attempt's allocations went
-  // with it), so the first error is the serial one whatever the thread count.
-  constexpr size_t kAhead = 2;
+  // with it), so the first error is the serial one whatever the thread count. Six ahead keeps the
+  // second thread busy (2 left it idle a third of the bake: it woke to find the main thread had
+  // taken the one waiting channel); each holds a channel's frames and knots.
+  constexpr size_t kAhead = 6;
   if (settings.max_error || !second_core()) return bake_document(*doc, settings, *result, 0);
   std::atomic_ref<uint64_t> spent(doc->spent);
   const uint64_t before = spent.load();
