@@ -56,11 +56,25 @@ def run_measured(args, timeout=120):
     return rc, text, int(lines[-1]) * 1024
 
 
-def check_outcome(test, args, rc, err):
+def internal_error(err, path):
+    """cli prints an internal error as "gltf-bake: [FILE: ]internal error...": the words anywhere
+    else may be the input's own, quoted by a message (a JSON syntax error shows where it stopped)."""
+    for l in err.splitlines():
+        if not l.startswith("gltf-bake: "):
+            continue
+        l = l[len("gltf-bake: "):]
+        if l.startswith(path + ": "):
+            l = l[len(path) + 2:]
+        if l.startswith("internal error"):
+            return True
+    return False
+
+
+def check_outcome(test, args, rc, err, path=""):
     line = " ".join(args)
     test.assertGreaterEqual(rc, 0, f"gltf-bake {line}: killed by signal {-rc}\n{err}")
     test.assertIn(rc, (0, 1, 2), f"gltf-bake {line}: exit {rc}\n{err}")
-    test.assertNotIn("internal error", err, f"gltf-bake {line}")
+    test.assertFalse(internal_error(err, path), f"gltf-bake {line}: {err}")
     if rc == 0 or (args[0] == "diff" and rc == 1):
         return
     lines = [l for l in err.strip().splitlines() if not l.startswith("gltf-bake: warning:")]
@@ -98,7 +112,7 @@ class Regressions(unittest.TestCase):
                             a = a.replace(k, v)
                         args.append(a)
                     rc, err, peak = run_measured(args)
-                    check_outcome(self, args, rc, err)
+                    check_outcome(self, args, rc, err, paths["{in}"])
                     size = os.path.getsize(paths["{in}"])
                     bound = 64 * MIB + 8 * size + (MESA if command[0] == "render" else 0)
                     self.assertLessEqual(peak, bound, f"gltf-bake {' '.join(args)}: {peak >> 20} MiB")
@@ -252,7 +266,7 @@ class MemoryBounds(unittest.TestCase):
                 for args in commands(path, d):
                     with self.subTest(claim=name, command=args[0] + (" --json" if "--json" in args else "")):
                         rc, err, peak = run_measured(args)
-                        check_outcome(self, args, rc, err)
+                        check_outcome(self, args, rc, err, path)
                         self.assertLessEqual(peak, bound, f"{name}: {' '.join(args)} peaked at {peak / MIB:.1f} MiB, "
                                                           f"bound {bound / MIB:.1f} MiB\n{err}")
                         want = EXPECT[name]
@@ -260,6 +274,19 @@ class MemoryBounds(unittest.TestCase):
                             self.assertEqual(rc, 2 if args[0] == "diff" else want[0], err)
                             self.assertTrue(any(piece in err for piece in want[1]), err)
                             self.assertIn(path, err)
+
+
+class InternalErrorLine(unittest.TestCase):
+    """The check above tells cli's internal-error line from the same words quoted from an input."""
+
+    def test_lines(self):
+        self.assertTrue(internal_error("gltf-bake: internal error: vector::_M_range_check\n", "/t/in.gltf"))
+        self.assertTrue(internal_error("gltf-bake: warning: x\ngltf-bake: /t/in.gltf: internal error: boom\n", "/t/in.gltf"))
+        # bake's fuzzer found this: a JSON syntax error quoting the input's "internal error" text.
+        quoted = ("gltf-bake: /t/in.gltf: JSON line 1 column 440: syntax error while parsing object separator - "
+                  "invalid literal; last read: '\"tinternal error:0,\"p'; expected ':'\n")
+        self.assertFalse(internal_error(quoted, "/t/in.gltf"))
+        self.assertFalse(internal_error("gltf-bake: /t/in.gltf: animations[0] \"internal error\": no channels\n", "/t/in.gltf"))
 
 
 if __name__ == "__main__":

@@ -42,10 +42,27 @@ struct Capture {
 // What the suite asserts of every command (tests/cli/test_fuzz_regressions.py), checked here so
 // the fuzzer stops at the first input that breaks it: a documented exit code, and a failure
 // explained by one line of gltf-bake's own, never an internal error.
-void check_outcome(const Command& c, int rc, const std::string& err) {
+// cli prints an internal error as "gltf-bake: [FILE: ]internal error...". Searched for anywhere, the
+// words match a message that quotes the input (a JSON syntax error shows the text it stopped at).
+bool internal_error(const std::string& err, const std::string& in) {
+  size_t at = 0;
+  while (at < err.size()) {
+    size_t end = err.find('\n', at);
+    if (end == std::string::npos) end = err.size();
+    std::string_view line(err.data() + at, end - at);
+    at = end + 1;
+    if (!line.starts_with("gltf-bake: ")) continue;
+    line.remove_prefix(11);
+    if (line.starts_with(in + ": ")) line.remove_prefix(in.size() + 2);
+    if (line.starts_with("internal error")) return true;
+  }
+  return false;
+}
+
+void check_outcome(const Command& c, const std::string& in, int rc, const std::string& err) {
   const char* problem = nullptr;
   if (rc != cli::kOk && rc != cli::kInputError && rc != cli::kUsageError) problem = "an exit code outside 0, 1, 2";
-  else if (err.find("internal error") != std::string::npos) problem = "an internal error";
+  else if (internal_error(err, in)) problem = "an internal error";
   else if (rc != cli::kOk && !(c[0] == "diff" && rc == 1) && err.rfind("gltf-bake: ", 0) != 0)
     problem = "a failure without a message";  // diff's 1 means "they differ", on stdout
   if (!problem) return;
@@ -70,7 +87,7 @@ void run_commands(std::string_view input, std::string_view file, const std::vect
     static Capture capture;
     capture.begin();
     int rc = cli::run(int(args.size()), argv.data());
-    check_outcome(c, rc, capture.end());
+    check_outcome(c, in, rc, capture.end());
     std::fflush(stdout);
   }
   clean();
