@@ -6,6 +6,7 @@
 #include <sys/random.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -263,6 +264,10 @@ void OutputFile::write_through(const char* p, size_t size) {
     size -= size_t(n);
     written_ += uint64_t(n);
   }
+  kick();
+}
+
+void OutputFile::kick() {
 #ifdef __linux__
   // Start the disk writing each few MiB as they are written (it does not wait), so that sync()
   // finds most of the file on its way and waits for the rest only.
@@ -272,6 +277,38 @@ void OutputFile::write_through(const char* p, size_t size) {
     flushing = written_;
   }
 #endif
+}
+
+void OutputFile::write_pieces(std::span<const std::span<const uint8_t>> pieces) {
+  flush();
+  // A MiB per call, as flush() hands over (large page-cache folios), in at most IOV_MAX pieces.
+  constexpr size_t kMaxIov = 1024;
+  std::vector<iovec> iov;
+  size_t i = 0, skip = 0;  // the next piece, and how much of it a short write took already
+  while (i < pieces.size()) {
+    iov.clear();
+    size_t total = 0;
+    for (size_t k = i; k < pieces.size() && iov.size() < kMaxIov && total < kBuffer; ++k) {
+      const size_t from = k == i ? skip : 0;
+      if (pieces[k].size() == from) continue;
+      iov.push_back({const_cast<uint8_t*>(pieces[k].data() + from), pieces[k].size() - from});
+      total += pieces[k].size() - from;
+    }
+    if (iov.empty()) break;
+    ssize_t n = ::writev(fd, iov.data(), int(iov.size()));
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail(path, "", "write failed: " + errno_text());
+    }
+    if (n == 0) fail(path, "", "write failed: nothing was written");
+    bytes += uint64_t(n);
+    written_ += uint64_t(n);
+    // Step past what went out: whole pieces, then part of one.
+    size_t left = size_t(n);
+    while (i < pieces.size() && pieces[i].size() - skip <= left) left -= pieces[i].size() - skip, skip = 0, ++i;
+    skip += left;
+    kick();
+  }
 }
 
 void OutputFile::fill(size_t n, char c) {

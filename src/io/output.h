@@ -60,6 +60,9 @@ struct OutputFile {
 
   // Small pieces are gathered and go out a MiB at a time; sync() and commit() write what is left.
   void write(const void* data, size_t size);
+  // The same bytes as write() of each piece in turn, handed to the kernel from where they are
+  // (writev, a MiB at a time) instead of copied into the buffer first.
+  void write_pieces(std::span<const std::span<const uint8_t>> pieces);
   void fill(size_t n, char c = 0);  // n bytes of c (padding)
   void sync();    // data reaches the disk before the name does
   void commit();  // close, and rename into place (or hand the temporary to the group)
@@ -67,6 +70,7 @@ struct OutputFile {
  private:
   void flush();                                  // the buffer to the file
   void write_through(const char* p, size_t size);  // straight to the file
+  void kick();                                     // starts the disk writing what is written
   CommitGroup* group_ = nullptr;
   bool own_fd_ = true;
   std::vector<char> buffer_;

@@ -223,13 +223,18 @@ uint64_t fnv1a_bytes(std::span<const uint8_t> v) {
   return h;
 }
 
+// The buffer's pieces where they lie, with the zeros that align each to 4 bytes between them.
 void write_pieces(OutputFile& f, const Layout& layout) {
+  static const uint8_t kZeros[4] = {0, 0, 0, 0};
+  std::vector<std::span<const uint8_t>> parts;
+  parts.reserve(2 * layout.pieces.size());
   size_t at = 0;
   for (const Piece& p : layout.pieces) {
-    f.fill(p.offset - at);
-    f.write(p.data, p.size);
+    if (p.offset > at) parts.emplace_back(kZeros, p.offset - at);
+    parts.emplace_back(p.data, p.size);
     at = p.offset + p.size;
   }
+  f.write_pieces(parts);
 }
 
 void put_u32(uint8_t* p, uint32_t v) {
