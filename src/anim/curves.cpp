@@ -48,6 +48,7 @@ std::string build_track_curve(const Track& track, const CurveSettings& settings,
   // In place: the loaded file's floats, which outlive every curve of its bake; owned keys go with
   // their track, which a curve may outlive (a --report figure measures it after the track is gone).
   keys.borrow = !track.values.owns();
+  keys.checked = track.times.checked() && track.values.checked();
   keys.in_tangents = track.in_tangents;
   keys.out_tangents = track.out_tangents;
   keys.width = track.width;

@@ -251,6 +251,7 @@ struct Reader {
     }
     tr.times = accessor_floats(doc, accessor);
     if (!check_times(tr.times)) return false;
+    tr.times.mark_checked();
     targets.times_accessor = accessor;
     targets.times = tr.times;
     return true;
@@ -297,6 +298,7 @@ struct Reader {
                                    " is not finite"),
                  false;
     tr.width = width;
+    raw.mark_checked();  // finite
     if (!cubic) {
       tr.values = std::move(raw);
       return true;

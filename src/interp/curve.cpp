@@ -111,11 +111,11 @@ bool copy_finite(std::span<const float> src, std::vector<float>* dst, size_t ext
   return ok;
 }
 
-// Key times into knots (room for a closing key): true when finite and increasing.
-bool copy_times(std::span<const float> t, std::vector<double>* knots) {
+// Key times into knots (room for a closing key): true when finite and increasing (or checked so).
+bool copy_times(std::span<const float> t, bool checked, std::vector<double>* knots) {
   knots->reserve(t.size() + 1);
   knots->assign(t.begin(), t.end());
-  return math::all_finite(t) && increasing(t.data(), t.size());
+  return checked || (math::all_finite(t) && increasing(t.data(), t.size()));
 }
 
 // No key is (+-0, +-0, +-0, +-0): four keys at a time, each one's components' bits but the sign
@@ -226,10 +226,10 @@ std::string closing_key(const Keys& keys, const Options& o, bool* append) {
 bool copy_keys(const Keys& keys, Mode mode, Curve* c) {
   const size_t w = size_t(keys.width);
   const bool cubic = mode == Mode::CubicSpline;
-  bool ok = copy_times(keys.times, &c->knots);
+  bool ok = copy_times(keys.times, keys.checked, &c->knots);
   if (keys.borrow) {
     c->keys = math::Floats::in_place(keys.values);
-    ok &= math::all_finite(keys.values);
+    ok &= keys.checked || math::all_finite(keys.values);
   } else {
     std::vector<float> values;
     ok &= copy_finite(keys.values, &values, w);

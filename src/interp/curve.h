@@ -99,6 +99,9 @@ struct Keys {
   // values outlive the curve (a loaded file's floats): the curve reads them in place, and copies
   // them only where it changes a key (a rotation's sign, a loop's closing key).
   bool borrow = false;
+  // The caller checked times (finite, strictly increasing) and values (finite) already, as
+  // anim's read does: build_curve does not read them all again to check.
+  bool checked = false;
 };
 
 // How a segment (the span between two keys) is evaluated, chosen by build_curve. s = (t - t_j) /

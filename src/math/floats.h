@@ -52,11 +52,16 @@ struct Floats {
     return f;
   }
   // A copy owns what the original owns and views what it views; a move keeps the buffer.
-  Floats(const Floats& o) : owned(o.owned), view(o.owns() ? std::span<const float>(owned) : o.view) {}
-  Floats(Floats&& o) noexcept : owned(std::move(o.owned)), view(o.view) { o.view = {}; }
+  Floats(const Floats& o)
+      : owned(o.owned), view(o.owns() ? std::span<const float>(owned) : o.view), checked_(o.checked_) {}
+  Floats(Floats&& o) noexcept : owned(std::move(o.owned)), view(o.view), checked_(o.checked_) {
+    o.view = {};
+    o.checked_ = false;
+  }
   Floats& operator=(Floats o) noexcept {
     owned.swap(o.owned);
     std::swap(view, o.view);
+    std::swap(checked_, o.checked_);
     return *this;
   }
   Floats& operator=(std::initializer_list<float> v) { return *this = Floats(v); }
@@ -81,8 +86,14 @@ struct Floats {
   // The floats to change in place (copied out of the file first when they are its own).
   std::span<float> edit() {
     if (!owns() && !view.empty()) *this = Floats(std::vector<float>(view.begin(), view.end()));
+    checked_ = false;
     return owned;
   }
+  // Whoever checked these floats says so (anim's key checks: finite; times also increasing), and
+  // whoever reads them need not check again; any change forgets it.
+  void mark_checked() { checked_ = true; }
+  bool checked() const { return checked_; }
+
   // Appends v (which may be these floats' own), copying the file's floats out first as edit() does.
   void append(std::span<const float> v) {
     std::vector<float> tail(v.begin(), v.end());
@@ -95,12 +106,13 @@ struct Floats {
     const size_t i = size_t(at - begin());
     std::vector<float> all(view.begin(), view.end());
     all.insert(all.begin() + long(i), v);
-    *this = Floats(std::move(all));
+    *this = Floats(std::move(all));  // unchecked
   }
 
  private:
   std::vector<float> owned;
   std::span<const float> view;  // owned, the file's floats, or empty
+  bool checked_ = false;
 };
 
 

@@ -104,3 +104,30 @@ TEST(Checks, CurveKeyChecksFindEveryKey) {
   interp::Curve c;
   EXPECT_EQ(anim::build_track_curve(rotation_track(identities(9)), s, &c), "");
 }
+
+// Keys read from a file arrive checked (times finite and increasing, values finite), so the curve
+// does not read them all again; a key changed afterwards (edit(), a clip tool) is checked again.
+TEST(Checks, CheckedKeysStayCheckedUntilChanged) {
+  const io::Document doc = io::load(rotation_file("checked", identities(9)));
+  anim::Animations a = anim::read_animations(doc);
+  ASSERT_EQ(a.clips.at(0).tracks.size(), 1u);
+  anim::Track t = a.clips[0].tracks[0];  // a copy keeps what the original knows
+  EXPECT_TRUE(t.times.checked());
+  EXPECT_TRUE(t.values.checked());
+  EXPECT_FALSE(t.values.owns());  // in place: read where the file holds it
+  anim::CurveSettings s;
+  interp::Curve c;
+  EXPECT_EQ(anim::build_track_curve(t, s, &c), "");
+  t.values.edit()[9] = NAN;
+  EXPECT_FALSE(t.values.checked());
+  EXPECT_EQ(anim::build_track_curve(t, s, &c), "key 2 has a non-finite value or tangent");
+  anim::Track late = a.clips[0].tracks[0];
+  std::span<float> times = late.times.edit();
+  times[4] = times[3];
+  EXPECT_FALSE(late.times.checked());
+  EXPECT_EQ(anim::build_track_curve(late, s, &c), "key times must increase strictly (key 4)");
+  anim::Floats moved = std::move(a.clips[0].tracks[0].values);
+  EXPECT_TRUE(moved.checked());
+  anim::Floats built = std::vector<float>{0, 0, 0, 1};
+  EXPECT_FALSE(built.checked());  // owned floats made by code have been checked by no one
+}
