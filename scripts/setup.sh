@@ -9,7 +9,7 @@ packages=(
   libtinygltf-dev libglm-dev libdraco-dev libosmesa6-dev
   nlohmann-json3-dev libstb-dev libgtest-dev libcli11-dev libbenchmark-dev
   libmeshoptimizer-dev
-  gltfpack time
+  gltfpack time strace
   # fuzz targets (clang's libFuzzer + sanitizers), man page, packaging checks, the lizard venv
   clang libclang-rt-14-dev help2man dpkg-dev python3-venv
 )

@@ -9,8 +9,9 @@ wall time, its ratio to the faithful bake (auto, no --report), the instructions 
 executes in user space (valgrind --tool=callgrind, deterministic; the kernel's share, page
 faults, write and fsync, is not in it, and `cp` is mostly kernel), peak resident memory, and the
 issue's target with PASS or MISS (a row "cp, then sync" shows what making the copy durable costs,
-as the bake does with fsync before its rename):
-  faithful               <= 1.0 x cp
+as the bake does with fsync before its rename; the row "faithful --no-sync" is the bake without
+that wait, as cp):
+  faithful               <= 1.0 x cp  (and so faithful --no-sync)
   every other mode       <= 2.0 x faithful
   any mode with --report <= 3.0 x faithful
 The wall table is printed first; with instructions a second table follows (valgrind runs each
@@ -101,6 +102,9 @@ def main():
         if not args.no_report_rows:
             rep = os.path.join(work, "report%d.json" % i)
             rows.append((label + " --report", cmd + ["--report", rep], "report"))
+    # The same bake without waiting for the disk before the rename: what cp does.
+    rows.insert(1, (MODES[0][0] + " --no-sync", [bake, "bake", src, "-o", os.path.join(work, "nosync.glb"), "--fps", args.fps,
+                                                 "-q", "--no-sync"], "faithful-nosync"))
     rows.append(("cp of the input", ["cp", src, os.path.join(work, "copy.glb")], "cp"))
     # The bake makes its output durable before renaming it into place (fsync); cp does not.
     synced = os.path.join(work, "copy-synced.glb")
@@ -144,7 +148,7 @@ def print_table(rows, walls, med, rss, counts, src, size, runs):
     for i, (label, _, kind) in enumerate(rows):
         ratio = med[i] / faithful
         iratio = "-" if counts[i] is None or counts[0] is None else "%.2f" % (counts[i] / counts[0])
-        if kind == "faithful":
+        if kind in ("faithful", "faithful-nosync"):
             target, ok = "<= 1.0 x cp (%.2f x)" % (med[i] / cp), med[i] <= cp
         elif kind == "mode":
             target, ok = "<= 2.0 x faithful", ratio <= 2.0

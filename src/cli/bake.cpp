@@ -37,7 +37,7 @@ struct Flags {
   std::string range;
   std::string interpolation = "linear";  // --output-interpolation
   std::string old_output;                // --output, its deprecated spelling
-  bool keep_keys = false, keep_times = false, embed = false, allow_external = false;
+  bool keep_keys = false, keep_times = false, embed = false, allow_external = false, no_sync = false;
   std::string quantize;  // 8, 16, float (or unset)
   std::string max_error;
   double max_error_weights = -1;  // unset: 1e-4, or 0 with --max-error 0
@@ -375,6 +375,7 @@ void bake_file(const Flags& f, bake::Settings s, const Target& t, WriteOrder* or
 
 void run(const Flags& f, int* exit_code) {
   check_verbosity(f.verbosity);
+  io::set_sync(!f.no_sync);
   const bake::Settings s = settings_from(f);
   const std::vector<Target> targets = plan_files(f);
   refuse_terminal(f.out, "binary GLB");
@@ -462,6 +463,7 @@ void add_bake(CLI::App& app, int* exit_code) {
       ->group("Reduction");
   cmd->add_flag("--embed", f->embed, "With .gltf output: embed the binary data as a data URI instead of a .bin beside it")
       ->group("Output");
+  add_no_sync(cmd, &f->no_sync);
   cmd->add_flag("--allow-external-uris", f->allow_external,
                 "Read buffers and images whose URIs are absolute or leave the asset's folder");
   cmd->add_option("--out-dir", f->out_dir,

@@ -90,6 +90,13 @@ void add_verbosity(CLI::App* cmd, Verbosity* v, const std::string& verbose_help)
   cmd->add_flag("-v,--verbose", v->verbose, verbose_help)->group("Reporting");
 }
 
+void add_no_sync(CLI::App* cmd, bool* no_sync) {
+  cmd->add_flag("--no-sync", *no_sync,
+                "Rename outputs into place without waiting for the disk (no fdatasync): still all or nothing if the "
+                "run fails or is killed, but a power cut right after may leave an empty file; saves 10-30 ms per file")
+      ->group("Output");
+}
+
 void check_verbosity(const Verbosity& v) {
   if (v.quiet && v.verbose) throw UsageError("-q and -v contradict each other");
 }

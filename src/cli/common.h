@@ -36,6 +36,9 @@ struct Verbosity {
 void add_verbosity(CLI::App* cmd, Verbosity* v, const std::string& verbose_help);
 void check_verbosity(const Verbosity& v);
 
+// --no-sync: outputs are renamed into place without waiting for the disk first (io::set_sync).
+void add_no_sync(CLI::App* cmd, bool* no_sync);
+
 // -j N: worker threads for several inputs; 0 (the default, as xz -T0) the processors this process may run on.
 void add_jobs(CLI::App* cmd, int* jobs);
 int jobs_for(int asked, size_t files);  // asked 0 = default; never more threads than files

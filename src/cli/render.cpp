@@ -36,7 +36,7 @@ struct Args {
   double fps = 0;  // 0: not given (--frames then)
   int columns = 0;
   std::vector<std::string> trails;
-  bool allow_external = false;
+  bool allow_external = false, no_sync = false;
   InterpFlags interp;
   Verbosity verbosity;
 };
@@ -311,6 +311,7 @@ void render_file(const Args& a, const Usage& u, const std::string& in_path, cons
 
 int run(Args& a) {
   const Usage u = check_usage(a);  // nothing is loaded for a command line that cannot work
+  io::set_sync(!a.no_sync);
   if (!a.old_output.empty()) {
     if (!a.out.empty() && a.out != a.old_output) throw UsageError("-o " + a.out + " and --output " + a.old_output + " disagree");
     a.out = a.old_output;
@@ -379,6 +380,7 @@ void add(CLI::App& app, int* exit_code) {
   add_interp_flags(c, &args->interp);
   c->add_option("--out-dir", args->out_dir, "Write one sheet per input into DIR (made if missing) as NAME.png; instead of -o")
       ->type_name("DIR")->group("Batch");
+  add_no_sync(c, &args->no_sync);
   add_verbosity(c, &args->verbosity, "Also each file's primitives, materials and textures, and the curves used");
   c->callback([args, exit_code, c] {
     if (c->count("--fps") && args->fps == 0) check_fps(0);  // 0 is "not given" inside

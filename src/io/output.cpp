@@ -267,10 +267,18 @@ void OutputFile::write_through(const char* p, size_t size) {
   kick();
 }
 
+namespace {
+std::atomic<bool> g_sync{true};
+}  // namespace
+
+void set_sync(bool on) { g_sync.store(on, std::memory_order_relaxed); }
+
 void OutputFile::kick() {
 #ifdef __linux__
   // Start the disk writing each few MiB as they are written (it does not wait), so that sync()
-  // finds most of the file on its way and waits for the rest only.
+  // finds most of the file on its way and waits for the rest only. Without sync() too: ext4 gives
+  // a file renamed over another its blocks in the rename, and these were given here already
+  // (the rename over a baked GLB took 3 ms instead of 7).
   constexpr uint64_t kKick = 2u << 20;
   if (!in_place && written_ - flushing >= kKick) {
     ::sync_file_range(fd, off64_t(flushing), off64_t(written_ - flushing), SYNC_FILE_RANGE_WRITE);
@@ -323,7 +331,7 @@ void OutputFile::fill(size_t n, char c) {
 
 void OutputFile::sync() {
   flush();
-  if (in_place) return;
+  if (in_place || !g_sync.load(std::memory_order_relaxed)) return;
   // fdatasync: the data and what reading it back needs (its size, its blocks), not timestamps.
   if (::fdatasync(fd) != 0) fail(path, "", "fsync failed: " + errno_text());
 }

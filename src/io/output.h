@@ -64,7 +64,7 @@ struct OutputFile {
   // (writev, a MiB at a time) instead of copied into the buffer first.
   void write_pieces(std::span<const std::span<const uint8_t>> pieces);
   void fill(size_t n, char c = 0);  // n bytes of c (padding)
-  void sync();    // data reaches the disk before the name does
+  void sync();    // data reaches the disk before the name does (unless set_sync(false))
   void commit();  // close, and rename into place (or hand the temporary to the group)
 
  private:
@@ -76,6 +76,11 @@ struct OutputFile {
   std::vector<char> buffer_;
   uint64_t written_ = 0;  // bytes handed to the kernel
 };
+
+// Whether OutputFile::sync() waits for the disk, for the whole process (true unless --no-sync).
+// Off, a file still appears all at once or not at all (the rename), but after a power cut soon
+// after the command the new name may hold nothing yet.
+void set_sync(bool on);
 
 // Finished temporaries waiting for their renames, in the order their files were committed.
 struct CommitGroup {

@@ -239,6 +239,45 @@ def rules(text):
     return out
 
 
+class Durability(Base):
+    """Each file replaced is synced (fdatasync) before its rename, so that after a power cut the name
+    holds the old bytes or the new; --no-sync leaves the wait out and nothing else: the same bytes,
+    still by a rename. Seen through strace (the syscalls themselves)."""
+
+    def setUp(self):
+        super().setUp()
+        self.out = self.write(self.path("o.glb"))  # files there already: each run replaces them
+        self.report = self.write(self.path("o.json"))
+
+    def traced(self, *args):
+        log = self.path("strace.log")
+        p = subprocess.run(["strace", "-f", "-qq", "-o", log, "-e", "trace=fdatasync,fsync,rename,renameat,renameat2",
+                            BINARY, *map(str, args)], capture_output=True, timeout=120)
+        self.assertEqual(p.returncode, 0, p.stderr.decode())
+        calls = [l.split(None, 1)[1] for l in read(log).decode().splitlines() if l.strip()]
+        return [c.split("(", 1)[0] for c in calls]
+
+    @unittest.skipUnless(shutil.which("strace"), "strace not installed")
+    def test_sync_before_each_rename_unless_no_sync(self):
+        for command in (("bake", SWING, "-o", self.out, "--report", self.report, "-q"),
+                        ("render", SWING, "-o", self.path("sheet.png"), "--frames", "2", "--tile", "32x32", "-q")):
+            with self.subTest(command=command[0]):
+                calls = self.traced(*command)
+                renames = [i for i, c in enumerate(calls) if c.startswith("rename")]
+                self.assertEqual(len(renames), 2 if command[0] == "bake" else 1, calls)
+                # every rename follows a sync of its own: as many syncs, all before the first rename
+                syncs = [i for i, c in enumerate(calls) if c in ("fdatasync", "fsync")]
+                self.assertEqual(len(syncs), len(renames), calls)
+                self.assertLess(max(syncs), min(renames), calls)
+                first = read(self.out) if command[0] == "bake" else read(self.path("sheet.png"))
+                calls = self.traced(*command, "--no-sync")
+                self.assertNotIn("fdatasync", calls)
+                self.assertNotIn("fsync", calls)
+                self.assertEqual(sum(c.startswith("rename") for c in calls), len(renames), calls)
+                again = read(self.out) if command[0] == "bake" else read(self.path("sheet.png"))
+                self.assertEqual(again, first)
+
+
 class Depfiles(Base):
     def textured(self):
         src = os.path.join(TESTDATA, "playback", "textured") if TESTDATA else ""
