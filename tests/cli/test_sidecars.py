@@ -239,6 +239,14 @@ def rules(text):
     return out
 
 
+def can_trace():
+    """strace installed and allowed to trace (a container may forbid ptrace)."""
+    if not shutil.which("strace"):
+        return False
+    p = subprocess.run(["strace", "-qq", "-o", os.devnull, "true"], capture_output=True, timeout=60)
+    return p.returncode == 0
+
+
 class Durability(Base):
     """Each file replaced is synced (fdatasync) before its rename, so that after a power cut the name
     holds the old bytes or the new; --no-sync leaves the wait out and nothing else: the same bytes,
@@ -257,7 +265,7 @@ class Durability(Base):
         calls = [l.split(None, 1)[1] for l in read(log).decode().splitlines() if l.strip()]
         return [c.split("(", 1)[0] for c in calls]
 
-    @unittest.skipUnless(shutil.which("strace"), "strace not installed")
+    @unittest.skipUnless(can_trace(), "strace missing or not allowed to trace here")
     def test_sync_before_each_rename_unless_no_sync(self):
         for command in (("bake", SWING, "-o", self.out, "--report", self.report, "-q"),
                         ("render", SWING, "-o", self.path("sheet.png"), "--frames", "2", "--tile", "32x32", "-q")):
