@@ -9,6 +9,7 @@
 #include "cli/command.h"
 #include "cli/common.h"
 #include "io/error.h"
+#include "io/output.h"
 
 namespace cli {
 
@@ -92,6 +93,9 @@ int run(int argc, const char* const* argv) {
   // A file-size limit (ulimit -f) makes write() fail with EFBIG, reported as one line, instead of
   // killing the process with SIGXFSZ and leaving a temporary behind.
   std::signal(SIGXFSZ, SIG_IGN);
+  // Every command syncs what it writes unless its own --no-sync says otherwise (a process that
+  // runs several commands, as the fuzz targets do, starts each from the default).
+  io::set_sync(true);
 
   CLI::App app{"gltf-bake: reinterpret, loop, bake and look at glTF 2.0 animations", "gltf-bake"};
   app.require_subcommand(1);
