@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <span>
 
 #include "io/document.h"
 #include "io/error.h"
@@ -72,21 +73,28 @@ io::Document make_doc(const std::string& extra_extension = "") {
   return doc;
 }
 
+// Animation 0 written with this one sampler on its channel 0.
+io::AnimationOut one_sampler(const io::SamplerOut& s) {
+  io::AnimationOut a;
+  a.source = 0;
+  a.samplers.push_back(s);
+  a.channels.push_back({0, 0});
+  return a;
+}
+
+// A translation sampler (three floats a key) viewing times and values, which must outlive it.
+io::SamplerOut translation(std::span<const float> times, std::span<const float> values) {
+  io::SamplerOut s;
+  s.times = times;
+  s.values = values;
+  s.width = 3;
+  return s;
+}
+
 struct Baked {
   std::vector<float> times{0, 0.5f, 1};
   std::vector<float> values{0, 0, 0, 1, 0, 0, 2, 0, 0};
-  std::vector<io::AnimationOut> anims;
-  Baked() {
-    io::AnimationOut a;
-    a.source = 0;
-    io::SamplerOut s;
-    s.times = times;
-    s.values = values;
-    s.width = 3;
-    a.samplers.push_back(s);
-    a.channels.push_back({0, 0});
-    anims.push_back(a);
-  }
+  std::vector<io::AnimationOut> anims{one_sampler(translation(times, values))};
 };
 
 io::WriteOptions glb_options() {
@@ -191,14 +199,7 @@ TEST(Write, NonFiniteValuesAreRefusedWhereverTheyAre) {
     for (float bad : {NAN, INFINITY, -INFINITY}) {
       std::vector<float> v = values;
       v[i] = bad;
-      io::AnimationOut a;
-      a.source = 0;
-      io::SamplerOut smp;
-      smp.times = times;
-      smp.values = v;
-      smp.width = 3;
-      a.samplers.push_back(smp);
-      a.channels.push_back({0, 0});
+      const io::AnimationOut a = one_sampler(translation(times, v));
       EXPECT_EQ(io::validate(doc, std::vector<io::AnimationOut>{a}, glb_options()), "animation 0 sampler 0: output value is not finite")
           << i;
     }
@@ -208,13 +209,9 @@ TEST(Write, NonFiniteValuesAreRefusedWhereverTheyAre) {
 
 TEST(Write, KeptSamplerKeepsItsAccessors) {
   io::Document doc = make_doc();
-  io::AnimationOut a;
-  a.source = 0;
   io::SamplerOut keep;
   keep.keep = 0;
-  a.samplers.push_back(keep);
-  a.channels.push_back({0, 0});
-  std::vector<io::AnimationOut> anims{a};
+  std::vector<io::AnimationOut> anims{one_sampler(keep)};
   fs::path out = fresh_dir("keep") / "out.glb";
   io::WriteResult r = io::write(doc, anims, out.string(), glb_options());
   EXPECT_EQ(r.removed_accessors, 0);
@@ -240,16 +237,12 @@ TEST(Write, QuantizedRotationsAreNormalizedShorts) {
   doc.json["animations"][0]["channels"][0]["target"]["path"] = "rotation";
   std::vector<float> times{0, 1};
   std::vector<float> q{0, 0, 0, 1, 0, 0, 0.70710677f, 0.70710677f};
-  io::AnimationOut a;
-  a.source = 0;
   io::SamplerOut s;
   s.times = times;
   s.values = q;
   s.width = 4;
   s.storage = io::Storage::Short;
-  a.samplers.push_back(s);
-  a.channels.push_back({0, 0});
-  std::vector<io::AnimationOut> anims{a};
+  std::vector<io::AnimationOut> anims{one_sampler(s)};
   fs::path out = fresh_dir("quantize") / "out.glb";
   io::write(doc, anims, out.string(), glb_options());
   io::Document back = io::load(out.string());
